@@ -1,0 +1,5 @@
+import sys
+
+from admitgym.cli import main
+
+sys.exit(main())

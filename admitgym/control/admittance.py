@@ -1,0 +1,317 @@
+"""The admittance controller with the jerk limiter, eq. (28a-m) of the paper, in three variants.
+
+``cP``
+    eq. (28) exactly: velocity limit with time constant P (28e, 28f), acceleration limit (28g, 28h) and the
+    acceleration-dependent jerk limits (28i, 28j).
+``cN``
+    the same with the simple jerk limiter J = [-J, J]: (28i, 28j) replaced by -J and J.
+``linear``
+    eq. (17) alone: q_k = q*_k, no limits (the conventional admittance controller, eq. (5)).
+
+The state is kept as (q_{k-1}, v_{k-1}, a_{k-1}) and the proxy errors e_{k-1} = q_{k-1} - p_{d,k-1},
+e_{k-2}; (28m) is applied as a_k = a_{k-1} + T j_k, v_k = v_{k-1} + T a_k, q_k = q_{k-1} + T v_k, which is
+(28m) rearranged (3 q_{k-1} - 3 q_{k-2} + q_{k-3} = q_{k-1} + T v_{k-1} + T^2 a_{k-1}). It makes the
+reported v_k, a_k, j_k the exact quantities the bounds were applied to, so the limits hold to rounding.
+
+Two forms give bit-identical numbers: :class:`AdmittanceController` (one robot, a per-joint loop over Python
+floats: a few microseconds for six joints, where numpy's per-call overhead would dominate) and
+:class:`BatchAdmittanceController` (arrays of shape (batch, n_joints), numpy).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from admitgym.control.params import LimiterParams, stack_params
+
+VARIANTS: tuple[str, ...] = ("cP", "cN", "linear")
+
+# Order of the per-joint coefficients in the scalar form.
+_COEFF_NAMES = (
+    "C1", "C2", "C3", "Vd", "nVd", "kv", "ka", "Ad", "nAd", "hk", "jsk", "J", "nJ", "Jy", "nJy",
+)  # fmt: skip
+
+
+def _check_variant(variant: str) -> str:
+    if variant not in VARIANTS:
+        raise ValueError(f"variant must be one of {list(VARIANTS)}, got {variant!r}")
+    return variant
+
+
+def coefficients(p: dict[str, Any]) -> dict[str, Any]:
+    """Per-joint constants of eq. (28), from arrays of the symbols (any common shape) and the float T.
+
+    Returns C1, C2, C3 (eq. 28a/28b divided by T^3), the velocity bounds Vd = V/(T^2 + PT) and the
+    slopes kv, ka of (28e, 28f), Ad = A/T of (28g, 28h), hk = H/(1+HT) and jsk = Js/(1+HT) of (28i, 28j),
+    the jerk bounds J, Jy, their negatives, and the scalars iT = 1/T, iT2, iT3, T.
+    """
+    T = p["T"]
+    M, B, K, V, A, P, H = (np.asarray(p[s], dtype=float) for s in ("M", "B", "K", "V", "A", "P", "H"))
+    iT3 = 1.0 / T**3
+    D = M + B * T + K * T * T
+    den = T * T + P * T
+    c = {
+        "C1": (2.0 * M + B * T) / D * iT3,
+        "C2": M / D * iT3,
+        "C3": T * T / D * iT3,
+        "Vd": V / den,
+        "kv": 1.0 / den,
+        "ka": (T + P) / den,
+        "Ad": A / T,
+        "hk": H / (1.0 + H * T),
+        "jsk": np.asarray(p["Js"], dtype=float) / (1.0 + H * T),
+        "J": np.asarray(p["J"], dtype=float) * 1.0,
+        "Jy": np.asarray(p["Jy"], dtype=float) * 1.0,
+    }
+    c["nVd"], c["nAd"], c["nJ"], c["nJy"] = -c["Vd"], -c["Ad"], -c["J"], -c["Jy"]
+    c.update(T=float(T), iT=1.0 / T, iT2=1.0 / T**2, iT3=iT3)
+    return c
+
+
+def _as_joint_vector(x: Any, n: int, name: str) -> list[float]:
+    arr = np.asarray(x, dtype=float)
+    if arr.shape != (n,):
+        if arr.ndim == 0 and n == 1:
+            return [float(arr)]
+        raise ValueError(f"{name} must have shape ({n},) (one value per joint), got shape {arr.shape}")
+    return arr.tolist()
+
+
+class AdmittanceController:
+    """Eq. (28) for one robot with ``n_joints`` independent joints.
+
+    Args:
+        params: the limiter parameters (scalars or one value per joint).
+        variant: ``"cP"``, ``"cN"`` or ``"linear"`` (see the module docstring).
+        n_joints: number of joints the controller drives.
+
+    Call :meth:`reset` with the arm at rest, then :meth:`step` once per time step T with the force
+    f_k (Nm) and the desired position p_d,k (rad); it returns the position command q_k (rad). The command
+    sent to a speedJ servo is ``velocity`` = (q_k - q_{k-1}) / T.
+    """
+
+    def __init__(self, params: LimiterParams, variant: str = "cP", n_joints: int = 1) -> None:
+        if not isinstance(params, LimiterParams):
+            raise ValueError(f"params must be a LimiterParams, got {type(params).__name__}")
+        if int(n_joints) != n_joints or n_joints < 1:
+            raise ValueError(f"n_joints must be a positive integer, got {n_joints!r}")
+        self.params = params
+        self.variant = _check_variant(variant)
+        self.n_joints = int(n_joints)
+        c = coefficients(params.arrays(self.n_joints))
+        self.T = c["T"]
+        self._iT, self._iT2, self._iT3 = c["iT"], c["iT2"], c["iT3"]
+        self._coef = [tuple(float(c[name][i]) for name in _COEFF_NAMES) for i in range(self.n_joints)]
+        self.reset(np.zeros(self.n_joints), np.zeros(self.n_joints))
+
+    def reset(self, q0: Any, pd0: Any) -> None:
+        """Start at rest at position ``q0`` (rad) with desired position ``pd0`` (rad), both (n_joints,)."""
+        q = _as_joint_vector(q0, self.n_joints, "q0")
+        pd = _as_joint_vector(pd0, self.n_joints, "pd0")
+        if not all(math.isfinite(x) for x in q + pd):
+            raise ValueError(f"q0 and pd0 must be finite, got q0={q}, pd0={pd}")
+        n = self.n_joints
+        e = [qi - pi for qi, pi in zip(q, pd)]
+        self._state = (q, e, list(e), [0.0] * n, [0.0] * n, [0.0] * n)
+
+    def step(self, f: Any, pd: Any) -> np.ndarray:
+        """One step of eq. (28): force ``f`` (Nm) and desired position ``pd`` (rad) in, q_k (rad) out.
+
+        A NaN or infinite input raises ``ValueError`` and leaves the state as it was.
+        """
+        n = self.n_joints
+        fl = _as_joint_vector(f, n, "f")
+        pl = _as_joint_vector(pd, n, "pd")
+        q1s, e1s, e2s, v1s, a1s, _ = self._state
+        iT, iT2, iT3, T = self._iT, self._iT2, self._iT3, self.T
+        cP = self.variant == "cP"
+        limited = self.variant != "linear"
+        qs, es, vs, as_, js_ = [], [], [], [], []
+        check = 0.0
+        for i in range(n):
+            C1, C2, C3, Vd, nVd, kv, ka, Ad, nAd, hk, jsk, J, nJ, Jy, nJy = self._coef[i]
+            q1, e1, v1, a1, pdi = q1s[i], e1s[i], v1s[i], a1s[i], pl[i]
+            # (28a, 28b): the unlimited jerk j*_k
+            js = (pdi - q1) * iT3 + C1 * e1 - C2 * e2s[i] + C3 * fl[i] - v1 * iT2 - a1 * iT
+            check += js
+            if limited:
+                w = v1 * kv + a1 * ka  # (28e, 28f)
+                aa = a1 * iT  # (28g, 28h)
+                if cP:  # (28i, 28j)
+                    jr = a1 * hk
+                    jb = min(max(-jr - jsk, nJ), nJy)
+                    jt = min(max(jsk - jr, Jy), J)
+                else:
+                    jb, jt = nJ, J
+                lo = max(max(nVd - w, nAd - aa), jb)  # (28k)
+                hi = min(min(Vd - w, Ad - aa), jt)
+                j = max(min(js, hi), lo)  # (28l)
+            else:
+                j = js
+            a = a1 + j * T  # (28m), rearranged
+            v = v1 + a * T
+            q = q1 + v * T
+            qs.append(q)
+            es.append(q - pdi)
+            vs.append(v)
+            as_.append(a)
+            js_.append(j)
+        if not math.isfinite(check):
+            raise ValueError(f"non-finite input: f={fl}, pd={pl} (state unchanged)")
+        self._state = (qs, es, e1s, vs, as_, js_)
+        return np.array(qs)
+
+    @property
+    def position(self) -> np.ndarray:
+        """q_k, the last position command (rad)."""
+        return np.array(self._state[0])
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """v_k = (q_k - q_{k-1}) / T (rad/s): the speedJ command."""
+        return np.array(self._state[3])
+
+    @property
+    def acceleration(self) -> np.ndarray:
+        """a_k (rad/s^2)."""
+        return np.array(self._state[4])
+
+    @property
+    def jerk(self) -> np.ndarray:
+        """j_k (rad/s^3)."""
+        return np.array(self._state[5])
+
+
+class BatchAdmittanceController:
+    """Eq. (28) for ``batch_size`` independent robots at once; arrays of shape (batch_size, n_joints).
+
+    ``params`` is one :class:`LimiterParams` for all robots or a sequence of one per robot (same T).
+    Gives the same numbers, bit for bit, as :class:`AdmittanceController` on each robot.
+    """
+
+    def __init__(
+        self,
+        params: LimiterParams | Sequence[LimiterParams],
+        variant: str = "cP",
+        n_joints: int = 1,
+        batch_size: int = 1,
+    ) -> None:
+        if int(batch_size) != batch_size or batch_size < 1:
+            raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
+        if int(n_joints) != n_joints or n_joints < 1:
+            raise ValueError(f"n_joints must be a positive integer, got {n_joints!r}")
+        self.variant = _check_variant(variant)
+        self.n_joints = int(n_joints)
+        self.batch_size = int(batch_size)
+        self.shape = (self.batch_size, self.n_joints)
+        self.set_params(params)
+        z = np.zeros(self.shape)
+        self.reset(z, z)
+
+    def set_params(self, params: LimiterParams | Sequence[LimiterParams], index: Any = None) -> None:
+        """Set the parameters of all robots, or of the robots ``index`` (an int, slice or index array)."""
+        if index is None:
+            self.params = [params] * self.batch_size if isinstance(params, LimiterParams) else list(params)
+            c = coefficients(stack_params(self.params, self.batch_size, self.n_joints))
+            self._c = c
+            self.T = c["T"]
+            return
+        idx = np.arange(self.batch_size)[index]
+        idx = np.atleast_1d(idx)
+        plist = [params] * len(idx) if isinstance(params, LimiterParams) else list(params)
+        new = coefficients(stack_params(plist, len(idx), self.n_joints))
+        if new["T"] != self.T:
+            raise ValueError(f"all robots of a batch must share T={self.T}, got T={new['T']}")
+        for name in _COEFF_NAMES:
+            self._c[name][idx] = new[name]
+        for i, p in zip(idx, plist):
+            self.params[int(i)] = p
+
+    def _as_batch(self, x: Any, name: str) -> np.ndarray:
+        arr = np.asarray(x, dtype=float)
+        if arr.shape != self.shape:
+            try:
+                arr = np.broadcast_to(arr, self.shape)
+            except ValueError:
+                raise ValueError(f"{name} must have shape {self.shape}, got shape {arr.shape}") from None
+        return arr
+
+    def reset(self, q0: Any, pd0: Any, index: Any = None) -> None:
+        """Put all robots (or the robots ``index``) at rest at ``q0`` with desired position ``pd0`` (rad)."""
+        q = self._as_batch(q0, "q0")
+        pd = self._as_batch(pd0, "pd0")
+        if not (np.isfinite(q).all() and np.isfinite(pd).all()):
+            raise ValueError("q0 and pd0 must be finite")
+        e = q - pd
+        if index is None:
+            z = np.zeros(self.shape)
+            self._state = (q.copy(), e.copy(), e.copy(), z, z.copy(), z.copy())
+            return
+        state = tuple(s.copy() for s in self._state)
+        for s, val in zip(state, (q, e, e, 0.0, 0.0, 0.0)):
+            s[index] = val if np.isscalar(val) else val[index]
+        self._state = state
+
+    def step(self, f: Any, pd: Any) -> np.ndarray:
+        """One step of eq. (28) for every robot; ``f`` (Nm) and ``pd`` (rad) of shape (batch, n_joints).
+
+        A NaN or infinite input anywhere raises ``ValueError`` naming the robots and leaves every state as it was.
+        """
+        f = self._as_batch(f, "f")
+        pd = self._as_batch(pd, "pd")
+        q1, e1, e2, v1, a1, _ = self._state
+        c = self._c
+        T = self.T
+        js = (pd - q1) * c["iT3"]
+        js += c["C1"] * e1
+        js -= c["C2"] * e2
+        js += c["C3"] * f
+        js -= v1 * c["iT2"]
+        js -= a1 * c["iT"]
+        if not math.isfinite(js.sum()):
+            bad = np.flatnonzero(~np.isfinite(js).all(axis=1))
+            raise ValueError(f"non-finite f or pd for robots {bad.tolist()} (state unchanged)")
+        if self.variant == "linear":
+            j = js
+        else:
+            w = v1 * c["kv"]
+            w += a1 * c["ka"]
+            aa = a1 * c["iT"]
+            if self.variant == "cP":
+                jr = a1 * c["hk"]
+                jb = np.minimum(np.maximum(-jr - c["jsk"], c["nJ"]), c["nJy"])
+                jt = np.minimum(np.maximum(c["jsk"] - jr, c["Jy"]), c["J"])
+            else:
+                jb, jt = c["nJ"], c["J"]
+            lo = np.maximum(np.maximum(c["nVd"] - w, c["nAd"] - aa), jb)
+            hi = np.minimum(np.minimum(c["Vd"] - w, c["Ad"] - aa), jt)
+            j = np.maximum(np.minimum(js, hi), lo)
+        a = a1 + j * T
+        v = v1 + a * T
+        q = q1 + v * T
+        self._state = (q, q - pd, e1, v, a, j)
+        return q
+
+    @property
+    def position(self) -> np.ndarray:
+        """q_k (rad), shape (batch, n_joints)."""
+        return self._state[0]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """v_k (rad/s), shape (batch, n_joints)."""
+        return self._state[3]
+
+    @property
+    def acceleration(self) -> np.ndarray:
+        """a_k (rad/s^2), shape (batch, n_joints)."""
+        return self._state[4]
+
+    @property
+    def jerk(self) -> np.ndarray:
+        """j_k (rad/s^3), shape (batch, n_joints)."""
+        return self._state[5]
