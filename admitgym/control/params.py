@@ -28,7 +28,7 @@ from typing import Any, Union
 
 import numpy as np
 
-Value = Union[float, tuple[float, ...]]
+Value = Union[float, tuple[float, ...]]  # noqa: UP007 (runtime alias on Python 3.10)
 
 #: Names of the per-joint symbols, in the order of the paper's Table 1.
 SYMBOLS: tuple[str, ...] = ("M", "B", "K", "V", "A", "J", "P", "H", "Js", "Jy")
@@ -179,8 +179,7 @@ class LimiterParams:
                 )
             if not H[i] >= 1.0 / P[i]:
                 raise ValueError(
-                    f"eq. (32) violated: H >= 1/P needs H >= {1.0 / P[i]:.6g} 1/s, got H={H[i]:g} "
-                    f"(P={P[i]:g}){where}"
+                    f"eq. (32) violated: H >= 1/P needs H >= {1.0 / P[i]:.6g} 1/s, got H={H[i]:g} (P={P[i]:g}){where}"
                 )
 
 

@@ -1,0 +1,322 @@
+"""Limiter profiles: the versioned, human-readable YAML file a user deploys on the robot.
+
+A profile holds everything the runner needs and nothing it has to guess::
+
+    schema_version: 1
+    robot: ur3e
+    variant: cP                 # cP | cN | linear
+    T: 0.002                    # controller time step, s
+    joints: [0]                 # robot joints the controller drives (0 = base)
+    limiter:                    # one value per controlled joint (a scalar is broadcast)
+      M: [0.0625]               # kg m^2
+      B: [0.5]                  # Nm s/rad
+      K: [1.0]                  # Nm/rad
+      V: [1.5]                  # rad/s
+      A: [5.0]                  # rad/s^2
+      J: [300.0]                # rad/s^3
+      P: [0.015]                # s
+      H: [3000.0]               # 1/s
+      Js: [500.0]               # rad/s^3
+      Jy: [30.0]                # rad/s^3
+    dead_zone: [6.0]            # F of eq. (38) per controlled joint, Nm
+    torque_constants: [18, 18, 9.5, 4, 4, 4]   # k_t per robot joint, Nm/A
+    speedj_acceleration: 5.0    # A*, speedJ's acceleration argument, rad/s^2
+    safety:
+      max_overruns: 10          # consecutive 2 ms cycle overruns before the runner stops
+      joint_limits: [[-6.2832, 6.2832], ...]   # rad, per robot joint
+    units: {...}                # optional; if present it must match admitgym.control.UNITS
+    provenance: {...}           # code version, config and its hash, scenario set, seed, date
+    evaluation: {...}           # figures measured when the profile was made
+
+:func:`load` validates all of it and raises :class:`~admitgym.errors.ProfileError` naming the field;
+:func:`save` writes atomically (a temporary file renamed over the target).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from admitgym.control.admittance import VARIANTS
+from admitgym.control.params import SYMBOLS, UNITS, LimiterParams
+from admitgym.errors import ProfileError
+
+SCHEMA_VERSION = 1
+ROBOT_JOINTS = 6
+#: Torque constants of the paper's UR3e, eq. (38), Nm/A.
+PAPER_TORQUE_CONSTANTS = (18.0, 18.0, 9.5, 4.0, 4.0, 4.0)
+#: Position limits of the UR3e, rad (UR3E.md).
+UR3E_JOINT_LIMITS = tuple((-2 * math.pi, 2 * math.pi) for _ in range(ROBOT_JOINTS))
+_TOP_KEYS = {
+    "schema_version", "robot", "variant", "T", "joints", "limiter", "dead_zone", "torque_constants",
+    "speedj_acceleration", "safety", "units", "provenance", "evaluation", "description",
+}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A validated limiter profile (see the module docstring for the file format and units)."""
+
+    params: LimiterParams
+    joints: tuple[int, ...] = (0,)
+    variant: str = "cP"
+    dead_zone: tuple[float, ...] = (6.0,)
+    torque_constants: tuple[float, ...] = PAPER_TORQUE_CONSTANTS
+    speedj_acceleration: float = 5.0
+    max_overruns: int = 10
+    joint_limits: tuple[tuple[float, float], ...] = UR3E_JOINT_LIMITS
+    robot: str = "ur3e"
+    provenance: dict[str, Any] = field(default_factory=dict)
+    evaluation: dict[str, Any] = field(default_factory=dict)
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "joints", tuple(self.joints))
+        object.__setattr__(self, "dead_zone", tuple(float(x) for x in self.dead_zone))
+        object.__setattr__(self, "torque_constants", tuple(float(x) for x in self.torque_constants))
+        object.__setattr__(self, "joint_limits", tuple((float(lo), float(hi)) for lo, hi in self.joint_limits))
+        _check_profile(self)
+        if self.params.n_joints is None:  # store per-joint values, so equal profiles compare equal
+            arr = self.params.arrays(self.n_joints)
+            object.__setattr__(self, "params", self.params.replace(**{s: tuple(arr[s]) for s in SYMBOLS}))
+
+    @property
+    def n_joints(self) -> int:
+        """Number of controlled joints."""
+        return len(self.joints)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The file's content as plain YAML-able data."""
+        per_joint = self.params.arrays(self.n_joints)
+        data: dict[str, Any] = {
+            "schema_version": SCHEMA_VERSION,
+            "robot": self.robot,
+        }
+        if self.description:
+            data["description"] = self.description
+        data.update(
+            {
+                "variant": self.variant,
+                "T": self.params.T,
+                "joints": list(self.joints),
+                "limiter": {s: [float(x) for x in per_joint[s]] for s in SYMBOLS},
+                "dead_zone": [float(x) for x in self.dead_zone],
+                "torque_constants": [float(x) for x in self.torque_constants],
+                "speedj_acceleration": float(self.speedj_acceleration),
+                "safety": {
+                    "max_overruns": int(self.max_overruns),
+                    "joint_limits": [[float(lo), float(hi)] for lo, hi in self.joint_limits],
+                },
+                "units": {**{s: UNITS[s] for s in (*SYMBOLS, "T")}, "dead_zone": "Nm",
+                          "torque_constants": "Nm/A", "speedj_acceleration": "rad/s^2",
+                          "joint_limits": "rad"},
+                "provenance": dict(self.provenance),
+                "evaluation": dict(self.evaluation),
+            }
+        )  # fmt: skip
+        return data
+
+
+def _check_profile(p: Profile) -> None:
+    if p.variant not in VARIANTS:
+        raise ProfileError(f"variant: must be one of {list(VARIANTS)}, got {p.variant!r}")
+    if not p.joints or len(set(p.joints)) != len(p.joints):
+        raise ProfileError(f"joints: must be a non-empty list of distinct joint indices, got {list(p.joints)}")
+    for j in p.joints:
+        if not isinstance(j, int) or not 0 <= j < ROBOT_JOINTS:
+            raise ProfileError(f"joints: index {j!r} is not a UR3e joint (0..{ROBOT_JOINTS - 1})")
+    n = len(p.joints)
+    pn = p.params.n_joints
+    if pn is not None and pn != n:
+        raise ProfileError(f"limiter: parameters given for {pn} joints, but joints lists {n}")
+    if len(p.dead_zone) != n:
+        raise ProfileError(f"dead_zone: needs {n} values (one per controlled joint), got {len(p.dead_zone)}")
+    for x in p.dead_zone:
+        if not (math.isfinite(x) and x >= 0):
+            raise ProfileError(f"dead_zone: values must be finite and >= 0 (Nm), got {list(p.dead_zone)}")
+    if len(p.torque_constants) != ROBOT_JOINTS:
+        raise ProfileError(
+            f"torque_constants: needs {ROBOT_JOINTS} values (Nm/A, one per robot joint), got {len(p.torque_constants)}"
+        )
+    for x in p.torque_constants:
+        if not (math.isfinite(x) and x > 0):
+            raise ProfileError(f"torque_constants: values must be positive (Nm/A), got {list(p.torque_constants)}")
+    a = p.speedj_acceleration
+    if not (math.isfinite(a) and 0 < a <= 40):
+        raise ProfileError(f"speedj_acceleration: must lie in (0, 40] rad/s^2 (speedJ's range), got {a!r}")
+    if not (isinstance(p.max_overruns, int) and p.max_overruns >= 1):
+        raise ProfileError(f"safety.max_overruns: must be a positive integer, got {p.max_overruns!r}")
+    if len(p.joint_limits) != ROBOT_JOINTS:
+        raise ProfileError(f"safety.joint_limits: needs {ROBOT_JOINTS} [lo, hi] pairs, got {len(p.joint_limits)}")
+    for i, (lo, hi) in enumerate(p.joint_limits):
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ProfileError(f"safety.joint_limits: joint {i} needs finite lo < hi (rad), got [{lo}, {hi}]")
+
+
+def _floats(value: Any, name: str) -> tuple[float, ...]:
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return (float(value),)
+    if not isinstance(value, list) or not value:
+        raise ProfileError(f"{name}: must be a number or a non-empty list of numbers, got {value!r}")
+    out = []
+    for x in value:
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            raise ProfileError(f"{name}: every entry must be a number, got {x!r}")
+        if not math.isfinite(float(x)):
+            raise ProfileError(f"{name}: every entry must be finite, got {x!r}")
+        out.append(float(x))
+    return tuple(out)
+
+
+def _number(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
+        raise ProfileError(f"{name}: must be a finite number, got {value!r}")
+    return float(value)
+
+
+def from_dict(data: Any, source: str = "profile") -> Profile:
+    """Validate file content (already parsed) and build a :class:`Profile`; errors name the field."""
+    if not isinstance(data, Mapping):
+        raise ProfileError(f"{source}: a profile is a YAML mapping, got {type(data).__name__}")
+    unknown = sorted(set(data) - _TOP_KEYS)
+    if unknown:
+        raise ProfileError(f"{unknown[0]}: unknown field (known: {sorted(_TOP_KEYS)})")
+    for key in ("schema_version", "limiter", "joints", "T"):
+        if key not in data:
+            raise ProfileError(f"{key}: missing")
+    version = data["schema_version"]
+    if version != SCHEMA_VERSION:
+        raise ProfileError(f"schema_version: this admitgym reads version {SCHEMA_VERSION}, the file says {version!r}")
+    robot = data.get("robot", "ur3e")
+    if robot != "ur3e":
+        raise ProfileError(f"robot: only 'ur3e' is supported, got {robot!r}")
+    joints = data["joints"]
+    if not isinstance(joints, list) or not all(isinstance(j, int) and not isinstance(j, bool) for j in joints):
+        raise ProfileError(f"joints: must be a list of joint indices, got {joints!r}")
+    n = len(joints)
+    lim = data["limiter"]
+    if not isinstance(lim, Mapping):
+        raise ProfileError(f"limiter: must be a mapping of the symbols {list(SYMBOLS)}, got {lim!r}")
+    bad = sorted(set(lim) - set(SYMBOLS))
+    if bad:
+        raise ProfileError(f"limiter.{bad[0]}: unknown symbol (known: {list(SYMBOLS)})")
+    missing = [s for s in SYMBOLS if s not in lim]
+    if missing:
+        raise ProfileError(f"limiter.{missing[0]}: missing")
+    values: dict[str, Any] = {}
+    for s in SYMBOLS:
+        vals = _floats(lim[s], f"limiter.{s}")
+        if len(vals) not in (1, n):
+            raise ProfileError(f"limiter.{s}: needs 1 or {n} values (one per joint in joints), got {len(vals)}")
+        values[s] = vals * n if len(vals) == 1 else vals
+    units = data.get("units")
+    if units is not None:
+        if not isinstance(units, Mapping):
+            raise ProfileError(f"units: must be a mapping, got {units!r}")
+        for s, u in units.items():
+            if s in UNITS and str(u) != UNITS[s]:
+                raise ProfileError(f"units.{s}: admitgym uses {UNITS[s]!r}, the file says {u!r}")
+    T = _number(data["T"], "T")
+    try:
+        params = LimiterParams(T=T, **values)
+    except ValueError as exc:
+        raise ProfileError(f"limiter: {exc}") from None
+    safety = data.get("safety", {}) or {}
+    if not isinstance(safety, Mapping):
+        raise ProfileError(f"safety: must be a mapping, got {safety!r}")
+    unknown_safety = sorted(set(safety) - {"max_overruns", "joint_limits"})
+    if unknown_safety:
+        raise ProfileError(f"safety.{unknown_safety[0]}: unknown field")
+    limits = safety.get("joint_limits", [list(x) for x in UR3E_JOINT_LIMITS])
+    if not isinstance(limits, list) or not all(isinstance(x, list) and len(x) == 2 for x in limits):
+        raise ProfileError(f"safety.joint_limits: must be a list of [lo, hi] pairs, got {limits!r}")
+    max_overruns = safety.get("max_overruns", 10)
+    if isinstance(max_overruns, bool) or not isinstance(max_overruns, int):
+        raise ProfileError(f"safety.max_overruns: must be a positive integer, got {max_overruns!r}")
+    dead_zone = _floats(data.get("dead_zone", [0.0] * n), "dead_zone")
+    for key in ("provenance", "evaluation"):
+        if not isinstance(data.get(key, {}) or {}, Mapping):
+            raise ProfileError(f"{key}: must be a mapping")
+    return Profile(
+        params=params,
+        joints=tuple(joints),
+        variant=str(data.get("variant", "cP")),
+        dead_zone=dead_zone,
+        torque_constants=_floats(data.get("torque_constants", list(PAPER_TORQUE_CONSTANTS)), "torque_constants"),
+        speedj_acceleration=_number(data.get("speedj_acceleration", 5.0), "speedj_acceleration"),
+        max_overruns=max_overruns,
+        joint_limits=tuple((_number(lo, "safety.joint_limits"), _number(hi, "safety.joint_limits"))
+                           for lo, hi in limits),
+        robot=robot,
+        provenance=dict(data.get("provenance", {}) or {}),
+        evaluation=dict(data.get("evaluation", {}) or {}),
+        description=str(data.get("description", "")),
+    )  # fmt: skip
+
+
+def load(path: str | os.PathLike[str]) -> Profile:
+    """Read and validate a profile file; a bad file raises ``ProfileError`` naming the field and the problem."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ProfileError(f"{path}: no such profile file") from None
+    except OSError as exc:
+        raise ProfileError(f"{path}: cannot read ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ProfileError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    try:
+        return from_dict(data, source=str(path))
+    except ProfileError as exc:
+        raise ProfileError(f"{path}: {exc}") from None
+
+
+def dumps(profile: Profile) -> str:
+    """The profile as YAML text, with a header comment."""
+    header = (
+        "# admitgym limiter profile: eq. (28) parameters per controlled joint, for `admitgym run`.\n"
+        "# Units are listed under `units`. Validate with `admitgym evaluate --profile THIS_FILE`.\n"
+    )
+    return header + yaml.safe_dump(profile.to_dict(), sort_keys=False, default_flow_style=None, width=100)
+
+
+def save(profile: Profile, path: str | os.PathLike[str]) -> Path:
+    """Write ``profile`` to ``path`` atomically: an interrupted write leaves any earlier file intact."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = dumps(profile)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+def paper_profile(joints: tuple[int, ...] = (0,), dead_zone: tuple[float, ...] | None = None) -> Profile:
+    """Table 1 of the paper for the given joints (dead zone F = 6 Nm per joint by default, Experiment II)."""
+    n = len(joints)
+    return Profile(
+        params=LimiterParams.paper(),
+        joints=tuple(joints),
+        dead_zone=tuple(dead_zone) if dead_zone is not None else (6.0,) * n,
+        description="The paper's Table 1 (hand-tuned), T = 2 ms, A* = 5 rad/s^2, F = 6 Nm (Experiment II).",
+        provenance={"source": "paper Table 1 and section 4.3 (Experiment II)"},
+    )
