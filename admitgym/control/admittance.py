@@ -73,6 +73,8 @@ def coefficients(p: dict[str, Any]) -> dict[str, Any]:
 
 
 def _as_joint_vector(x: Any, n: int, name: str) -> list[float]:
+    if type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64:
+        return x.tolist()
     arr = np.asarray(x, dtype=float)
     if arr.shape != (n,):
         if arr.ndim == 0 and n == 1:
@@ -134,24 +136,33 @@ class AdmittanceController:
         check = 0.0
         for i in range(n):
             C1, C2, C3, Vd, nVd, kv, ka, Ad, nAd, hk, jsk, J, nJ, Jy, nJy = self._coef[i]
-            q1, e1, v1, a1, pdi = q1s[i], e1s[i], v1s[i], a1s[i], pl[i]
+            q1, v1, a1, pdi = q1s[i], v1s[i], a1s[i], pl[i]
             # (28a, 28b): the unlimited jerk j*_k
-            js = (pdi - q1) * iT3 + C1 * e1 - C2 * e2s[i] + C3 * fl[i] - v1 * iT2 - a1 * iT
-            check += js
+            j = (pdi - q1) * iT3 + C1 * e1s[i] - C2 * e2s[i] + C3 * fl[i] - v1 * iT2 - a1 * iT
+            check += j
             if limited:
                 w = v1 * kv + a1 * ka  # (28e, 28f)
                 aa = a1 * iT  # (28g, 28h)
-                if cP:  # (28i, 28j)
+                if cP:  # (28i, 28j): proj onto [-J, -Jy] and [Jy, J]
                     jr = a1 * hk
-                    jb = min(max(-jr - jsk, nJ), nJy)
-                    jt = min(max(jsk - jr, Jy), J)
+                    jb = -jr - jsk
+                    jb = nJ if nJ > jb else jb
+                    jb = nJy if nJy < jb else jb
+                    jt = jsk - jr
+                    jt = Jy if Jy > jt else jt
+                    jt = J if J < jt else jt
                 else:
                     jb, jt = nJ, J
-                lo = max(max(nVd - w, nAd - aa), jb)  # (28k)
-                hi = min(min(Vd - w, Ad - aa), jt)
-                j = max(min(js, hi), lo)  # (28l)
-            else:
-                j = js
+                lo = nVd - w  # (28k)
+                x = nAd - aa
+                lo = x if x > lo else lo
+                lo = jb if jb > lo else lo
+                hi = Vd - w
+                x = Ad - aa
+                hi = x if x < hi else hi
+                hi = jt if jt < hi else hi
+                j = hi if hi < j else j  # (28l)
+                j = lo if lo > j else j
             a = a1 + j * T  # (28m), rearranged
             v = v1 + a * T
             q = q1 + v * T

@@ -1,0 +1,53 @@
+"""Hypothesis strategies shared by the controller tests: valid parameter sets and force sequences."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import strategies as st
+
+from admitgym.control.params import LimiterParams
+
+T = 0.002
+
+
+@st.composite
+def valid_params(draw, T: float = T) -> LimiterParams:
+    """A random parameter set satisfying every condition: positivity, Jy < J < Js, eq. (32)."""
+    logu = lambda lo, hi: 10 ** draw(st.floats(np.log10(lo), np.log10(hi)))  # noqa: E731
+    M = logu(1e-3, 1.0)
+    B = logu(1e-2, 10.0)
+    K = draw(st.sampled_from([0.0, logu(1e-2, 100.0)]))
+    V = logu(0.1, 3.0)
+    A = logu(0.5, 40.0)
+    J = logu(20.0, 5000.0)
+    Jy = J * draw(st.floats(0.01, 0.95))
+    Js = J * draw(st.floats(1.05, 10.0))
+    P = max(A / J - T, 1e-4) * draw(st.floats(1.0, 5.0))
+    H = (1.0 / P) * draw(st.floats(1.0, 200.0))
+    return LimiterParams(M=M, B=B, K=K, V=V, A=A, J=J, P=P, H=H, Js=Js, Jy=Jy, T=T)
+
+
+@st.composite
+def force_sequences(draw, max_len: int = 10_000) -> np.ndarray:
+    """Force sequences (Nm) mixing steps, ramps, sign flips and noise, built from a drawn seed."""
+    n = min(max_len, draw(st.sampled_from([100, 1000, 10_000])) + draw(st.integers(0, 50)))
+    seed = draw(st.integers(0, 2**32 - 1))
+    scale = 10 ** draw(st.floats(-2, 3))
+    kind = draw(st.sampled_from(["steps", "ramps", "flips", "noise", "mixed"]))
+    rng = np.random.default_rng(seed)
+    k = np.arange(n)
+    if kind == "steps":
+        edges = np.sort(rng.integers(0, n, size=rng.integers(1, 8)))
+        f = np.zeros(n)
+        for e in edges:
+            f[e:] += rng.normal() * scale
+    elif kind == "ramps":
+        f = np.cumsum(rng.normal(size=n)) * scale / np.sqrt(n)
+    elif kind == "flips":
+        period = rng.integers(2, 400)
+        f = scale * np.where((k // period) % 2 == 0, 1.0, -1.0)
+    elif kind == "noise":
+        f = rng.normal(size=n) * scale
+    else:
+        f = scale * (np.sin(k * rng.uniform(0.001, 1.0)) + np.sign(np.sin(k * 0.01)) + 0.3 * rng.normal(size=n))
+    return f
