@@ -44,9 +44,8 @@ def main() -> None:
         f6 = rng.normal(0, 20, 6)
         ref6 = per_call_us(lambda r6=r6, f6=f6: r6.step(f6, np.zeros(6)), 4000, args.repeat)
         rows.append((f"{variant} batch 1024 x 6, per robot", batch, ref6))
-    print(
-        f"admitgym controller benchmark on {platform.machine()} / Python {platform.python_version()}, numpy {np.__version__}"
-    )
+    where = f"{platform.machine()} / Python {platform.python_version()}, numpy {np.__version__}"
+    print(f"admitgym controller benchmark on {where}")
     print(f"{'case':34s} {'admitgym us':>12s} {'reference us':>13s} {'speed-up':>9s}")
     for name, ours, ref in rows:
         print(f"{name:34s} {ours:12.3f} {ref:13.3f} {ref / ours:8.1f}x")

@@ -93,7 +93,7 @@ def test_large_force_activates_jerk_then_acceleration_then_velocity_limits(varia
     for _ in range(1500):
         c.step([100.0], [0.0])
         v, a, j = c.velocity[0], c.acceleration[0], c.jerk[0]
-        Vb, Vt, Ab, At, Jb, Jt = bounds(P0, v1, a1, variant)
+        _, Vt, _, At, _, Jt = bounds(P0, v1, a1, variant)
         hi = min(Vt, At, Jt)
         assert j == pytest.approx(hi, rel=1e-9, abs=1e-6)  # the output sits on the upper bound (28l)
         active.append("V" if hi == Vt else "A" if hi == At else ("Jy" if Jt == P0.Jy else "J"))
