@@ -1,0 +1,169 @@
+"""The UR3e MJCF, built from the published DH parameters (UR3E.md), and the scene around it.
+
+Kinematics and masses: Universal Robots, "DH parameters for calculations of kinematics and dynamics" (UR3e).
+Each joint i rotates about the z axis of DH frame i-1; DH frame i sits at (a_i, 0, d_i) in the joint's rotating
+frame, turned by alpha_i about x. The link's centre of mass is given in DH frame i.
+
+Inertia tensors: UR publishes none. The model uses the cylinder approximation that UR3E.md allows: each link
+is a solid cylinder of its published mass, radius ``LINK_RADIUS[i]``, along the segment from its joint to the
+next frame (length at least 0.08 m), centred on the published centre of mass. The ROS 2 measured tensors are
+expressed in URDF frames that differ from the DH frames; they are not used. The reflected rotor inertia
+(``armature``) dominates the joint inertia of a geared arm and is a parameter; its defaults are estimates
+(unverified; see docs/twin.md).
+
+Collision: only the end-effector sphere collides, and only with the pole (contype/conaffinity), so that
+MuJoCo spends no time on self-collision of links the servo holds apart.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+
+#: (a [m], d [m], alpha [rad]) per joint, UR3e.
+DH_A = (0.0, -0.24355, -0.2132, 0.0, 0.0, 0.0)
+DH_D = (0.15185, 0.0, 0.0, 0.13105, 0.08535, 0.0921)
+DH_ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
+LINK_MASS = (1.98, 3.4445, 1.437, 0.871, 0.805, 0.261)
+LINK_COM = ((0, -0.02, 0), (0.13, 0, 0.1157), (0.05, 0, 0.0238), (0, 0, 0.01), (0, 0, 0.01), (0, 0, -0.02))
+LINK_RADIUS = (0.06, 0.054, 0.045, 0.04, 0.04, 0.04)
+
+#: Joint torque caps by joint size (2, 2, 1, 0, 0, 0), Nm (UR's figures as quoted in 2020).
+TORQUE_LIMITS = (56.0, 56.0, 28.0, 12.0, 12.0, 12.0)
+#: Reflected rotor inertia, kg m^2 (estimates: rotor inertia times the square of a ~100:1 gear ratio).
+ARMATURE = (0.4, 0.4, 0.15, 0.04, 0.04, 0.04)
+JOINT_NAMES = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
+#: The flange sphere that touches the pole and where the hand grasps, m.
+EE_RADIUS = 0.03
+
+DEFAULTS: dict[str, Any] = {
+    "timestep": 0.0005,
+    "armature": ARMATURE,
+    "damping": (0.0,) * 6,
+    "frictionloss": (0.0,) * 6,
+    "torque_limits": TORQUE_LIMITS,
+    "payload": 0.0,  # kg at the flange
+    "pole": True,
+    "pole_pos": (0.3, -0.2),  # (x, y) of the pole axis in the base frame, m
+    "pole_radius": 0.0125,  # 25 mm aluminium rod
+    "pole_solref": (-1.0e5, -50.0),  # MuJoCo direct form, per unit effective mass (see world.py)
+    "gravity": True,
+}
+
+
+def _rot_x(alpha: float) -> np.ndarray:
+    c, s = math.cos(alpha), math.sin(alpha)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _quat_x(alpha: float) -> str:
+    return f"{math.cos(alpha / 2):.12g} {math.sin(alpha / 2):.12g} 0 0"
+
+
+def _fmt(v: Any) -> str:
+    return " ".join(f"{float(x):.12g}" for x in np.ravel(v))
+
+
+def _cylinder_inertia(mass: float, radius: float, axis: np.ndarray, length: float) -> np.ndarray:
+    """Full inertia tensor (about the centre of mass) of a solid cylinder along ``axis``."""
+    axis = axis / np.linalg.norm(axis)
+    i_ax = 0.5 * mass * radius**2
+    i_tr = mass * (3 * radius**2 + length**2) / 12.0
+    return i_tr * np.eye(3) + (i_ax - i_tr) * np.outer(axis, axis)
+
+
+def _vec6(name: str, value: Any) -> tuple[float, ...]:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (6,))
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return tuple(float(x) for x in arr)
+
+
+def build_mjcf(**overrides: Any) -> str:
+    """The MJCF text of the scene: floor, UR3e with a flange sphere, optionally the pole. See ``DEFAULTS``."""
+    unknown = set(overrides) - set(DEFAULTS)
+    if unknown:
+        raise ValueError(f"unknown model option(s) {sorted(unknown)}; known: {sorted(DEFAULTS)}")
+    o = {**DEFAULTS, **overrides}
+    arm = _vec6("armature", o["armature"])
+    damp = _vec6("damping", o["damping"])
+    fric = _vec6("frictionloss", o["frictionloss"])
+    tau = _vec6("torque_limits", o["torque_limits"])
+    payload = float(o["payload"])
+    body_xml = []
+    close = []
+    for i in range(6):
+        a, d, al = DH_A[i], DH_D[i], DH_ALPHA[i]
+        R = _rot_x(al)
+        p = np.array([a, 0.0, d])
+        com = p + R @ np.asarray(LINK_COM[i], dtype=float)
+        seg = p if np.linalg.norm(p) > 1e-9 else np.array([0.0, 0.0, 0.05])
+        length = max(float(np.linalg.norm(seg)), 0.08)
+        inertia = _cylinder_inertia(LINK_MASS[i], LINK_RADIUS[i], seg, length)
+        full = (inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2])
+        indent = "  " * (i + 2)
+        pos = "0 0 0" if i == 0 else f"{_fmt([DH_A[i - 1], 0, DH_D[i - 1]])}"
+        quat = "1 0 0 0" if i == 0 else _quat_x(DH_ALPHA[i - 1])
+        r = LINK_RADIUS[i] * 0.8
+        body_xml.append(
+            f'{indent}<body name="link{i}" pos="{pos}" quat="{quat}" gravcomp="1">\n'
+            f'{indent}  <joint name="{JOINT_NAMES[i]}" axis="0 0 1" range="{-2 * math.pi} {2 * math.pi}" '
+            f'armature="{arm[i]:.9g}" damping="{damp[i]:.9g}" frictionloss="{fric[i]:.9g}" '
+            f'actuatorfrcrange="{-tau[i]:.9g} {tau[i]:.9g}" actuatorgravcomp="true"/>\n'
+            f'{indent}  <inertial pos="{_fmt(com)}" mass="{LINK_MASS[i]}" fullinertia="{_fmt(full)}"/>\n'
+            f'{indent}  <geom type="capsule" fromto="0 0 0 {_fmt(seg)}" size="{r:.4g}" class="link"/>'
+        )
+        close.append(f"{indent}</body>")
+    indent = "  " * 8
+    ee_mass = 0.01 + payload
+    body_xml.append(
+        f'{indent}<body name="ee" pos="{_fmt([DH_A[5], 0, DH_D[5]])}" quat="{_quat_x(DH_ALPHA[5])}" gravcomp="1">\n'
+        f'{indent}  <inertial pos="0 0 0.03" mass="{ee_mass:.9g}" diaginertia="1e-5 1e-5 1e-5"/>\n'
+        f'{indent}  <geom name="ee" type="sphere" pos="0 0 0.03" size="{EE_RADIUS}" contype="1" '
+        f'conaffinity="0" condim="1" rgba="0.9 0.5 0.1 1"/>\n'
+        f'{indent}  <site name="ee" pos="0 0 0.03"/>\n'
+        f"{indent}</body>"
+    )
+    pole = ""
+    if o["pole"]:
+        px, py = (float(x) for x in o["pole_pos"])
+        pole = (
+            f'    <geom name="pole" type="capsule" fromto="{px} {py} 0 {px} {py} 0.6" '
+            f'size="{float(o["pole_radius"])}" contype="0" conaffinity="1" condim="1" '
+            f'solref="{_fmt(o["pole_solref"])}" solimp="0.99 0.99 0.001 0.5 2" rgba="0.75 0.75 0.8 1"/>\n'
+        )
+    actuators = "\n".join(
+        f'    <general name="servo{i}" joint="{JOINT_NAMES[i]}" gaintype="fixed" gainprm="1" '
+        f'biastype="affine" biasprm="0 -1 -0.1"/>'
+        for i in range(6)
+    )
+    grav = "0 0 -9.81" if o["gravity"] else "0 0 0"
+    return f"""<mujoco model="ur3e_twin">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{float(o["timestep"]):.9g}" integrator="implicitfast" gravity="{grav}">
+    <flag energy="disable"/>
+  </option>
+  <default>
+    <default class="link"><geom contype="0" conaffinity="0" rgba="0.6 0.65 0.7 1" density="0"/></default>
+  </default>
+  <worldbody>
+    <light pos="0 0 2" dir="0 0 -1"/>
+    <geom name="floor" type="plane" size="1 1 0.01" contype="0" conaffinity="0" rgba="0.3 0.3 0.3 1"/>
+{pole}    <body name="base">
+{chr(10).join(body_xml)}
+{chr(10).join(reversed(close))}
+    </body>
+  </worldbody>
+  <actuator>
+{actuators}
+  </actuator>
+</mujoco>
+"""
+
+
+def load_model(**overrides: Any) -> mujoco.MjModel:
+    """The ``mujoco.MjModel`` of the scene (default: UR3e, floor and pole). Options: see ``DEFAULTS``."""
+    return mujoco.MjModel.from_xml_string(build_mjcf(**overrides))

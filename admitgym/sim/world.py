@@ -1,0 +1,141 @@
+"""The world around the arm: the aluminium pole fixed to the base, and the hand.
+
+Pole. A vertical capsule (``pole_radius``) placed so that the end-effector sphere touches it when joint 0 is at
+``contact_angle`` (the other joints at q0), on the side the arm moves towards. Its contact stiffness
+(N/m) and damping (N s/m) are set through MuJoCo's direct solref form. MuJoCo's soft contact scales the
+direct-form numbers by the regularisation of the solver, so the physical static stiffness is
+ratio * (-solref[0]); :func:`place_pole` measures that ratio at the contact pose with a two-point static
+solve (two ``mj_forward`` calls: the contact force is affine in the load, equilibrium is force = load) and
+sets solref = (-k / ratio, -c / ratio). The damping is assumed to scale by the same ratio.
+
+Hand. A spring-damper between a scripted anchor and the end-effector sphere, applied as a Cartesian force
+(``xfrc_applied``) once per 2 ms tick (zero-order hold over the physics substeps; a hand's bandwidth is far below
+250 Hz). Paths: ``push_hold_release`` (Experiment I: the anchor moves along the +q0 tangent at ``push_speed``
+from ``t_attach`` to ``t_push_end`` (period A), then grasps the end effector where it is with the grasp
+stiffness until ``t_hold_end`` (period B), then lets go), ``circle`` (Experiment III: the anchor runs a
+horizontal circle of ``circle_radius`` through the initial end-effector position, one lap per
+``circle_period``, from ``t_attach`` on).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from admitgym.sim.model import EE_RADIUS
+
+#: solimp of the pole contact (dmin = dmax: constant impedance, so the stiffness is linear).
+POLE_SOLIMP = (0.99, 0.99, 0.001, 0.5, 2.0)
+
+
+def ee_point(m: mujoco.MjModel, d: mujoco.MjData, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """End-effector sphere centre and the Jacobian column of joint 0 (m/rad) at q (uses d as scratch)."""
+    d.qpos[:] = q
+    d.qvel[:] = 0
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+    jp = np.zeros((3, m.nv))
+    mujoco.mj_jacSite(m, d, jp, None, 0)
+    return d.site_xpos[0].copy(), jp[:, 0].copy()
+
+
+def place_pole(m: mujoco.MjModel, q0: np.ndarray, cfg: dict[str, Any]) -> dict[str, float]:
+    """Move the pole geom of ``m`` and set its solref from ``cfg['world']``; returns what was set."""
+    w = cfg["world"]
+    gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "pole")
+    d = mujoco.MjData(m)
+    qc = np.array(q0, dtype=float)
+    side = -1.0 if w["contact_angle"] <= q0[0] else 1.0
+    qc[0] = w["contact_angle"]
+    p, col = ee_point(m, d, qc)
+    tangent = col / np.linalg.norm(col)
+    radius = w["pole_radius"]
+    centre = p + side * tangent * (EE_RADIUS + radius)
+    half = 0.3
+    m.geom_pos[gid] = (centre[0], centre[1], half)
+    m.geom_size[gid, :2] = (radius, half)
+    m.geom_solimp[gid] = POLE_SOLIMP
+    m.geom_solref[gid] = (-1.0e4, -1.0)
+    # two-point static solve at a small penetration r0
+    r0 = 1e-4
+    qp = qc.copy()
+    qp[0] += side * r0 / np.linalg.norm(col)
+    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "ee")
+    forces = []
+    for load in (0.0, 10.0):
+        d.qpos[:] = qp
+        d.qvel[:] = 0
+        d.ctrl[:] = 0
+        saved = m.actuator_gainprm[:, 0].copy(), m.actuator_biasprm[:, :3].copy()
+        m.actuator_gainprm[:, 0] = 0
+        m.actuator_biasprm[:, :3] = 0
+        d.xfrc_applied[:] = 0
+        d.xfrc_applied[bid, :3] = side * tangent * load
+        mujoco.mj_forward(m, d)
+        m.actuator_gainprm[:, 0], m.actuator_biasprm[:, :3] = saved
+        f6 = np.zeros(6)
+        fn = 0.0
+        for i in range(d.ncon):
+            mujoco.mj_contactForce(m, d, i, f6)
+            fn += f6[0]
+        forces.append(fn)
+    slope = (forces[1] - forces[0]) / 10.0
+    if d.ncon == 0 or not 0 <= slope < 1 or forces[0] <= 0:
+        raise RuntimeError("pole calibration failed: the end effector does not touch the pole at contact_angle")
+    load = forces[0] / (1.0 - slope)
+    ratio = load / r0 / 1.0e4
+    m.geom_solref[gid] = (-w["pole_stiffness"] / ratio, -w["pole_damping"] / ratio)
+    return {"pole_x": float(centre[0]), "pole_y": float(centre[1]), "solref_ratio": float(ratio)}
+
+
+class Hand:
+    """The scripted hand of ``cfg['world']['hand']``: call :meth:`force` once per tick."""
+
+    def __init__(self, h: dict[str, Any], p0: np.ndarray, tangent: np.ndarray) -> None:
+        self.h = h
+        self.path = h["path"]
+        self.p0 = np.array(p0, dtype=float)
+        self.tangent = tangent / np.linalg.norm(tangent)
+        self._grasp: np.ndarray | None = None
+        self.anchor = self.p0.copy()
+        self.attached = False
+
+    def reset(self, p0: np.ndarray) -> None:
+        self.p0 = np.array(p0, dtype=float)
+        self._grasp = None
+        self.anchor = self.p0.copy()
+        self.attached = False
+
+    def force(self, t: float, p: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The hand's force on the end effector (N, world frame) at time t, sphere centre p, velocity v."""
+        h = self.h
+        if self.path == "none" or t < h["t_attach"]:
+            self.attached = False
+            return np.zeros(3)
+        s = t - h["t_attach"]
+        if self.path == "push_hold_release":
+            if t < h["t_push_end"]:
+                u = h["push_speed"]
+                self.anchor = self.p0 + self.tangent * (u * s)
+                va = self.tangent * u
+                k, c = h["stiffness"], h["damping"]
+            elif t < h["t_hold_end"]:
+                if self._grasp is None:
+                    self._grasp = p.copy()
+                self.anchor = self._grasp
+                va = np.zeros(3)
+                k, c = h["grasp_stiffness"], h["grasp_damping"]
+            else:
+                self.attached = False
+                return np.zeros(3)
+        else:  # circle in the horizontal plane through p0, centre at p0 - R x
+            R, w = h["circle_radius"], 2.0 * math.pi / h["circle_period"]
+            th = w * s
+            self.anchor = self.p0 + R * np.array([math.cos(th) - 1.0, math.sin(th), 0.0])
+            va = R * w * np.array([-math.sin(th), math.cos(th), 0.0])
+            k, c = h["stiffness"], h["damping"]
+        self.attached = True
+        return k * (self.anchor - p) + c * (va - v)
