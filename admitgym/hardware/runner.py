@@ -99,6 +99,7 @@ class RunResult:
     cycles: int = 0
     overruns: int = 0
     work_us: list[float] = field(default_factory=list)  # the runner's own work per cycle
+    work_cpu_us: list[float] = field(default_factory=list)  # the same as CPU time of this thread
     busy_us: list[float] = field(default_factory=list)  # work plus the ur_rtde calls, per cycle
     raw_torque: list[list[float]] = field(default_factory=list)  # -k_t c + f_g per cycle, controlled joints
     stop_s: float = 0.0
@@ -127,6 +128,7 @@ class RunResult:
             f"runner work per cycle (us): p50 {pct(self.work_us, 50):.1f}, p99.9 {pct(self.work_us, 99.9):.1f}, "
             f"max {max(self.work_us, default=float('nan')):.1f} "
             f"({pct(self.work_us, 99.9) / (PERIOD_S * 1e6) * 100:.2f} % of the 2 ms cycle at p99.9); "
+            f"as CPU time p50 {pct(self.work_cpu_us, 50):.1f}, p99.9 {pct(self.work_cpu_us, 99.9):.1f}; "
             f"with the ur_rtde calls p99.9 {pct(self.busy_us, 99.9):.1f}",
         ]
         return "\n".join(lines)
@@ -188,7 +190,7 @@ class Runner:
         """The cycles; returns whether the state stream is still alive (the stop may then block on it)."""
         rb, joints, est, ctrl, log = self.robot, self.joints, self.estimator, self.controller, self.log
         n = len(joints)
-        perf = time.perf_counter
+        perf, cpu = time.perf_counter, time.thread_time
         q = list(rb.actual_q())
         if not all(math.isfinite(x) for x in q):
             self._fault(res, "non_finite", f"non-finite joint angles at start: {q}")
@@ -223,6 +225,7 @@ class Runner:
                 self._fault(res, "connection_lost", f"reading the robot state failed: {exc}")
                 return False
             w0 = perf()
+            u0 = cpu()
             if bits & SAFETY_ESTOP_BITS:
                 self._fault(res, "emergency_stop", f"the robot reports an emergency stop (safety bits {bits:#x})")
                 return True
@@ -265,12 +268,14 @@ class Runner:
                 vm = v_max[i]
                 v6[j] = vm if v > vm else (-vm if v < -vm else v)
             work_a = perf() - w0
+            cpu_a = cpu() - u0
             try:
                 ok = rb.speed_j(v6, accel, PERIOD_S)
             except RuntimeError as exc:
                 self._fault(res, "connection_lost", f"speedJ failed: {exc}")
                 return False
             w1 = perf()
+            u1 = cpu()
             if not ok:
                 self._fault(res, "speedj_refused", "the robot refused speedJ (control script not running)")
                 return True
@@ -296,7 +301,8 @@ class Runner:
             work_us = (perf() - w1 + work_a) * 1e6
             log.write([k, t, ts, *q, *cur, *f, *pd, *qk, *vk, *a_k, *j_k, *(v6[j] for j in joints), work_us,
                        int(over)])  # fmt: skip
-            res.work_us.append((perf() - w1 + work_a) * 1e6)
+            res.work_us.append(work_us)
+            res.work_cpu_us.append((cpu() - u1 + cpu_a) * 1e6)
             res.busy_us.append((perf() - c0) * 1e6)
             res.cycles = k = k + 1
             rb.wait_period(t_cycle)

@@ -1,0 +1,62 @@
+"""``admitgym identify``: the paper's preliminary experiment (Fig. 6) on one joint; a twin calibration file."""
+
+from __future__ import annotations
+
+import argparse
+
+COMMAND = "identify"
+HELP = "estimate the speedJ dead time and servo bandwidth of a robot joint (Fig. 6); write a calibration"
+DESCRIPTION = """\
+Send a speedJ step (up and down) and a sine on one joint with the given A*, record the target velocity v_r
+(getTargetQd) and the actual velocity, estimate the dead time between the command and v_r and the bandwidth of
+the servo from v_r to the actual velocity, and write a twin calibration file (servo.dead_time,
+servo.bandwidth_hz, servo.accel_limit) that reproduce, train and evaluate accept with --calibration.
+The joint moves by about step*0.5 s each way: keep the arm clear.
+"""
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot", required=True, metavar="HOST")
+    parser.add_argument("--joint", required=True, type=int, metavar="N")
+    parser.add_argument("--out", metavar="PATH.yaml", help="calibration file to write (default: print it)")
+    parser.add_argument("--accel", type=float, default=5.0, help="speedJ acceleration A* (rad/s^2, default 5)")
+    parser.add_argument("--step", type=float, default=0.1, help="step velocity (rad/s, default 0.1)")
+    parser.add_argument("--sine-amp", type=float, default=0.1, help="sine amplitude (rad/s, default 0.1)")
+    parser.add_argument("--sine-hz", type=float, default=1.0, help="sine frequency (Hz, default 1)")
+    parser.add_argument("--connect-timeout", type=float, default=2.0, metavar="S")
+
+
+def run(args: argparse.Namespace) -> int:
+    import os
+    import sys
+    import tempfile
+
+    from admitgym.errors import AdmitgymError, ConfigError
+    from admitgym.hardware.identify import calibration_yaml, identify
+    from admitgym.hardware.robot import URRobot
+
+    if not 0 <= args.joint <= 5:
+        raise ConfigError(f"--joint {args.joint}: robot joints are 0..5")
+    if not 0 < args.accel <= 40:
+        raise ConfigError("--accel must lie in (0, 40] rad/s^2 (speedJ's range)")
+    if not 0 < abs(args.step) <= 0.5 or not 0 < abs(args.sine_amp) <= 0.5 or not 0 < args.sine_hz <= 10:
+        raise ConfigError("--step and --sine-amp in (0, 0.5] rad/s, --sine-hz in (0, 10]")
+    robot = URRobot(args.robot, deadline_s=args.connect_timeout + 5.0, probe_timeout_s=args.connect_timeout)
+    try:
+        result = identify(robot, args.joint, args.accel, args.step, args.sine_amp, args.sine_hz)
+    except RuntimeError as exc:
+        raise AdmitgymError(f"identification failed: {exc}") from None
+    finally:
+        robot.stop()
+    text = calibration_yaml(result, args.joint, args.robot)
+    print(f"dead time {result['dead_time'] * 1e3:.2f} ms ({result['dead_time_cycles']:.2f} cycles), "
+          f"servo bandwidth {result['bandwidth_hz']:.1f} Hz", file=sys.stderr)  # fmt: skip
+    if args.out:
+        d = os.path.dirname(os.path.abspath(args.out))
+        fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, args.out)
+    else:
+        print(text, end="")
+    return 0

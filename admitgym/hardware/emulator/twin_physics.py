@@ -1,0 +1,54 @@
+"""The emulator's ``twin`` physics: speedJ commands drive the MuJoCo twin (imported only in this mode).
+
+actual_q and actual_qd come from MuJoCo, target_qd is the servo's v_r after the dead time and the A* ramp,
+actual_current is the motor torque over the torque constant (with the scenario's noise). ``--scenario
+contact`` puts the pole of Experiment II there; ``--set KEY=VALUE`` are the twin's dotted scenario keys.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from admitgym.errors import ConfigError
+
+
+class TwinPhysics:
+    """The physics interface of :mod:`admitgym.hardware.emulator.physics` over :class:`admitgym.sim.twin.Twin`."""
+
+    def __init__(self, scenario: str, settings: Mapping[str, Any]) -> None:
+        try:
+            from admitgym.sim.scenario import load_scenario, make_scenario
+            from admitgym.sim.servo import ACCEL_RANGE
+            from admitgym.sim.twin import Twin
+        except ImportError as exc:  # pragma: no cover - the twin ships with the package
+            raise ConfigError(f"--physics twin needs the MuJoCo twin ({exc})") from None
+        overrides = {k: (str(v) if not isinstance(v, str) else v) for k, v in settings.items()}
+        sc = make_scenario().with_overrides(overrides) if scenario == "none" else load_scenario(scenario, overrides)
+        self.twin = Twin(sc)
+        self.accel_range = ACCEL_RANGE
+        self.in_contact = False
+        self._read()
+
+    def reset(self, q0=None) -> None:
+        self.twin.reset(q0)
+        self._read()
+
+    def _read(self) -> None:
+        t = self.twin
+        self.q = t.q.tolist()
+        self.qd = t.qd.tolist()
+        self.target_q = t.target_q.tolist()
+        self.target_qd = t.target_qd.tolist()
+        self.current = t.current.tolist()
+        self.motor_torque = t.motor_torque.tolist()
+        self.in_contact = bool(t.in_contact)
+
+    def tick(self, v_cmd, accel: float) -> None:
+        lo, hi = self.accel_range
+        a = min(max(float(accel), lo), hi) if accel > 0 else hi
+        self.twin.tick(v_cmd, a)
+        self._read()
+
+    def brake(self, decel: float) -> None:
+        self.tick([0.0] * 6, decel)

@@ -1,0 +1,160 @@
+"""The preliminary experiment of the paper's Fig. 6: a speedJ step and a sine on one joint with a given A*;
+the dead time and the servo bandwidth estimated from target (v_r, getTargetQd) and actual joint velocities.
+
+The dead time is measured on the controller's clock (``getTimestamp``): each step edge is sent right after a
+state with timestamp t_c; the ramp of v_r that follows (slope A*) is fitted by a line and extrapolated back to
+the level before the edge, at t_0; the dead time is t_0 - t_c, averaged over the edges. The servo bandwidth is
+the first-order lag from v_r to the actual velocity that fits best (a grid search).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+PERIOD_S = 0.002
+
+
+@dataclass
+class Record:
+    """Per cycle: the controller time, the command sent after that state, v_r and the actual velocity."""
+
+    t: list[float] = field(default_factory=list)
+    cmd: list[float] = field(default_factory=list)
+    target: list[float] = field(default_factory=list)
+    actual: list[float] = field(default_factory=list)
+
+
+def command_profile(step_v: float, sine_amp: float, sine_hz: float, sine_cycles: int = 2) -> list[float]:
+    """The velocity sent each cycle: rest, step up, rest, step down, rest, sine, rest (rad/s)."""
+    n = lambda s: round(s / PERIOD_S)  # noqa: E731
+    seq = [0.0] * n(0.2) + [step_v] * n(0.5) + [0.0] * n(0.5) + [-step_v] * n(0.5) + [0.0] * n(0.5)
+    seq += [sine_amp * math.sin(2 * math.pi * sine_hz * k * PERIOD_S) for k in range(n(sine_cycles / sine_hz))]
+    return seq + [0.0] * n(0.3)
+
+
+def record(robot, joint: int, commands: Sequence[float], accel: float) -> Record:
+    """Send ``commands`` on ``joint`` one per 2 ms cycle and record what the controller reports."""
+    rec = Record()
+    v6 = [0.0] * 6
+    for v in commands:
+        t_cycle = robot.init_period()
+        rec.t.append(robot.timestamp())
+        rec.target.append(robot.target_qd()[joint])
+        rec.actual.append(robot.actual_qd()[joint])
+        v6[joint] = v
+        rec.cmd.append(v)
+        if not robot.speed_j(v6, accel, PERIOD_S):
+            raise RuntimeError("the robot refused speedJ during identification")
+        robot.wait_period(t_cycle)
+    # the states after the last command
+    for _ in range(3):
+        time.sleep(PERIOD_S)
+    return rec
+
+
+def _fit_line(xs: Sequence[float], ys: Sequence[float]) -> tuple[float, float]:
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
+    return slope, my - slope * mx
+
+
+def dead_times(rec: Record, lo: float = 0.1, hi: float = 0.9) -> list[float]:
+    """One dead-time estimate (s) per step edge of the command (see the module docstring)."""
+    out = []
+    for k in range(1, len(rec.cmd)):
+        before, after = rec.cmd[k - 1], rec.cmd[k]
+        if before == after or abs(after - before) < 1e-9:
+            continue
+        # a step edge: the next command stays equal for a while
+        if any(rec.cmd[m] != after for m in range(k, min(k + 25, len(rec.cmd)))):
+            continue
+        level, size = rec.target[k], after - before
+        xs, ys = [], []
+        for m in range(k + 1, min(k + 250, len(rec.t))):
+            frac = (rec.target[m] - level) / size
+            if lo <= frac <= hi:
+                xs.append(rec.t[m])
+                ys.append(rec.target[m])
+            if frac > hi:
+                break
+        # one sample per controller time (the client may read the same state twice)
+        pts = dict(zip(xs, ys))
+        if len(pts) < 3:
+            continue
+        slope, icpt = _fit_line(list(pts), list(pts.values()))
+        if slope == 0:
+            continue
+        t0 = (level - icpt) / slope
+        out.append(t0 - rec.t[k])
+    return out
+
+
+def servo_bandwidth(rec: Record) -> tuple[float, float]:
+    """The first-order bandwidth (Hz) from v_r to the actual velocity that fits best, and its RMS error."""
+    pts = {}
+    for t, x, y in zip(rec.t, rec.target, rec.actual):
+        pts[t] = (x, y)
+    ts = sorted(pts)
+    xs = [pts[t][0] for t in ts]
+    ys = [pts[t][1] for t in ts]
+    best = (float("inf"), 0.0)
+    for i in range(200):
+        bw = 0.5 * (1.05**i)  # 0.5 Hz .. ~8 kHz
+        a = 1.0 - math.exp(-2 * math.pi * bw * PERIOD_S)
+        y, err = ys[0], 0.0
+        for x, yy in zip(xs, ys):
+            y += a * (x - y)
+            err += (y - yy) ** 2
+        best = min(best, (err, bw))
+    rms = math.sqrt(best[0] / max(1, len(xs)))
+    return best[1], rms
+
+
+def identify(robot, joint: int, accel: float = 5.0, step_v: float = 0.1, sine_amp: float = 0.1,
+             sine_hz: float = 1.0) -> dict:  # fmt: skip
+    """Run the experiment on ``robot`` (a :class:`~admitgym.hardware.robot.URRobot`) and return the estimates."""
+    rec = record(robot, joint, command_profile(step_v, sine_amp, sine_hz), accel)
+    dts = dead_times(rec)
+    if not dts:
+        raise RuntimeError("no step edge produced a usable v_r ramp (is the joint moving?)")
+    dt = sum(dts) / len(dts)
+    bw, rms = servo_bandwidth(rec)
+    return {
+        "dead_time": dt,
+        "dead_time_cycles": dt / PERIOD_S,
+        "dead_time_edges": dts,
+        "bandwidth_hz": bw,
+        "bandwidth_fit_rms": rms,
+        "accel": accel,
+        "samples": len(rec.t),
+    }
+
+
+def calibration_yaml(result: dict, joint: int, robot: str) -> str:
+    """The twin calibration file: ``servo`` keys as in a scenario, plus how they were measured."""
+    import yaml
+
+    data = {
+        "schema_version": 1,
+        "kind": "twin-calibration",
+        "servo": {
+            "dead_time": round(float(result["dead_time"]), 6),
+            "bandwidth_hz": round(float(result["bandwidth_hz"]), 3),
+            "accel_limit": float(result["accel"]),
+        },
+        "identification": {
+            "robot": robot,
+            "joint": joint,
+            "dead_time_edges_s": [round(float(x), 6) for x in result["dead_time_edges"]],
+            "bandwidth_fit_rms": round(float(result["bandwidth_fit_rms"]), 6),
+            "samples": int(result["samples"]),
+            "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        },
+    }
+    head = "# admitgym twin calibration from `admitgym identify` (paper Fig. 6); use with --calibration\n"
+    return head + yaml.safe_dump(data, sort_keys=False)
