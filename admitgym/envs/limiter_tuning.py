@@ -1,0 +1,211 @@
+"""``admitgym/LimiterTuning-v0``: choose the jerk limiter (J, Js, Jy, H) for one contact episode."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from admitgym.control.params import LimiterParams
+from admitgym.envs.action import N_ACTION, ActionMap
+from admitgym.envs.context import SCENARIOS, Context, context_set, load_env_config
+from admitgym.envs.scoring import ReferenceCache, RewardWeights, reward_terms, rollout_metrics
+
+
+class LimiterTuningEnv(gym.Env):
+    """
+    ## Description
+
+    Tuning the acceleration-dependent jerk limiter of the admittance controller eq. (28) for a UR3e with a
+    dead-time speedJ servo. One episode is one scenario rollout in the MuJoCo twin (``admitgym.sim``): the
+    agent sees the episode's context, acts once with a parameter set, the twin runs the scenario with the
+    controller cP and those parameters, and the episode ends with a reward for low vibration and high
+    responsiveness. It is a contextual bandit: the policy maps a robot's measurable context to a profile.
+
+    ## Action Space
+
+    ``Box(-1, 1, (4,), float32)`` (``(4 n,)`` with ``per_joint=True``: one set per controlled joint, for the
+    six-joint circle scenario), mapped log-linearly to (J, Js, Jy, H) by :class:`admitgym.envs.action.ActionMap`:
+
+    | index | parameter | range (Table 1's A, P, T) |
+    |-------|-----------|---------------------------|
+    | 0 | J (rad/s^3) | [1.001, 20] x A / (P + T) = [294, 5882] |
+    | 1 | Js / J | [1.02, 20] |
+    | 2 | Jy / J | [0.005, 0.98] |
+    | 3 | H P | [1.02, 500] |
+
+    Every action in the box gives Jy < J < Js and eq. (32) (P >= A/J - T, H >= 1/P) with the fixed M, B, K,
+    V, A, P, T of ``base_params`` (Table 1). Actions outside the box are clipped.
+
+    ## Observation Space
+
+    ``Box(0, 5, (9,), float32)``, the context, as a person can measure it on their robot:
+
+    | index | observation | unit / scaling |
+    |-------|-------------|----------------|
+    | 0 | speedJ dead time (``admitgym identify``) | s / 0.01 |
+    | 1 | servo bandwidth (``admitgym identify``) | Hz / 30 |
+    | 2-4 | contact stiffness class: soft, medium, stiff (one-hot) | - |
+    | 5 | payload at the flange | kg |
+    | 6-8 | scenario: contact, hand, circle (one-hot) | - |
+
+    ## Rewards
+
+    ``r = -(w_v vib / vib_paper + w_r resp / resp_paper) - w_c losses - w_x min(1, violations / 50)``:
+    vibration is the std of the 15 Hz high-pass filtered torque estimate during contact or holding (Nm),
+    responsiveness the RMS error of the joint velocity against the ideal linear admittance eq. (5) in free
+    motion (rad/s); both are normalised by the Table 1 profile's value on the same context and noise seed
+    (so Table 1 scores ``-(w_v + w_r)``); losses counts contact losses after first contact; violations the
+    ticks at a torque cap. ``info`` holds every term (``reward_vibration``, ``reward_responsiveness``,
+    ``reward_contact_loss``, ``reward_violation``), the raw metrics, the reference metrics, the context and
+    the resulting ``params``.
+
+    ## Starting State
+
+    ``reset(seed=...)`` draws a context from the ``train`` (or ``context_set``) values of the environment
+    config (``configs/envs/limiter_tuning.yaml``) with ``self.np_random``. The twin starts at rest in the
+    scenario's initial pose; the sensor-noise seed is derived from the context.
+
+    ## Episode End
+
+    Every episode terminates after its single step (``terminated=True``); it is never truncated.
+
+    ## Arguments
+
+    | argument | default | meaning |
+    |---|---|---|
+    | ``config`` | ``configs/envs/limiter_tuning.yaml`` | YAML with scenarios, episode overrides, context sets |
+    | ``context_set`` | ``"train"`` | which context set to draw from (``"heldout"`` for evaluation) |
+    | ``scenarios`` | from the config | restrict the drawn scenarios, e.g. ``["contact"]`` |
+    | ``context`` | ``None`` | a fixed :class:`~admitgym.envs.context.Context` (no randomisation) |
+    | ``per_joint`` | ``False`` | one parameter set per controlled joint (action shape (4 n,)) |
+    | ``n_joints`` | 1 (6 if per_joint) | controlled joints the action spans |
+    | ``weights`` | all 1.0 | :class:`~admitgym.envs.scoring.RewardWeights` or a dict of its fields |
+    | ``base_params`` | Table 1 | the fixed M, B, K, V, A, P, T |
+    | ``episode_overrides`` | from the config | scenario overrides per scenario (e.g. shorter durations) |
+    | ``render_mode`` | ``None`` | ``"rgb_array"``: MuJoCo's offscreen renderer (``MUJOCO_GL=egl`` headless) |
+
+    ## Version History
+
+    * v0: first version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(
+        self,
+        config: str | Path | None = None,
+        context_set: str = "train",
+        scenarios: list[str] | None = None,
+        context: Context | None = None,
+        per_joint: bool = False,
+        n_joints: int | None = None,
+        weights: RewardWeights | dict[str, float] | None = None,
+        base_params: LimiterParams | None = None,
+        episode_overrides: dict[str, dict[str, Any]] | None = None,
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (480, 640),
+    ) -> None:
+        cfg = load_env_config(config)
+        self._contexts = _context_set(cfg, context_set, scenarios)
+        self.fixed_context = context
+        self.per_joint = bool(per_joint)
+        self.n_joints = int(n_joints if n_joints is not None else (6 if per_joint else 1))
+        self.weights = weights if isinstance(weights, RewardWeights) else RewardWeights(**(weights or {}))
+        self.base_params = base_params or LimiterParams.paper()
+        self.episode_overrides = (
+            dict(cfg.get("episode_overrides") or {}) if episode_overrides is None else episode_overrides
+        )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.render_size = render_size
+        self.action_map = ActionMap()
+        n_act = N_ACTION * (self.n_joints if self.per_joint else 1)
+        self.action_space = spaces.Box(-1.0, 1.0, (n_act,), dtype=np.float32)
+        self.observation_space = spaces.Box(0.0, 5.0, (9,), dtype=np.float32)
+        self.references = ReferenceCache()
+        self.context: Context | None = None
+        self._last_rollout = None
+        self._renderer = None
+
+    # -- helpers ---------------------------------------------------------------------------------
+    def params_for(self, action: np.ndarray) -> LimiterParams:
+        """The limiter parameters an action gives (see Action Space)."""
+        n = self.n_joints if self.per_joint else 1
+        return self.action_map.to_params(np.asarray(action, dtype=float), self.base_params, n)
+
+    def overrides_for(self, context: Context) -> dict[str, Any]:
+        return dict(self.episode_overrides.get(context.scenario, {}) or {})
+
+    # -- Gymnasium API ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        if options and "context" in options:
+            ctx = options["context"]
+            self.context = ctx if isinstance(ctx, Context) else Context(**ctx)
+        elif self.fixed_context is not None:
+            self.context = self.fixed_context
+        else:
+            self.context = self._contexts.sample(self.np_random)
+        self._last_rollout = None
+        return self.context.observation(), {"context": self.context.to_dict()}
+
+    def step(self, action: np.ndarray):
+        if self.context is None:
+            raise RuntimeError("call reset() before step()")
+        params = self.params_for(action)
+        ctx = self.context
+        ov = self.overrides_for(ctx)
+        metrics = rollout_metrics(ctx, params, "cP", ov, keep_rollout=self.render_mode is not None)
+        self._last_rollout = metrics.pop("rollout", None)
+        ref = self.references.get(ctx, ov)
+        terms = reward_terms(metrics, ref, self.weights)
+        info = {
+            **terms,
+            "metrics": metrics,
+            "reference": {k: v for k, v in ref.items() if k != "rollout"},
+            "context": ctx.to_dict(),
+            "params": params.to_dict(),
+        }
+        return ctx.observation(), float(terms["reward"]), True, False, info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        import mujoco
+
+        from admitgym.sim.scenario import load_scenario
+        from admitgym.sim.twin import Twin
+
+        ctx = self.context or Context()
+        twin = Twin(load_scenario(ctx.scenario, {**self.overrides_for(ctx), **ctx.overrides()}))
+        if self._last_rollout is not None:  # show the arm where the episode ended
+            q = self._last_rollout.q_meas[-1]
+            twin.data.qpos[:] = q
+        mujoco.mj_forward(twin.model, twin.data)
+        if self._renderer is None:
+            h, w = self.render_size
+            self._renderer = mujoco.Renderer(twin.model, height=h, width=w)
+        cam = mujoco.MjvCamera()
+        cam.lookat[:] = [0.0, 0.0, 0.25]
+        cam.distance, cam.azimuth, cam.elevation = 1.3, 135.0, -25.0
+        self._renderer.update_scene(twin.data, camera=cam)
+        return self._renderer.render()
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _context_set(cfg: dict[str, Any], name: str, scenarios: list[str] | None):
+    if scenarios is not None:
+        bad = [s for s in scenarios if s not in SCENARIOS]
+        if bad:
+            raise ValueError(f"scenarios: {bad} not among {list(SCENARIOS)}")
+        cfg = {**cfg, "scenarios": list(scenarios)}
+    return context_set(cfg, name)

@@ -1,0 +1,26 @@
+# Domain randomisation of admitgym/LimiterTuning-v0: the episode's context, drawn at reset(seed=...).
+# Each context variable is a list of values drawn uniformly (so reference rollouts can be cached), chosen
+# so that the held-out set lies outside the training draws. Units: s, Hz, N/m, kg.
+scenarios: [contact, hand]          # which scenario an episode runs (drawn uniformly)
+# Shorter rollouts than the paper's, for training speed; evaluation uses the full scenarios.
+episode_overrides:
+  contact: {duration: 3.0}
+  hand: {duration: 4.0}
+  circle: {duration: 6.0}
+contexts:
+  train:
+    dead_time: [0.004, 0.005, 0.006, 0.007, 0.008]     # s, speedJ dead time
+    bandwidth_hz: [20.0, 25.0, 30.0]                   # Hz, joint servo bandwidth
+    stiffness_class:                                   # N/m, pole contact stiffness, by class
+      soft: [30000.0, 50000.0]
+      medium: [80000.0, 120000.0]
+      stiff: [200000.0, 300000.0]
+    payload: [0.0, 0.5, 1.0]                           # kg at the flange
+  heldout:
+    dead_time: [0.003, 0.0095, 0.011]
+    bandwidth_hz: [17.0, 35.0]
+    stiffness_class:
+      soft: [40000.0]
+      medium: [100000.0]
+      stiff: [250000.0, 400000.0]
+    payload: [0.25, 1.5]
