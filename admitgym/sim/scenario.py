@@ -75,6 +75,8 @@ DEFAULTS: dict[str, Any] = {
             "damping": 40.0,  # N s/m
             "grasp_stiffness": 2.0e4,  # N/m, while holding (period B)
             "grasp_damping": 150.0,  # N s/m
+            "rot_stiffness": 20.0,  # Nm/rad, the grip's resistance to turning the end effector
+            "rot_damping": 1.0,  # Nm s/rad
             "circle_radius": 0.08,  # m
             "circle_period": 6.5,  # s
         },
@@ -92,7 +94,7 @@ _SIX_KEYS = {
 _NONNEG = {
     "duration", "servo.dead_time", "servo.accel_limit", "sensor.current_noise", "world.pole_stiffness",
     "world.pole_damping", "robot.payload", "world.hand.stiffness", "world.hand.damping",
-    "world.hand.grasp_stiffness", "world.hand.grasp_damping",
+    "world.hand.grasp_stiffness", "world.hand.grasp_damping", "world.hand.rot_stiffness", "world.hand.rot_damping",
 }  # fmt: skip
 
 

@@ -23,7 +23,7 @@ import numpy as np
 from admitgym.sim.model import load_model
 from admitgym.sim.scenario import Scenario, make_scenario
 from admitgym.sim.servo import ACCEL_RANGE, ServoParams, SpeedJServo, pd_gains
-from admitgym.sim.world import Hand, ee_point, place_pole
+from admitgym.sim.world import Hand, ee_point, place_pole, rotation_vector
 
 
 @functools.lru_cache(maxsize=8)
@@ -111,6 +111,7 @@ class Twin:
         self._noise = np.zeros((0, 6))
         self._noise_i = 0
         self._ee_prev = d.site_xpos[0].copy()
+        self._R_prev = d.xmat[self._ee_body].reshape(3, 3).copy()
         if self.hand is not None:
             self.hand.reset(self._ee_prev)
         self._read(np.zeros(3))
@@ -152,7 +153,11 @@ class Twin:
             p = d.site_xpos[0]
             vel = (p - self._ee_prev) / self.period
             hf = self.hand.force(d.time, p, vel)
+            R = d.xmat[self._ee_body].reshape(3, 3)
+            w = rotation_vector(self._R_prev, R) / self.period
             d.xfrc_applied[self._ee_body, :3] = hf
+            d.xfrc_applied[self._ee_body, 3:] = self.hand.torque(R, w)
+            self._R_prev = R.copy()
         self._ee_prev = d.site_xpos[0].copy()
         rem = servo.delay_substeps
         if rem:

@@ -11,10 +11,12 @@ sets solref = (-k / ratio, -c / ratio). The damping is assumed to scale by the s
 Hand. A spring-damper between a scripted anchor and the end-effector sphere, applied as a Cartesian force
 (``xfrc_applied``) once per 2 ms tick (zero-order hold over the physics substeps; a hand's bandwidth is far below
 250 Hz). Paths: ``push_hold_release`` (Experiment I: the anchor moves along the +q0 tangent at ``push_speed``
-from ``t_attach`` to ``t_push_end`` (period A), then grasps the end effector where it is with the grasp
-stiffness until ``t_hold_end`` (period B), then lets go), ``circle`` (Experiment III: the anchor runs a
+from ``t_attach`` to ``t_push_end`` (period A), then grasps the end effector where it is (the anchor offset so that the
+hand force is continuous) with the grasp stiffness until ``t_hold_end`` (period B), then lets go), ``circle`` (Experiment III: the anchor runs a
 horizontal circle of ``circle_radius`` through the initial end-effector position, one lap per
-``circle_period``, from ``t_attach`` on).
+``circle_period``, from ``t_attach`` on). While attached, the grasp also holds the end effector's
+orientation with a rotational spring-damper (``rot_stiffness`` Nm/rad, ``rot_damping`` Nm s/rad), as a hand
+that grips the flange does: a point force alone would fold the light wrist joints of a joint-space admittance.
 """
 
 from __future__ import annotations
@@ -91,6 +93,13 @@ def place_pole(m: mujoco.MjModel, q0: np.ndarray, cfg: dict[str, Any]) -> dict[s
     return {"pole_x": float(centre[0]), "pole_y": float(centre[1]), "solref_ratio": float(ratio)}
 
 
+def rotation_vector(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
+    """Small-angle rotation vector (world frame, rad) that turns orientation Ra into Rb:
+    0.5 * sum_i Ra[:, i] x Rb[:, i] (exact direction, sin of the angle as magnitude)."""
+    S = Rb @ Ra.T
+    return 0.5 * np.array([S[2, 1] - S[1, 2], S[0, 2] - S[2, 0], S[1, 0] - S[0, 1]])
+
+
 class Hand:
     """The scripted hand of ``cfg['world']['hand']``: call :meth:`force` once per tick."""
 
@@ -102,12 +111,27 @@ class Hand:
         self._grasp: np.ndarray | None = None
         self.anchor = self.p0.copy()
         self.attached = False
+        self._last = np.zeros(3)
+        self._R0: np.ndarray | None = None
 
     def reset(self, p0: np.ndarray) -> None:
         self.p0 = np.array(p0, dtype=float)
         self._grasp = None
         self.anchor = self.p0.copy()
         self.attached = False
+        self._last = np.zeros(3)
+        self._R0: np.ndarray | None = None
+
+    def torque(self, R: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """The grasp's torque (Nm, world frame) holding the end effector's orientation R (3x3, world) at the
+        orientation it had when the hand took it; w is the angular velocity (rad/s). Zero when not attached."""
+        if not self.attached:
+            self._R0 = None
+            return np.zeros(3)
+        if self._R0 is None:
+            self._R0 = R.copy()
+        e = rotation_vector(R, self._R0)
+        return self.h["rot_stiffness"] * e - self.h["rot_damping"] * w
 
     def force(self, t: float, p: np.ndarray, v: np.ndarray) -> np.ndarray:
         """The hand's force on the end effector (N, world frame) at time t, sphere centre p, velocity v."""
@@ -123,8 +147,8 @@ class Hand:
                 va = self.tangent * u
                 k, c = h["stiffness"], h["damping"]
             elif t < h["t_hold_end"]:
-                if self._grasp is None:
-                    self._grasp = p.copy()
+                if self._grasp is None:  # grasp where the end effector is, with the push force continuous
+                    self._grasp = p + self._last / h["grasp_stiffness"] if h["grasp_stiffness"] > 0 else p.copy()
                 self.anchor = self._grasp
                 va = np.zeros(3)
                 k, c = h["grasp_stiffness"], h["grasp_damping"]
@@ -138,4 +162,5 @@ class Hand:
             va = R * w * np.array([-math.sin(th), math.cos(th), 0.0])
             k, c = h["stiffness"], h["damping"]
         self.attached = True
-        return k * (self.anchor - p) + c * (va - v)
+        self._last = k * (self.anchor - p) + c * (va - v)
+        return self._last

@@ -1,0 +1,28 @@
+# Experiment I (paper, section 4.2; Fig. 7(a), Fig. 8, Table 2): moved by hand.
+# Joint 0 only, p_d = 0 throughout, F = 28 Nm. The hand takes the end effector at 0.5 s and pushes it along
+# the +q0 tangent at 5 cm/s (period A), grasps and holds it still from 2.0 s (period B), lets go at 4.0 s; the arm then
+# returns to p_d. Statistics over period B (2.2 s to 4.0 s: the first 0.2 s of the grasp stop the motion).
+name: hand
+duration: 5.0
+robot:
+  q0: [0.0, -1.6, 1.6, -1.57, 0.0, 0.0]
+controller:
+  joints: [0]
+  pd_start: 0.0
+  pd_rate: 0.0
+sensor:
+  dead_zone: [28.0, 28.0, 28.0, 28.0, 28.0, 28.0]
+world:
+  pole: false
+  hand:
+    path: push_hold_release
+    t_attach: 0.5
+    t_push_end: 2.0
+    t_hold_end: 4.0
+    push_speed: 0.05
+    stiffness: 2000.0
+    damping: 100.0
+    grasp_stiffness: 10000.0
+    grasp_damping: 400.0
+metrics:
+  window: [2.2, 4.0]
