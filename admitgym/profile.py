@@ -83,7 +83,8 @@ class Profile:
         object.__setattr__(self, "torque_constants", tuple(float(x) for x in self.torque_constants))
         object.__setattr__(self, "joint_limits", tuple((float(lo), float(hi)) for lo, hi in self.joint_limits))
         _check_profile(self)
-        if self.params.n_joints is None:  # store per-joint values, so equal profiles compare equal
+        if any(not isinstance(getattr(self.params, s), tuple) for s in SYMBOLS):
+            # store per-joint values for every symbol, so equal profiles compare equal
             arr = self.params.arrays(self.n_joints)
             object.__setattr__(self, "params", self.params.replace(**{s: tuple(arr[s]) for s in SYMBOLS}))
 
@@ -214,7 +215,8 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
     for s in SYMBOLS:
         vals = _floats(lim[s], f"limiter.{s}")
         if len(vals) not in (1, n):
-            raise ProfileError(f"limiter.{s}: needs 1 or {n} values (one per joint in joints), got {len(vals)}")
+            want = "1 value" if n == 1 else f"1 or {n} values"
+            raise ProfileError(f"limiter.{s}: needs {want} (one per joint in joints), got {len(vals)}")
         values[s] = vals * n if len(vals) == 1 else vals
     units = data.get("units")
     if units is not None:

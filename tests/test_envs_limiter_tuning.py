@@ -1,0 +1,97 @@
+"""The tuning environment: Gymnasium's and stable-baselines3's checkers, reward terms, vectorisation."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import admitgym  # noqa: F401  (registers the environment)
+from admitgym.control import LimiterParams
+from admitgym.envs.action import ActionMap
+from admitgym.envs.context import Context
+from admitgym.envs.limiter_tuning import LimiterTuningEnv
+
+FAST = {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}}
+
+
+def test_gymnasium_and_sb3_checkers_pass():
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    env = gym.make("admitgym/LimiterTuning-v0", **FAST)
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(LimiterTuningEnv(**FAST), warn=True)
+
+
+def test_table1_scores_minus_two_and_info_has_every_term():
+    env = LimiterTuningEnv(context=Context(scenario="contact"), **FAST)
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    _, r, terminated, truncated, info = env.step(ActionMap().to_action(LimiterParams.paper()))
+    assert terminated and not truncated
+    assert r == pytest.approx(-2.0, abs=1e-3)  # normalised by itself
+    for key in ("reward_vibration", "reward_responsiveness", "reward_contact_loss", "reward_violation"):
+        assert key in info
+    assert r == pytest.approx(sum(info[k] for k in info if k.startswith("reward_")))
+    assert info["params"]["J"] == pytest.approx(300.0)
+    assert info["metrics"]["contact_losses"] == 0
+
+
+def test_reward_terms_follow_the_metrics():
+    env = LimiterTuningEnv(context=Context(scenario="contact"), **FAST)
+    env.reset(seed=0)
+    # the far corner: J at 20x its floor, Jy = 0.98 J, Js = 20 J, H P = 1.02: close to the simple limiter
+    _, r, _, _, info = env.step(np.array([1.0, 1.0, 1.0, -1.0]))
+    m, ref = info["metrics"], info["reference"]
+    assert info["reward_vibration"] == pytest.approx(-m["vibration"] / ref["vibration"])
+    assert info["reward_contact_loss"] == pytest.approx(-float(m["contact_losses"]))
+    assert m["vibration"] > ref["vibration"]  # a jerk limit of ~6000 rad/s^3 vibrates more than Table 1
+    assert r < -2.0
+
+
+def test_reset_is_seeded_and_draws_contexts_from_the_yaml():
+    env = LimiterTuningEnv()
+    a = [env.reset(seed=7)[1]["context"] for _ in range(1)] + [env.reset()[1]["context"] for _ in range(5)]
+    b = [env.reset(seed=7)[1]["context"] for _ in range(1)] + [env.reset()[1]["context"] for _ in range(5)]
+    assert a == b
+    assert {c["dead_time"] for c in a} <= {0.004, 0.005, 0.006, 0.007, 0.008}
+    heldout = LimiterTuningEnv(context_set="heldout")
+    c = heldout.reset(seed=1)[1]["context"]
+    assert c["dead_time"] in (0.003, 0.0095, 0.011)
+
+
+def test_per_joint_variant_has_a_24_dim_action():
+    env = LimiterTuningEnv(per_joint=True, scenarios=["circle"])
+    assert env.action_space.shape == (24,)
+    p = env.params_for(np.linspace(-1, 1, 24))
+    assert p.n_joints == 6
+
+
+def test_make_vec_and_subproc_vec_env():
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    vec = gym.make_vec("admitgym/LimiterTuning-v0", num_envs=2, vectorization_mode="sync", **FAST)
+    obs, _ = vec.reset(seed=0)
+    assert obs.shape == (2, 9)
+    _, r, term, _, _ = vec.step(np.zeros((2, 4), dtype=np.float32))
+    assert r.shape == (2,) and term.all()
+    vec.close()
+    sb = make_vec_env(LimiterTuningEnv, n_envs=2, seed=0, env_kwargs=FAST, vec_env_cls=SubprocVecEnv)
+    sb.reset()
+    _, r, done, infos = sb.step(np.zeros((2, 4), dtype=np.float32))
+    assert done.all() and all("reward_vibration" in i for i in infos)
+    sb.close()
+
+
+def test_rgb_array_render(monkeypatch):
+    monkeypatch.setenv("MUJOCO_GL", "egl")
+    env = LimiterTuningEnv(render_mode="rgb_array", render_size=(120, 160), **FAST)
+    env.reset(seed=0)
+    try:
+        frame = env.render()
+    except Exception as exc:  # pragma: no cover - no EGL/OSMesa on this machine
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    env.close()
