@@ -35,6 +35,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import os
     import sys
 
     from admitgym import profile as profiles
@@ -64,10 +65,15 @@ def run(args: argparse.Namespace) -> int:
     except BaseException:
         log.close()
         raise
+    def on_fault(reason: str, message: str) -> None:
+        print(f"admitgym run: {reason.replace('_', ' ')}: {message}; stopping the arm", file=sys.stderr, flush=True)
+
     runner = Runner(prof, robot, reference, duration_s=args.duration, log=log, max_overruns=args.max_overruns,
-                    watchdog_hz=args.watchdog_hz, joints=joints)  # fmt: skip
+                    watchdog_hz=args.watchdog_hz, joints=joints, on_fault=on_fault)  # fmt: skip
     result = runner.run()
-    if result.reason != "completed":
-        print(f"admitgym run: {result.reason.replace('_', ' ')}: {result.message}; arm stopped", file=sys.stderr)
-    print(result.summary(joints))
+    print(result.summary(joints), flush=True)
+    if robot.abandoned:
+        # ur_rtde's destructors would block on the dead stream: leave without them (the log is closed)
+        sys.stderr.flush()
+        os._exit(result.exit_status)
     return result.exit_status

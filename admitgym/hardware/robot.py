@@ -80,6 +80,7 @@ class URRobot:
 
     def __init__(self, host: str, deadline_s: float = 5.0, probe_timeout_s: float = 2.0) -> None:
         self.host = host
+        self.abandoned = False
         probe(host, probe_timeout_s)
         import rtde_control
         import rtde_receive
@@ -107,17 +108,27 @@ class URRobot:
     def set_watchdog(self, min_frequency_hz: float) -> bool:
         return bool(self.ctl.setWatchdog(min_frequency_hz))
 
-    def stop(self, deceleration: float = 10.0, stream_alive: bool = True, deadline_s: float = 5.0) -> None:
-        """speedStop, stopScript, disconnect; the blocking calls only while the state stream is alive."""
+    def stop(self, deceleration: float = 10.0, stream_alive: bool = True, deadline_s: float = 5.0) -> dict:
+        """speedStop, stopScript, disconnect; returns how long each took (s).
+
+        With a dead state stream (lost or frozen) every one of these calls can block for seconds (ur_rtde waits
+        for flags that no longer change), so none is made: ``abandoned`` is set and the caller ends the process
+        with ``os._exit`` (the kernel closes the sockets; the controller's watchdog stops the arm).
+        """
+        times: dict[str, float] = {}
+        if not stream_alive:
+            self.abandoned = True
+            return times
         with _Deadline(deadline_s, "stopping"):
-            if stream_alive:
+            for name, call in (("speedStop", lambda: self.ctl.speedStop(deceleration)),
+                               ("stopScript", self.ctl.stopScript), ("disconnect", self._disconnect)):  # fmt: skip
+                t0 = time.monotonic()
                 with contextlib.suppress(RuntimeError):
-                    self.ctl.speedStop(deceleration)
-                with contextlib.suppress(RuntimeError):
-                    self.ctl.stopScript()
-            else:
-                with contextlib.suppress(RuntimeError):
-                    self.ctl.speedJ([0.0] * 6, deceleration, 0.002)  # best effort; the watchdog does the rest
-            for iface in (self.ctl, self.rcv):
-                with contextlib.suppress(RuntimeError):
-                    iface.disconnect()
+                    call()
+                times[name] = time.monotonic() - t0
+        return times
+
+    def _disconnect(self) -> None:
+        for iface in (self.ctl, self.rcv):
+            with contextlib.suppress(RuntimeError):
+                iface.disconnect()

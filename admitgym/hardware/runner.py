@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import bisect
 import csv
+import gc
 import math
 import signal
-import statistics
 import time
+from array import array
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -98,16 +99,27 @@ class RunResult:
     message: str = ""
     cycles: int = 0
     overruns: int = 0
-    work_us: list[float] = field(default_factory=list)  # the runner's own work per cycle
-    work_cpu_us: list[float] = field(default_factory=list)  # the same as CPU time of this thread
-    busy_us: list[float] = field(default_factory=list)  # work plus the ur_rtde calls, per cycle
-    raw_torque: list[list[float]] = field(default_factory=list)  # -k_t c + f_g per cycle, controlled joints
+    work_us: array = field(default_factory=lambda: array("d"))  # the runner's own work per cycle
+    busy_us: array = field(default_factory=lambda: array("d"))  # work plus the ur_rtde calls, per cycle
+    # running sums of -k_t c + f_g (before the dead zone) per controlled joint, for its std (Welford)
+    torque_n: int = 0
+    torque_mean: list[float] = field(default_factory=list)
+    torque_m2: list[float] = field(default_factory=list)
     stop_s: float = 0.0
+    stop_times: dict = field(default_factory=dict)
+    stream_alive: bool = True
+    fault_t: float = 0.0
     max_abs_v_cmd: float = 0.0
 
     @property
     def exit_status(self) -> int:
         return FAULTS[self.reason]
+
+    def torque_std(self) -> list[float]:
+        """Population std of the torque estimate (before the dead zone) per controlled joint, Nm."""
+        if self.torque_n < 2:
+            return [float("nan")] * len(self.torque_mean)
+        return [math.sqrt(m2 / self.torque_n) for m2 in self.torque_m2]
 
     def summary(self, joints: Sequence[int]) -> str:
         def pct(xs: list[float], p: float) -> float:
@@ -116,19 +128,20 @@ class RunResult:
             s = sorted(xs)
             return s[min(len(s) - 1, int(math.ceil(p / 100 * len(s))) - 1)]
 
-        stds = []
-        for k, j in enumerate(joints):
-            col = [r[k] for r in self.raw_torque]
-            stds.append(f"j{j} {statistics.pstdev(col):.3f}" if len(col) > 1 else f"j{j} nan")
+        stds = [f"j{j} {s:.3f}" for j, s in zip(joints, self.torque_std())]
         lines = [
             f"run: {self.reason}" + (f" ({self.message})" if self.message else ""),
-            f"cycles {self.cycles}, overruns {self.overruns}, max |v_cmd| {self.max_abs_v_cmd:.4f} rad/s, "
-            f"stop sequence {self.stop_s * 1e3:.0f} ms",
+            f"cycles {self.cycles}, overruns {self.overruns}, max |v_cmd| {self.max_abs_v_cmd:.4f} rad/s",
+            "stop: "
+            + (
+                ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in self.stop_times.items())
+                if self.stream_alive
+                else "state stream dead: no blocking ur_rtde call, process exit closes the sockets"
+            ),
             f"torque estimate std (Nm, before the dead zone): {', '.join(stds)}",
             f"runner work per cycle (us): p50 {pct(self.work_us, 50):.1f}, p99.9 {pct(self.work_us, 99.9):.1f}, "
             f"max {max(self.work_us, default=float('nan')):.1f} "
             f"({pct(self.work_us, 99.9) / (PERIOD_S * 1e6) * 100:.2f} % of the 2 ms cycle at p99.9); "
-            f"as CPU time p50 {pct(self.work_cpu_us, 50):.1f}, p99.9 {pct(self.work_cpu_us, 99.9):.1f}; "
             f"with the ur_rtde calls p99.9 {pct(self.busy_us, 99.9):.1f}",
         ]
         return "\n".join(lines)
@@ -147,6 +160,7 @@ class Runner:
         max_overruns: int | None = None,
         watchdog_hz: float = 20.0,
         joints: Sequence[int] | None = None,
+        on_fault: Callable[[str, str], None] | None = None,
     ) -> None:
         self.profile = profile
         self.robot = robot
@@ -164,6 +178,7 @@ class Runner:
         self.accel = float(profile.speedj_acceleration)
         self.limits = [tuple(map(float, lim)) for lim in profile.joint_limits]
         self._signal: str | None = None
+        self.on_fault = on_fault
 
     def _on_signal(self, signum, frame) -> None:
         self._signal = "sigint" if signum == signal.SIGINT else "sigterm"
@@ -172,12 +187,21 @@ class Runner:
         res = RunResult()
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         stream_alive = True
+        # no garbage collector pauses inside the 2 ms loop: the loop makes no reference cycles
+        gc_was_enabled = gc.isenabled()
+        gc.collect()
+        gc.freeze()
+        gc.disable()
         try:
             stream_alive = self._loop(res)
         finally:
+            if gc_was_enabled:
+                gc.enable()
+            gc.unfreeze()
             t0 = time.monotonic()
-            self.robot.stop(stream_alive=stream_alive)
+            res.stop_times = self.robot.stop(stream_alive=stream_alive)
             res.stop_s = time.monotonic() - t0
+            res.stream_alive = stream_alive
             self.log.close()
             for s, h in old.items():
                 signal.signal(s, h)
@@ -185,12 +209,15 @@ class Runner:
 
     def _fault(self, res: RunResult, reason: str, message: str) -> None:
         res.reason, res.message = reason, message
+        res.fault_t = time.monotonic()
+        if self.on_fault is not None:
+            self.on_fault(reason, message)  # said at once, before the (possibly slow) stop sequence
 
     def _loop(self, res: RunResult) -> bool:
         """The cycles; returns whether the state stream is still alive (the stop may then block on it)."""
         rb, joints, est, ctrl, log = self.robot, self.joints, self.estimator, self.controller, self.log
         n = len(joints)
-        perf, cpu = time.perf_counter, time.thread_time
+        perf = time.perf_counter
         q = list(rb.actual_q())
         if not all(math.isfinite(x) for x in q):
             self._fault(res, "non_finite", f"non-finite joint angles at start: {q}")
@@ -207,6 +234,8 @@ class Runner:
         t_start = time.monotonic()
         prev_start = None
         k = 0
+        res.torque_mean, res.torque_m2 = [0.0] * n, [0.0] * n
+        t_mean, t_m2 = res.torque_mean, res.torque_m2
         while True:
             t_cycle = rb.init_period()
             c0 = perf()
@@ -225,7 +254,6 @@ class Runner:
                 self._fault(res, "connection_lost", f"reading the robot state failed: {exc}")
                 return False
             w0 = perf()
-            u0 = cpu()
             if bits & SAFETY_ESTOP_BITS:
                 self._fault(res, "emergency_stop", f"the robot reports an emergency stop (safety bits {bits:#x})")
                 return True
@@ -268,14 +296,12 @@ class Runner:
                 vm = v_max[i]
                 v6[j] = vm if v > vm else (-vm if v < -vm else v)
             work_a = perf() - w0
-            cpu_a = cpu() - u0
             try:
                 ok = rb.speed_j(v6, accel, PERIOD_S)
             except RuntimeError as exc:
                 self._fault(res, "connection_lost", f"speedJ failed: {exc}")
                 return False
             w1 = perf()
-            u1 = cpu()
             if not ok:
                 self._fault(res, "speedj_refused", "the robot refused speedJ (control script not running)")
                 return True
@@ -294,15 +320,18 @@ class Runner:
             amax = max(abs(x) for x in v6)
             if amax > res.max_abs_v_cmd:
                 res.max_abs_v_cmd = amax
-            raw = est.raw
-            res.raw_torque.append(raw)
+            res.torque_n += 1
+            inv = 1.0 / res.torque_n
+            for i, r in enumerate(est.raw):
+                d = r - t_mean[i]
+                t_mean[i] += d * inv
+                t_m2[i] += d * (r - t_mean[i])
             a_k = ctrl.acceleration.tolist()
             j_k = ctrl.jerk.tolist()
             work_us = (perf() - w1 + work_a) * 1e6
             log.write([k, t, ts, *q, *cur, *f, *pd, *qk, *vk, *a_k, *j_k, *(v6[j] for j in joints), work_us,
                        int(over)])  # fmt: skip
             res.work_us.append(work_us)
-            res.work_cpu_us.append((cpu() - u1 + cpu_a) * 1e6)
             res.busy_us.append((perf() - c0) * 1e6)
             res.cycles = k = k + 1
             rb.wait_period(t_cycle)

@@ -145,6 +145,8 @@ class Emulator:
         self.speedj_first = self.speedj_last = None
         self.speedj_max_abs = 0.0
         self.speedj_max_accel = 0.0
+        self.in_contact = False
+        self.contacts = 0
 
     # ------------------------------------------------------------------ sockets
     def start(self) -> None:
@@ -540,6 +542,11 @@ class Emulator:
                         else:
                             self.physics.tick(self.v_cmd, self.accel)
                         self.time_s += PERIOD_S
+                        contact = bool(getattr(self.physics, "in_contact", False))
+                        if contact != self.in_contact:
+                            self.in_contact = contact
+                            self.contacts += contact
+                            self.log("contact_start" if contact else "contact_end", q=list(self.physics.q))
                 if not self.frozen:
                     self._stream()
                 cycles += 1
@@ -563,6 +570,7 @@ class Emulator:
             "speedj_max_acceleration": self.speedj_max_accel,
             "commands": {str(k): v for k, v in sorted(self.commands.items())},
             "final_q": list(self.physics.q),
+            "contacts": self.contacts,
         }
 
     def stop(self) -> None:
