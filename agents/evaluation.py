@@ -144,7 +144,10 @@ def evaluate(
 def format_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> str:
     """The evaluation as a plain-text table, one block per scenario."""
     lines = []
-    head = f"{'':10s} {'vibration Nm':>13s} {'x paper':>8s} {'resp. rad/s':>12s} {'x paper':>8s} {'losses':>7s} {'viol.':>6s}"
+    head = (
+        f"{'':10s} {'vibration Nm':>13s} {'x paper':>8s} {'resp. rad/s':>12s} {'x paper':>8s} "
+        f"{'losses':>7s} {'viol.':>6s}"
+    )
     for scen, rows in results.items():
         n = rows["paper"]["episodes"]
         lines.append(f"{scen} ({n} episode{'s' if n > 1 else ''})")
