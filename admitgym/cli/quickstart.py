@@ -1,4 +1,4 @@
-"""``admitgym quickstart``: the main job on built-in defaults."""
+"""``admitgym quickstart``: the main job on built-in defaults: tune, evaluate, export."""
 
 from __future__ import annotations
 
@@ -6,66 +6,77 @@ import argparse
 from pathlib import Path
 
 COMMAND = "quickstart"
-HELP = "run the main flow on built-in defaults and print where the results are"
+HELP = "run the whole flow on built-in defaults: train, export, evaluate, and print where the results are"
 DESCRIPTION = """\
-The main job on built-in defaults, for a first look:
-  1. the controller of eq. (28): step and contact-like responses of cP, cN and linear (plot);
-  2. the describing function (eq. 34) and the predicted contact limit cycle (eq. 37).
+The main job on built-in defaults, in about five minutes on a 2-core laptop:
+  1. train a tuning policy (PPO, configs/train/quick.yaml) in the MuJoCo twin;
+  2. export its parameters as a profile (OUT/profile.yaml);
+  3. evaluate the profile against the paper's Table 1 and cN on held-out contexts (OUT/evaluation.json);
+  4. reproduce the paper's Experiment II (contact) with plots (OUT/reproduce/);
+  5. plot the describing function of eq. (34) (OUT/describing_function_cP.png).
 Results go to --out (default runs/quickstart).
 """
 
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="runs/quickstart", help="output folder (default %(default)s)")
-
-
-def controller_demo(out: Path) -> Path:
-    """Plot q, v, a, j of the three variants under a force step, a hold and a release; return the PNG path."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    from admitgym.control import AdmittanceController, LimiterParams
-
-    p = LimiterParams.paper()
-    t = np.arange(0, 3.0, p.T)
-    force = np.where((t > 0.2) & (t < 1.2), 20.0, 0.0) + np.where((t > 1.8) & (t < 2.0), -40.0, 0.0)
-    fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
-    print(f"{'variant':8s} {'max |v| rad/s':>14s} {'max |a| rad/s^2':>16s} {'max |j| rad/s^3':>16s}")
-    for variant in ("linear", "cN", "cP"):
-        c = AdmittanceController(p, variant)
-        sig = np.array([[*c.step([f], [0.0]), *c.velocity, *c.acceleration, *c.jerk] for f in force])
-        for ax, col in zip(axes, sig.T):
-            ax.plot(t, col, label=variant)
-        print(f"{variant:8s} {abs(sig[:, 1]).max():14.3f} {abs(sig[:, 2]).max():16.3f} {abs(sig[:, 3]).max():16.1f}")
-    for ax, name in zip(axes, ["q (rad)", "v (rad/s)", "a (rad/s^2)", "j (rad/s^3)"]):
-        ax.set_ylabel(name)
-        ax.grid(alpha=0.3)
-    axes[0].legend()
-    axes[0].set_title("Eq. (28) under a 20 Nm push and a -40 Nm tap (Table 1)")
-    axes[-1].set_xlabel("t (s)")
-    axes[3].set_yscale("symlog", linthresh=10)
-    fig.tight_layout()
-    png = out / "controller_response.png"
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
-    return png
+    p.add_argument("--config", default=None, help="training config (default configs/train/quick.yaml)")
+    p.add_argument("--episodes", type=int, default=2, help="held-out evaluation episodes per scenario (default 2)")
 
 
 def run(args: argparse.Namespace) -> int:
-    from admitgym.cli import describe
+    from admitgym.cli import main as cli
+    from admitgym.envs.context import CONFIG_DIR
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    print("== 1. the controller of eq. (28)")
-    png = controller_demo(out)
-    print(f"wrote {png}")
-    print("== 2. describing function and harmonic balance")
-    ns = argparse.Namespace(
-        variant="cP", params=None, out=str(out), ke=2000.0, dead_time=0.006, bandwidth=15.0, omegas="6.28,31.4,94.2"
-    )
-    describe.run(ns)
-    print(f"results in {out}/")
+    config = args.config or str(CONFIG_DIR / "train" / "quick.yaml")
+    steps = [
+        ("train a tuning policy", ["train", "--config", config, "--out", str(out / "train")]),
+        ("export the profile", ["export", "--run", str(out / "train"), "--out", str(out / "profile.yaml")]),
+        (
+            "evaluate on held-out contexts",
+            [
+                "evaluate",
+                "--profile",
+                str(out / "profile.yaml"),
+                "--scenario",
+                "all",
+                "--contexts",
+                "heldout",
+                "--episodes",
+                str(args.episodes),
+                "--json",
+                str(out / "evaluation.json"),
+            ],
+        ),
+        (
+            "reproduce Experiment II",
+            [
+                "reproduce",
+                "--experiment",
+                "contact",
+                "--plots",
+                str(out / "reproduce"),
+                "--json",
+                str(out / "reproduce" / "contact.json"),
+            ],
+        ),
+        ("describing function", ["describe", "--out", str(out), "--omegas", "6.28,31.4,94.2"]),
+    ]
+    for i, (title, argv) in enumerate(steps, 1):
+        print(f"\n== {i}/{len(steps)} {title}: admitgym {' '.join(argv)}", flush=True)
+        rc = cli(argv)
+        if rc:
+            print(f"quickstart: step {i} ({title}) failed with status {rc}")
+            return rc
+    print("\n== results")
+    for name, what in [
+        ("train/", "the training run: history.csv, best.json, model.zip, TensorBoard logs (train/tb)"),
+        ("profile.yaml", "the exported profile: deploy it with `admitgym run --profile ... --robot HOST`"),
+        ("evaluation.json", "profile vs Table 1 vs cN on held-out contexts"),
+        ("reproduce/", "Experiment II in the twin: tables and plots"),
+        ("describing_function_cP.png", "the describing function of eq. (34)"),
+    ]:
+        print(f"  {out / name}: {what}")
     return 0
