@@ -1,0 +1,68 @@
+"""Tuners of the jerk limiter on ``admitgym/LimiterTuning-v0``: random search, CMA-ES, PPO and SAC.
+
+All methods use the same environment, reward and budget of simulated episodes (for RL, one episode is one
+step, so ``total_timesteps = episodes``) and write the same run directory (see :mod:`agents.common`).
+
+    >>> import agents
+    >>> best = agents.tune("cmaes", agents.load_config("configs/train/quick.yaml"), Path("runs/cma"))
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from agents.common import METHODS, RunRecord, config_hash, load_config, seed_everything, validate_config
+
+__all__ = ["METHODS", "config_hash", "load_config", "tune", "validate_config"]
+
+
+def tune(
+    method: str,
+    config: Mapping[str, Any] | str | Path | None,
+    out: Path,
+    episodes: int | None = None,
+    seed: int | None = None,
+    resume: bool = False,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Run one tuning method into ``out``; return the content of its best.json.
+
+    ``config``: a training config mapping (validated, defaults filled in) or a path; ``episodes`` and ``seed``
+    override the config's. ``resume`` continues an interrupted PPO/SAC run from its newest checkpoint (random
+    search and CMA-ES are cheap and restart).
+    """
+    if method not in METHODS:
+        from admitgym.errors import ConfigError
+
+        raise ConfigError(f"method: must be one of {list(METHODS)}, got {method!r}")
+    cfg = load_config(config)
+    if episodes is not None:
+        if int(episodes) < 1:
+            from admitgym.errors import ConfigError
+
+            raise ConfigError(f"episodes: must be >= 1, got {episodes}")
+        cfg["episodes"] = int(episodes)
+    if seed is not None:
+        cfg["seed"] = int(seed)
+    if method in ("ppo", "sac"):
+        cfg["algo"] = method
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    seed_everything(cfg["seed"])
+    record = RunRecord(out, method, cfg, cfg["seed"], cfg["episodes"])
+    if method == "random":
+        from agents import random_search
+
+        best = random_search.run(cfg, out, cfg["episodes"], cfg["seed"], progress)
+    elif method == "cmaes":
+        from agents import cmaes
+
+        best = cmaes.run(cfg, out, cfg["episodes"], cfg["seed"], progress)
+    else:
+        from agents import sb3
+
+        best = sb3.run(method, cfg, out, cfg["episodes"], cfg["seed"], resume=resume, progress=progress)
+    record.finish(resumed=resume and method in ("ppo", "sac"))
+    return best

@@ -1,0 +1,70 @@
+"""CMA-ES (the ``cma`` package, ask/tell) over the 4-D action box, maximising the episode reward.
+
+Each candidate is scored on ``cmaes.repeats`` episodes (mean reward), each on the next context drawn from the
+training set. The search starts at Table 1's action (``cmaes.x0: table1``) or the box centre with step size
+``cmaes.sigma0`` and population ``cmaes.popsize``, bounded to [-1, 1]^4.
+
+``best``: the last ``k = max(1, min(popsize, episodes // 10))`` episodes of the budget evaluate the final
+distribution mean (CMA-ES's estimate of the optimum, less biased by lucky contexts than the best single
+candidate); best.json holds that mean and its mean reward over those episodes. The best-seen candidate is
+recorded under ``best_seen`` for reference.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.common import EpisodeRunner, table1_action, write_best
+
+
+def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool = True) -> dict[str, Any]:
+    import cma
+
+    c = cfg["cmaes"]
+    repeats, popsize = int(c["repeats"]), int(c["popsize"])
+    x0 = table1_action() if c["x0"] == "table1" else np.zeros(4) if c["x0"] == "center" else np.asarray(c["x0"])
+    x0 = np.clip(np.asarray(x0, dtype=float), -0.95, 0.95)
+    final_k = max(1, min(popsize, episodes // 10))
+    es = cma.CMAEvolutionStrategy(
+        x0.tolist(),
+        float(c["sigma0"]),
+        {"bounds": [-1.0, 1.0], "popsize": popsize, "seed": int(seed) + 1, "verbose": -9},
+    )
+    runner = EpisodeRunner(cfg, out, seed, episodes, progress)
+    best_seen: tuple[float, np.ndarray] | None = None
+    generations = 0
+    try:
+        while runner.left - final_k >= 1:
+            xs = es.ask()
+            scores = []
+            for x in xs:
+                if runner.left - final_k < 1:
+                    break
+                n = min(repeats, runner.left - final_k)
+                mean = float(np.mean([runner.run(np.asarray(x))[0] for _ in range(n)]))
+                scores.append(mean)
+                if best_seen is None or mean > best_seen[0]:
+                    best_seen = (mean, np.asarray(x, dtype=float))
+            if len(scores) == len(xs):
+                es.tell(xs, [-s for s in scores])
+                generations += 1
+        mean_x = np.clip(np.asarray(es.mean, dtype=float), -1.0, 1.0)
+        infos = [runner.run(mean_x)[1] for _ in range(runner.left)]
+    finally:
+        runner.close()
+    return write_best(
+        out,
+        "cmaes",
+        mean_x,
+        float(np.mean([i["reward"] for i in infos])),
+        n_episodes=len(infos),
+        vibration_ratio=float(np.mean([i["vibration_ratio"] for i in infos])),
+        responsiveness_ratio=float(np.mean([i["responsiveness_ratio"] for i in infos])),
+        generations=generations,
+        sigma=float(es.sigma),
+        best_seen=None if best_seen is None else {"reward": best_seen[0], "action": best_seen[1].tolist()},
+        selection=f"final distribution mean, re-evaluated on the last {len(infos)} episodes",
+    )

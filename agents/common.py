@@ -1,0 +1,416 @@
+"""Shared pieces of the tuners: the training config, the run directory, seeding and the episode history.
+
+A run directory holds, for every method:
+
+* ``run.json``: method, the full config, its sha256 ``config_hash`` (of the canonical JSON), seed, episodes,
+  code version, start and finish times (UTC, ISO 8601) and the wall time in s;
+* ``history.csv``: one row per simulated episode (:data:`HISTORY_COLUMNS`);
+* ``best.json``: ``{"params": LimiterParams.to_dict(), "action": [4 floats], "reward": float, "method": str,
+  ...}``, the best parameter set the method found.
+
+RL runs also hold ``model.zip``, ``checkpoints/`` and ``tb/`` (TensorBoard).
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import hashlib
+import json
+import os
+import random
+import time
+from collections.abc import Iterable, Mapping
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from admitgym.errors import ConfigError
+
+METHODS = ("random", "cmaes", "ppo", "sac")
+ROOT = Path(__file__).resolve().parents[1]
+TRAIN_CONFIG_DIR = ROOT / "configs" / "train"
+
+HISTORY_COLUMNS = (
+    "episode", "reward", "vibration_ratio", "responsiveness_ratio", "contact_losses", "violations",
+    "J", "Js", "Jy", "H", "scenario", "dead_time", "bandwidth_hz", "stiffness_class", "pole_stiffness", "payload",
+)  # fmt: skip
+
+# Every key a training config may have, with its default. ``None`` means "the environment's default".
+# gamma: every episode is one step and terminates, so the return is the reward whatever gamma is; 0.0 makes
+# that explicit (the value function then learns the expected reward of the context).
+DEFAULTS: dict[str, Any] = {
+    "algo": "ppo",
+    "seed": 0,
+    "episodes": 1000,
+    "n_envs": 2,
+    "checkpoint_every": 200,
+    "env": {
+        "config": None,
+        "context_set": "train",
+        "scenarios": None,
+        "weights": None,
+        "episode_overrides": None,
+    },
+    "ppo": {
+        "n_steps": 32,
+        "batch_size": 32,
+        "n_epochs": 10,
+        "learning_rate": 3.0e-4,
+        "ent_coef": 0.0,
+        "gamma": 0.0,
+        "gae_lambda": 1.0,
+        "clip_range": 0.2,
+        "log_std_init": -0.5,
+        "net_arch": [64, 64],
+    },
+    "sac": {
+        "learning_rate": 3.0e-4,
+        "batch_size": 64,
+        "buffer_size": 100000,
+        "learning_starts": 64,
+        "train_freq": 1,
+        "gradient_steps": 1,
+        "gamma": 0.0,
+        "tau": 0.005,
+        "ent_coef": "auto",
+        "net_arch": [64, 64],
+    },
+    "random": {"repeats": 1},
+    "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 1, "x0": "table1"},
+}
+
+
+# -- config -------------------------------------------------------------------------------------------
+def _merge(defaults: Mapping[str, Any], data: Mapping[str, Any], where: str) -> dict[str, Any]:
+    out = copy.deepcopy(dict(defaults))
+    for key, value in data.items():
+        name = f"{where}{key}"
+        if key not in defaults:
+            raise ConfigError(f"config: unknown key {name!r} (known: {sorted(defaults)})")
+        if isinstance(defaults[key], Mapping):
+            if value is None:
+                value = {}
+            if not isinstance(value, Mapping):
+                raise ConfigError(f"config: {name} must be a mapping, got {value!r}")
+            out[key] = _merge(defaults[key], value, f"{name}.")
+        else:
+            out[key] = value
+    return out
+
+
+def _int(cfg: Mapping[str, Any], key: str, lo: int, where: str = "") -> None:
+    v = cfg[key]
+    if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+        raise ConfigError(f"config: {where}{key} must be an integer >= {lo}, got {v!r}")
+
+
+def _num(cfg: Mapping[str, Any], key: str, where: str, positive: bool = False) -> None:
+    v = cfg[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0 or (positive and v == 0):
+        raise ConfigError(f"config: {where}{key} must be a number {'>' if positive else '>='} 0, got {v!r}")
+
+
+def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The full config (defaults filled in) of a training config mapping; ConfigError naming a bad key."""
+    if data is None:
+        data = {}
+    if not isinstance(data, Mapping):
+        raise ConfigError("config: must be a YAML mapping")
+    cfg = _merge(DEFAULTS, data, "")
+    if cfg["algo"] not in ("ppo", "sac"):
+        raise ConfigError(f"config: algo must be 'ppo' or 'sac', got {cfg['algo']!r}")
+    _int(cfg, "seed", 0)
+    _int(cfg, "episodes", 1)
+    _int(cfg, "n_envs", 1)
+    _int(cfg, "checkpoint_every", 1)
+    env = cfg["env"]
+    if env["context_set"] not in ("train", "heldout"):
+        raise ConfigError(f"config: env.context_set must be 'train' or 'heldout', got {env['context_set']!r}")
+    if env["scenarios"] is not None and (
+        not isinstance(env["scenarios"], list) or not all(isinstance(s, str) for s in env["scenarios"])
+    ):
+        raise ConfigError(f"config: env.scenarios must be a list of scenario names, got {env['scenarios']!r}")
+    if env["weights"] is not None:
+        if not isinstance(env["weights"], Mapping):
+            raise ConfigError(f"config: env.weights must be a mapping, got {env['weights']!r}")
+        known = ("vibration", "responsiveness", "contact_loss", "violation")
+        for k in env["weights"]:
+            if k not in known:
+                raise ConfigError(f"config: unknown key 'env.weights.{k}' (known: {list(known)})")
+            _num(env["weights"], k, "env.weights.")
+    if env["episode_overrides"] is not None and not isinstance(env["episode_overrides"], Mapping):
+        raise ConfigError("config: env.episode_overrides must map scenario names to override mappings")
+    p = cfg["ppo"]
+    for k in ("n_steps", "batch_size", "n_epochs"):
+        _int(p, k, 1, "ppo.")
+    for k in ("learning_rate", "clip_range"):
+        _num(p, k, "ppo.", positive=True)
+    for k in ("ent_coef", "gamma", "gae_lambda"):
+        _num(p, k, "ppo.")
+    s = cfg["sac"]
+    for k in ("batch_size", "buffer_size", "train_freq", "gradient_steps"):
+        _int(s, k, 1, "sac.")
+    _int(s, "learning_starts", 0, "sac.")
+    for k in ("learning_rate", "tau"):
+        _num(s, k, "sac.", positive=True)
+    _num(s, "gamma", "sac.")
+    _int(cfg["random"], "repeats", 1, "random.")
+    c = cfg["cmaes"]
+    _num(c, "sigma0", "cmaes.", positive=True)
+    _int(c, "popsize", 2, "cmaes.")
+    _int(c, "repeats", 1, "cmaes.")
+    if not (c["x0"] in ("table1", "center") or (isinstance(c["x0"], list) and len(c["x0"]) == 4)):
+        raise ConfigError(f"config: cmaes.x0 must be 'table1', 'center' or a list of 4 numbers, got {c['x0']!r}")
+    return cfg
+
+
+def load_config(path: str | Path | Mapping[str, Any] | None) -> dict[str, Any]:
+    """Read and validate a training config (a YAML path, a name in configs/train, or a mapping)."""
+    if path is None or isinstance(path, Mapping):
+        return validate_config(path)
+    p = Path(path)
+    if not p.exists() and not p.suffix and (TRAIN_CONFIG_DIR / f"{p}.yaml").exists():
+        p = TRAIN_CONFIG_DIR / f"{p}.yaml"
+    try:
+        data = yaml.safe_load(p.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{p}: no such training config") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{p}: not valid YAML ({exc})") from None
+    try:
+        return validate_config(data)
+    except ConfigError as exc:
+        raise ConfigError(f"{p}: {exc}") from None
+
+
+def config_hash(cfg: Mapping[str, Any]) -> str:
+    """sha256 of the canonical JSON (sorted keys, no spaces) of a config."""
+    text = json.dumps(cfg, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+# -- environment ----------------------------------------------------------------------------------------
+def env_kwargs(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """Constructor arguments of LimiterTuningEnv from a config's ``env`` section (None entries left out)."""
+    return {k: v for k, v in cfg["env"].items() if v is not None}
+
+
+def make_env(cfg: Mapping[str, Any]):
+    """A LimiterTuningEnv for the config (not seeded: call reset(seed=...))."""
+    import admitgym  # noqa: F401  (registers the environment)
+    from admitgym.envs.limiter_tuning import LimiterTuningEnv
+
+    return LimiterTuningEnv(**env_kwargs(cfg))
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed % 2**32)  # noqa: NPY002  (libraries that still draw from the global state)
+    try:
+        import torch
+
+        torch.manual_seed(seed)
+    except ImportError:  # pragma: no cover
+        pass
+
+
+# -- history ------------------------------------------------------------------------------------------
+def history_row(episode: int, info: Mapping[str, Any]) -> dict[str, Any]:
+    """The history row of one episode from the environment's step info."""
+    ctx, par, met = info["context"], info["params"], info["metrics"]
+    row = {
+        "episode": int(episode),
+        "reward": float(info["reward"]),
+        "vibration_ratio": float(info["vibration_ratio"]),
+        "responsiveness_ratio": float(info["responsiveness_ratio"]),
+        "contact_losses": int(met["contact_losses"]),
+        "violations": int(met["violations"]),
+    }
+    for k in ("J", "Js", "Jy", "H"):
+        v = par[k]
+        row[k] = float(v if np.isscalar(v) else np.asarray(v, dtype=float)[0])
+    for k in ("scenario", "dead_time", "bandwidth_hz", "stiffness_class", "pole_stiffness", "payload"):
+        row[k] = ctx[k]
+    return row
+
+
+class HistoryWriter:
+    """Appends rows to ``history.csv``, flushing each so an interrupted run keeps its episodes."""
+
+    def __init__(self, path: Path, append: bool = False) -> None:
+        self.path = Path(path)
+        exists = append and self.path.exists() and self.path.stat().st_size > 0
+        self._fh = self.path.open("a" if exists else "w", newline="")
+        self._w = csv.DictWriter(self._fh, fieldnames=HISTORY_COLUMNS)
+        if not exists:
+            self._w.writeheader()
+        self.count = 0
+
+    def write(self, row: Mapping[str, Any]) -> None:
+        self._w.writerow({k: row[k] for k in HISTORY_COLUMNS})
+        self._fh.flush()
+        self.count += 1
+
+    def close(self) -> None:
+        self._fh.close()
+
+
+def read_history(path: Path) -> list[dict[str, Any]]:
+    """The rows of a history.csv, numbers converted."""
+    rows = []
+    with Path(path).open(newline="") as fh:
+        for r in csv.DictReader(fh):
+            out: dict[str, Any] = {}
+            for k, v in r.items():
+                if k in ("scenario", "stiffness_class"):
+                    out[k] = v
+                elif k in ("episode", "contact_losses", "violations"):
+                    out[k] = int(v)
+                else:
+                    out[k] = float(v)
+            rows.append(out)
+    return rows
+
+
+def truncate_history(path: Path, last_episode: int) -> int:
+    """Keep only the rows with episode <= last_episode (for a resume); return how many remain."""
+    path = Path(path)
+    if not path.exists():
+        return 0
+    with path.open(newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if int(r["episode"]) <= last_episode]
+    tmp = path.with_suffix(".csv.tmp")
+    with tmp.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=HISTORY_COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, path)
+    return len(rows)
+
+
+# -- run files ----------------------------------------------------------------------------------------
+def now_iso() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def write_json(path: Path, data: Any) -> None:
+    """Write JSON atomically (a temporary file, then a rename)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, default=_jsonable) + "\n")
+    os.replace(tmp, path)
+
+
+def _jsonable(o: Any) -> Any:
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+class RunRecord:
+    """Writes ``run.json`` at the start (finished = null) and again at the end with the wall time."""
+
+    def __init__(self, out: Path, method: str, cfg: Mapping[str, Any], seed: int, episodes: int) -> None:
+        self.out = Path(out)
+        self.t0 = time.perf_counter()
+        prev = {}
+        if (self.out / "run.json").exists():
+            try:
+                prev = json.loads((self.out / "run.json").read_text())
+            except (OSError, json.JSONDecodeError):
+                prev = {}
+        self.data = {
+            "method": method,
+            "config": dict(cfg),
+            "config_hash": config_hash(cfg),
+            "seed": int(seed),
+            "episodes": int(episodes),
+            "code_version": _code_version(),
+            "started": now_iso(),
+            "finished": None,
+            "wall_s": None,
+        }
+        self.prev_wall = float(prev.get("wall_s") or 0.0) if prev.get("method") == method else 0.0
+        write_json(self.out / "run.json", self.data)
+
+    def finish(self, resumed: bool = False) -> dict[str, Any]:
+        self.data["finished"] = now_iso()
+        self.data["wall_s"] = round(time.perf_counter() - self.t0 + (self.prev_wall if resumed else 0.0), 3)
+        write_json(self.out / "run.json", self.data)
+        return self.data
+
+
+def _code_version() -> str:
+    from admitgym._version import code_version
+
+    return code_version()
+
+
+def write_best(out: Path, method: str, action: Iterable[float], reward: float, base=None, **extra: Any) -> dict:
+    """Write ``best.json`` for an action (the Table 1 M, B, K, V, A, P, T stay fixed); return its content."""
+    from admitgym.control.params import LimiterParams
+    from admitgym.envs.action import ActionMap
+
+    a = np.clip(np.asarray(list(action), dtype=float), -1.0, 1.0)
+    params = ActionMap().to_params(a, base or LimiterParams.paper(), 1)
+    best = {"params": params.to_dict(), "action": [float(x) for x in a], "reward": float(reward), "method": method}
+    best.update(extra)
+    write_json(Path(out) / "best.json", best)
+    return best
+
+
+def table1_action() -> np.ndarray:
+    """The action of the paper's Table 1 parameters (J sits just inside the box's lower edge)."""
+    from admitgym.control.params import LimiterParams
+    from admitgym.envs.action import ActionMap
+
+    return np.clip(ActionMap().to_action(LimiterParams.paper()), -1.0, 1.0)
+
+
+class EpisodeRunner:
+    """Runs single episodes for the black-box tuners and records each in the history.
+
+    The first reset is seeded with ``seed``; later ones continue the environment's generator, so a seed fixes
+    the sequence of contexts (the same sequence an RL run with one environment would see).
+    """
+
+    def __init__(self, cfg: Mapping[str, Any], out: Path, seed: int, budget: int, progress: bool = True) -> None:
+        self.env = make_env(cfg)
+        self.seed = int(seed)
+        self.budget = int(budget)
+        self.episode = 0
+        self.history = HistoryWriter(Path(out) / "history.csv")
+        self._bar = None
+        if progress:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=self.budget, unit="ep", dynamic_ncols=True)
+
+    @property
+    def left(self) -> int:
+        return self.budget - self.episode
+
+    def run(self, action: np.ndarray) -> tuple[float, dict[str, Any]]:
+        """One episode with ``action`` on the next context; returns its reward and info."""
+        self.env.reset(seed=self.seed if self.episode == 0 else None)
+        _, reward, _, _, info = self.env.step(np.asarray(action, dtype=np.float32))
+        self.episode += 1
+        self.history.write(history_row(self.episode, info))
+        if self._bar is not None:
+            self._bar.update(1)
+            self._bar.set_postfix(reward=f"{reward:.3f}")
+        return float(reward), info
+
+    def close(self) -> None:
+        self.history.close()
+        if self._bar is not None:
+            self._bar.close()
+        self.env.close()

@@ -1,0 +1,43 @@
+"""Random search: actions drawn uniformly from the box, each scored on ``random.repeats`` episodes.
+
+The first candidate is Table 1 itself (so the search can only report a set at least as good as the paper's on
+its own draws). ``best`` is the candidate with the highest mean reward over its episodes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.common import EpisodeRunner, table1_action, write_best
+
+
+def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool = True) -> dict[str, Any]:
+    repeats = int(cfg["random"]["repeats"])
+    rng = np.random.default_rng(seed)
+    runner = EpisodeRunner(cfg, out, seed, episodes, progress)
+    best: tuple[float, np.ndarray, list] | None = None
+    first = True
+    try:
+        while runner.left > 0:
+            action = table1_action() if first else rng.uniform(-1.0, 1.0, 4)
+            first = False
+            infos = [runner.run(action)[1] for _ in range(min(repeats, runner.left))]
+            mean = float(np.mean([i["reward"] for i in infos]))
+            if best is None or mean > best[0]:
+                best = (mean, action, infos)
+    finally:
+        runner.close()
+    mean, action, infos = best
+    return write_best(
+        out,
+        "random",
+        action,
+        mean,
+        n_episodes=len(infos),
+        vibration_ratio=float(np.mean([i["vibration_ratio"] for i in infos])),
+        responsiveness_ratio=float(np.mean([i["responsiveness_ratio"] for i in infos])),
+        selection="best mean reward among the candidates (each on its own episodes)",
+    )

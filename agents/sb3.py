@@ -1,0 +1,206 @@
+"""PPO (default) or SAC from stable-baselines3 on the tuning environment: a context -> profile policy.
+
+One simulated episode is one environment step, so ``total_timesteps = episodes``. Parallel environments are a
+``SubprocVecEnv`` (``DummyVecEnv`` when ``n_envs`` is 1), logged to TensorBoard in ``OUT/tb``, checkpointed
+every ``checkpoint_every`` episodes into ``OUT/checkpoints`` and saved as ``OUT/model.zip`` at the end.
+
+Resume (``resume=True``) loads the newest of the checkpoints and ``model.zip``, restores its ``num_timesteps``,
+cuts ``history.csv`` back to that episode (so nothing is counted twice; at most one checkpoint interval is
+lost), reseeds the environments past the used draws and trains on to the total budget, appending to the history.
+
+best.json holds the deterministic policy action for the most common context of the training history, scored
+on one extra episode on that context (not counted in the budget). :func:`policy_action` gives the action
+for any observation.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import re
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.common import HistoryWriter, history_row, make_env, read_history, truncate_history, write_best
+
+_CKPT = re.compile(r"model_(\d+)_steps\.zip$")
+
+
+def _env_fn(cfg: dict[str, Any]):
+    return make_env(cfg)
+
+
+def _algo_class(name: str):
+    from stable_baselines3 import PPO, SAC
+
+    return {"ppo": PPO, "sac": SAC}[name]
+
+
+def _newest_checkpoint(out: Path) -> tuple[Path, int] | None:
+    found = []
+    for p in (out / "checkpoints").glob("model_*_steps.zip"):
+        m = _CKPT.search(p.name)
+        if m:
+            found.append((int(m.group(1)), p))
+    final = out / "model.zip"
+    if final.exists():
+        meta = out / "model.json"
+        steps = json.loads(meta.read_text()).get("num_timesteps", 0) if meta.exists() else 0
+        found.append((int(steps), final))
+    if not found:
+        return None
+    steps, path = max(found, key=lambda t: t[0])
+    return path, steps
+
+
+def _history_callback(path: Path, append: bool, budget: int):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class HistoryCallback(BaseCallback):
+        """One history row per finished episode (every step finishes one per environment); stops at the budget."""
+
+        def _on_training_start(self) -> None:
+            self.writer = HistoryWriter(path, append=append)
+
+        def _on_step(self) -> bool:
+            infos = self.locals["infos"]
+            n = len(infos)
+            first = self.num_timesteps - n + 1
+            for i, info in enumerate(infos):
+                if "reward" in info:
+                    self.writer.write(history_row(first + i, info))
+            return self.num_timesteps < budget
+
+        def _on_training_end(self) -> None:
+            self.writer.close()
+
+    return HistoryCallback()
+
+
+def run(
+    algo: str, cfg: dict[str, Any], out: Path, episodes: int, seed: int, resume: bool = False, progress: bool = True
+) -> dict[str, Any]:
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
+
+    torch.set_num_threads(1)  # the environments take the cores; a 64x64 MLP gains nothing from threads
+    out = Path(out)
+    n_envs = int(cfg["n_envs"])
+    Algo = _algo_class(algo)
+    start = None
+    if resume:
+        start = _newest_checkpoint(out)
+    done_steps = 0 if start is None else start[1]
+    if start is not None:
+        truncate_history(out / "history.csv", done_steps)
+    fns = [functools.partial(_env_fn, cfg) for _ in range(n_envs)]
+    venv = SubprocVecEnv(fns) if n_envs > 1 else DummyVecEnv(fns)
+    venv = VecMonitor(venv)
+    venv.seed(int(seed) + done_steps)
+    set_random_seed(int(seed) + done_steps)
+    try:
+        if start is not None:
+            model = Algo.load(start[0], env=venv, device="cpu", tensorboard_log=str(out / "tb"))
+            model.num_timesteps = done_steps
+        else:
+            section = dict(cfg[algo])
+            net_arch = section.pop("net_arch")
+            policy_kwargs: dict[str, Any] = {"net_arch": list(net_arch)}
+            if algo == "ppo":
+                policy_kwargs["log_std_init"] = float(section.pop("log_std_init"))
+                # tiny budgets: at least one full rollout per run, minibatches no larger than a rollout
+                section["n_steps"] = max(2, min(int(section["n_steps"]), int(episodes) // n_envs))
+                section["batch_size"] = min(int(section["batch_size"]), section["n_steps"] * n_envs)
+            model = Algo(
+                "MlpPolicy",
+                venv,
+                seed=int(seed),
+                device="cpu",
+                tensorboard_log=str(out / "tb"),
+                policy_kwargs=policy_kwargs,
+                verbose=0,
+                **section,
+            )
+        remaining = int(episodes) - done_steps
+        if remaining > 0:
+            ckpt = CheckpointCallback(
+                save_freq=max(int(cfg["checkpoint_every"]) // n_envs, 1),
+                save_path=str(out / "checkpoints"),
+                name_prefix="model",
+                save_replay_buffer=algo == "sac",
+            )
+            callbacks = CallbackList([ckpt, _history_callback(out / "history.csv", start is not None, int(episodes))])
+            model.learn(
+                total_timesteps=remaining,
+                callback=callbacks,
+                reset_num_timesteps=start is None,
+                progress_bar=progress,
+                tb_log_name=algo,
+            )
+        model.save(out / "model.zip")
+        (out / "model.json").write_text(json.dumps({"algo": algo, "num_timesteps": int(model.num_timesteps)}) + "\n")
+    finally:
+        venv.close()
+    return _write_best(algo, cfg, out, model)
+
+
+def _write_best(algo: str, cfg: dict[str, Any], out: Path, model) -> dict[str, Any]:
+    from admitgym.envs.context import Context
+
+    rows = read_history(out / "history.csv")
+    keys = ("scenario", "dead_time", "bandwidth_hz", "stiffness_class", "pole_stiffness", "payload")
+    common = Counter(tuple(r[k] for k in keys) for r in rows).most_common(1)
+    ctx = Context(**dict(zip(keys, common[0][0]))) if common else Context()
+    action, _ = model.predict(ctx.observation(), deterministic=True)
+    action = np.clip(np.asarray(action, dtype=float).ravel(), -1.0, 1.0)
+    env = make_env(cfg)
+    env.reset(options={"context": ctx})
+    _, reward, _, _, info = env.step(action.astype(np.float32))
+    env.close()
+    return write_best(
+        out,
+        algo,
+        action,
+        reward,
+        n_episodes=1,
+        context=ctx.to_dict(),
+        num_timesteps=int(model.num_timesteps),
+        vibration_ratio=float(info["vibration_ratio"]),
+        responsiveness_ratio=float(info["responsiveness_ratio"]),
+        selection="deterministic policy action on the most common training context, scored on one episode there",
+    )
+
+
+def load_model(run_dir: str | Path):
+    """The trained model of an RL run directory (``model.zip``; the algorithm from model.json or run.json)."""
+    run_dir = Path(run_dir)
+    algo = None
+    for meta in ("model.json", "run.json"):
+        p = run_dir / meta
+        if p.exists():
+            d = json.loads(p.read_text())
+            algo = d.get("algo") or d.get("method")
+            break
+    if algo not in ("ppo", "sac"):
+        from admitgym.errors import ConfigError
+
+        raise ConfigError(f"{run_dir}: not a PPO or SAC run (no model.json / run.json naming ppo or sac)")
+    if not (run_dir / "model.zip").exists():
+        raise FileNotFoundError(f"{run_dir / 'model.zip'}: no trained model")
+    return _algo_class(algo).load(run_dir / "model.zip", device="cpu")
+
+
+def policy_action(run_dir: str | Path, observation) -> np.ndarray:
+    """The deterministic action (4,) of a run's trained policy for an observation (9,) or a Context."""
+    from admitgym.envs.context import Context
+
+    if isinstance(observation, Context):
+        observation = observation.observation()
+    model = load_model(run_dir)
+    action, _ = model.predict(np.asarray(observation, dtype=np.float32), deterministic=True)
+    return np.clip(np.asarray(action, dtype=float).ravel(), -1.0, 1.0)
