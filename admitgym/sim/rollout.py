@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy import signal
 
 from admitgym.control.admittance import AdmittanceController
 from admitgym.control.params import LimiterParams
-from admitgym.sim.force import dead_zone
 from admitgym.sim.scenario import Scenario, load_scenario
 from admitgym.sim.twin import Twin
 
@@ -63,6 +63,26 @@ def desired_position(cfg: dict[str, Any], t: np.ndarray) -> np.ndarray:
     return start[None, :] + ramp[:, None]
 
 
+def ideal_admittance(
+    params: LimiterParams, f: np.ndarray, pd: np.ndarray, q0: np.ndarray, T: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The linear admittance eq. (5) discretised as eq. (17) (the ``linear`` variant) on a whole force series,
+    starting at rest at q0: e_k = ((2M + BT) e_{k-1} - M e_{k-2} + T^2 f_k) / (M + BT + KT^2), q_k = p_d,k + e_k.
+    Returns (q, v) with v_k = (q_k - q_{k-1}) / T; columns are joints."""
+    nc = f.shape[1]
+    p = params.arrays(nc)
+    q = np.empty_like(f)
+    for i in range(nc):
+        M, B, K = float(p["M"][i]), float(p["B"][i]), float(p["K"][i])
+        D = M + B * T + K * T * T
+        b, a = [T * T / D], [1.0, -(2 * M + B * T) / D, M / D]
+        e0 = q0[i] - pd[0, i]
+        zi = signal.lfiltic(b, a, y=[e0, e0], x=[0.0])
+        q[:, i] = pd[:, i] + signal.lfilter(b, a, f[:, i], zi=zi)[0]
+    v = np.diff(np.vstack([q0[None, :], q]), axis=0) / T
+    return q, v
+
+
 def run_scenario(
     scenario: Scenario | Mapping[str, Any] | str,
     params: LimiterParams | None = None,
@@ -100,47 +120,52 @@ def run_scenario(
     t = (np.arange(n) + 1) * T
     pd = desired_position(cfg, np.arange(n) * T)
     ctrl = AdmittanceController(params, variant, nc)
-    ideal = AdmittanceController(params, "linear", nc)
     q0 = twin.q[joints]
     ctrl.reset(q0, pd[0])
-    ideal.reset(q0, pd[0])
     kt = twin.torque_constants
-    F = np.asarray(cfg["sensor"]["dead_zone"])
+    F = np.asarray(cfg["sensor"]["dead_zone"])[joints]
+    nF = -F
     accel = cfg["servo"]["accel_limit"]
-    out = {k: np.empty((n, nc)) for k in ("q", "v", "a", "j", "f", "v_ideal", "q_ideal")}
-    q_meas, qd_meas, tqd, f_c, tau = (np.empty((n, 6)) for _ in range(5))
-    sat = np.empty((n, 6), dtype=bool)
-    contact = np.empty(n, dtype=bool)
-    ee, hf, anchor = (np.empty((n, 3)) for _ in range(3))
+    q_cmd, f_log = np.empty((n, nc)), np.empty((n, nc))
+    q_meas, qd_meas, tqd, cur, tau = (np.empty((n, 6)) for _ in range(5))
+    ncon = np.empty(n, dtype=int)
+    ee, hf, anchor = np.empty((n, 3)), np.empty((n, 3)), np.full((n, 3), np.nan)
     vfull = np.zeros(6)
     hand = twin.hand
+    d = twin.data
+    servo = twin.servo
+    c = twin.current
     for k in range(n):
-        fc = kt * twin.current
-        f = dead_zone(-fc + twin.gravity, F)[joints]
-        pdk = pd[k]
-        ctrl.step(f, pdk)
-        out["q_ideal"][k] = ideal.step(f, pdk)
-        out["v_ideal"][k] = ideal.velocity
-        v = ctrl.velocity
-        vfull[joints] = v
+        x = (-kt * c + d.qfrc_gravcomp)[joints]
+        f = x - np.minimum(np.maximum(x, nF), F)  # dzn_[-F, F](x), eq. (38b)
+        q_cmd[k] = ctrl.step(f, pd[k])
+        vfull[joints] = ctrl.velocity
         twin.tick(vfull, accel)
-        out["q"][k] = ctrl.position
-        out["v"][k] = v
-        out["a"][k] = ctrl.acceleration
-        out["j"][k] = ctrl.jerk
-        out["f"][k] = f
-        q_meas[k] = twin.q
-        qd_meas[k] = twin.qd
-        tqd[k] = twin.target_qd
-        f_c[k] = fc
-        tau[k] = twin.motor_torque
-        sat[k] = twin.saturated
-        contact[k] = twin.in_contact
-        ee[k] = twin.ee_pos
-        hf[k] = twin.hand_force
-        anchor[k] = hand.anchor if (hand is not None and hand.attached) else np.nan
-    # f_c row k is the estimate the controller used at tick k (readings of tick k-1): shift to align with t
-    f_c = np.vstack([f_c[1:], kt * twin.current])
+        c = twin.current
+        f_log[k] = f
+        cur[k] = c
+        q_meas[k] = d.qpos
+        qd_meas[k] = d.qvel
+        tqd[k] = servo.v_r
+        tau[k] = d.qfrc_actuator
+        ncon[k] = d.ncon
+        ee[k] = d.site_xpos[0]
+        if hand is not None:
+            hf[k] = twin.hand_force
+            if hand.attached:
+                anchor[k] = hand.anchor
+    if hand is None:
+        hf[:] = 0.0
+    contact = ncon > 0
+    f_c = cur * kt  # row k: the estimate read after tick k
+    sat = np.abs(tau) >= twin.torque_limits * (1.0 - 1e-9)
+    # commanded v, a, j from the q_k series (the controller's own definitions, eqs. 11, 13, 15)
+    qh = np.vstack([np.repeat(q0[None, :], 3, axis=0), q_cmd])
+    v = np.diff(qh, axis=0)[2:] / T
+    a = np.diff(qh, 2, axis=0)[1:] / T**2
+    j = np.diff(qh, 3, axis=0) / T**3
+    q_ideal, v_ideal = ideal_admittance(params, f_log, pd, q0, T)
+    out = {"q": q_cmd, "v": v, "a": a, "j": j, "f": f_log, "q_ideal": q_ideal, "v_ideal": v_ideal}
     w0, w1 = cfg["metrics"]["window"]
     if w0 is None:
         hit = np.flatnonzero(contact)

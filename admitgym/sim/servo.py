@@ -99,8 +99,8 @@ class SpeedJServo:
         """Ramp v_r towards ``v_in`` at no more than ``accel`` (leading axis), then q_r += v_r T."""
         dv = v_in - self.v_r
         step = accel * self.T
-        m = float(np.max(np.abs(dv)))
+        m = abs(dv).max()
         if m > step:
             dv = dv * (step / m)
-        self.v_r = self.v_r + dv
-        self.q_r = self.q_r + self.v_r * self.T
+        self.v_r += dv
+        self.q_r += self.v_r * self.T

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -24,6 +25,9 @@ from admitgym.sim.model import load_model
 from admitgym.sim.scenario import Scenario, make_scenario
 from admitgym.sim.servo import ACCEL_RANGE, ServoParams, SpeedJServo, pd_gains
 from admitgym.sim.world import Hand, ee_point, place_pole, rotation_vector
+
+_ZERO3 = np.zeros(3)
+_ZERO3.flags.writeable = False
 
 
 @functools.lru_cache(maxsize=8)
@@ -108,7 +112,7 @@ class Twin:
         d.ctrl[:] = q
         mujoco.mj_forward(m, d)
         self._rng = np.random.default_rng(self._seed if seed is None else seed)
-        self._noise = np.zeros((0, 6))
+        self._noise = np.zeros((1, 6))
         self._noise_i = 0
         self._ee_prev = d.site_xpos[0].copy()
         self._R_prev = d.xmat[self._ee_body].reshape(3, 3).copy()
@@ -117,26 +121,71 @@ class Twin:
         self._read(np.zeros(3))
 
     def _read(self, hand_force: np.ndarray) -> None:
-        d = self.data
-        self.time = float(d.time)
-        self.q = d.qpos.copy()
-        self.qd = d.qvel.copy()
-        self.motor_torque = d.qfrc_actuator.copy()
-        self.gravity = d.qfrc_gravcomp.copy()
-        c = self.motor_torque / self.torque_constants
+        """Latch this tick's noise sample and hand force; the readings are computed when accessed."""
         if self.current_noise > 0:
+            self._noise_i += 1
             if self._noise_i >= len(self._noise):
                 self._noise = self._rng.normal(0.0, self.current_noise, size=(1024, 6))
                 self._noise_i = 0
-            c = c + self._noise[self._noise_i]
-            self._noise_i += 1
-        self.current = c
-        self.target_qd = self.servo.v_r.copy()
-        self.target_q = self.servo.q_r.copy()
-        self.in_contact = d.ncon > 0
-        self.ee_pos = d.site_xpos[0].copy()
         self.hand_force = hand_force
-        self.saturated = np.abs(self.motor_torque) >= self.torque_limits * (1.0 - 1e-9)
+
+    @property
+    def time(self) -> float:
+        """Simulated time at the end of the last tick, s."""
+        return float(self.data.time)
+
+    @property
+    def q(self) -> np.ndarray:
+        """actual_q, rad."""
+        return self.data.qpos.copy()
+
+    @property
+    def qd(self) -> np.ndarray:
+        """actual_qd, rad/s."""
+        return self.data.qvel.copy()
+
+    @property
+    def motor_torque(self) -> np.ndarray:
+        """Motor torque (PD + gravity feed-forward, after the caps), Nm."""
+        return self.data.qfrc_actuator.copy()
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """f_g at actual_q (MuJoCo's gravity compensation of the last physics step), Nm."""
+        return self.data.qfrc_gravcomp.copy()
+
+    @property
+    def current(self) -> np.ndarray:
+        """actual_current: motor torque / torque constant plus white noise of std ``sensor.current_noise``, A."""
+        c = self.data.qfrc_actuator / self.torque_constants
+        if self.current_noise > 0:
+            c = c + self._noise[self._noise_i]
+        return c
+
+    @property
+    def target_qd(self) -> np.ndarray:
+        """target_qd: the servo's target velocity v_r, rad/s."""
+        return self.servo.v_r.copy()
+
+    @property
+    def target_q(self) -> np.ndarray:
+        """The servo's target position q_r, rad."""
+        return self.servo.q_r.copy()
+
+    @property
+    def in_contact(self) -> bool:
+        """The end effector touches the pole."""
+        return self.data.ncon > 0
+
+    @property
+    def ee_pos(self) -> np.ndarray:
+        """End-effector sphere centre (flange + 3 cm), world frame, m."""
+        return self.data.site_xpos[0].copy()
+
+    @property
+    def saturated(self) -> np.ndarray:
+        """Per joint: the motor torque sits at its cap."""
+        return np.abs(self.data.qfrc_actuator) >= self.torque_limits * (1.0 - 1e-9)
 
     # ------------------------------------------------------------------ one control period
     def tick(self, v_cmd: np.ndarray, accel: float | None = None) -> None:
@@ -146,9 +195,9 @@ class Twin:
         if not ACCEL_RANGE[0] <= a <= ACCEL_RANGE[1]:
             raise ValueError(f"speedJ acceleration must lie in {list(ACCEL_RANGE)} rad/s^2, got {a}")
         v = np.array(v_cmd, dtype=float)
-        if v.shape != (6,):
-            raise ValueError(f"v_cmd must have shape (6,), got {v.shape}")
-        hf = np.zeros(3)
+        if v.shape != (6,) or not math.isfinite(v.sum()):
+            raise ValueError(f"v_cmd must be 6 finite joint velocities (rad/s), got {v_cmd!r}")
+        hf = _ZERO3
         if self.hand is not None:
             p = d.site_xpos[0]
             vel = (p - self._ee_prev) / self.period
@@ -158,14 +207,18 @@ class Twin:
             d.xfrc_applied[self._ee_body, :3] = hf
             d.xfrc_applied[self._ee_body, 3:] = self.hand.torque(R, w)
             self._R_prev = R.copy()
-        self._ee_prev = d.site_xpos[0].copy()
+            self._ee_prev = p.copy()
         rem = servo.delay_substeps
         if rem:
-            mujoco.mj_step(m, d, nstep=rem)
+            mujoco.mj_step(m, d, rem)
         servo.update(servo.push(v), a)
-        d.ctrl[:] = servo.q_r + self._kvkp * servo.v_r
-        mujoco.mj_step(m, d, nstep=self.substeps - rem)
-        self._read(hf)
+        np.multiply(self._kvkp, servo.v_r, out=d.ctrl)
+        d.ctrl += servo.q_r
+        mujoco.mj_step(m, d, self.substeps - rem)
+        if self.current_noise > 0:
+            self._read(hf)
+        else:
+            self.hand_force = hf
 
     # ------------------------------------------------------------------ helpers
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
