@@ -78,7 +78,7 @@ def responsiveness(
     err = float(np.mean(np.sqrt(np.mean(e * e, axis=0))))
     a, b = v_meas[free], v_ideal[free]
     n = a.shape[0]
-    lags = range(min(int(round(max_lag_s / T)), n - 2) + 1)
+    lags = range(min(round(max_lag_s / T), n - 2) + 1)
     score = [float(np.sum(a[lag:] * b[: n - lag])) for lag in lags]
     lag = float(np.argmax(score) * T) if any(s != 0 for s in score) else 0.0
     return err, lag

@@ -116,7 +116,7 @@ def run_scenario(
         twin = Twin(scenario, seed=seed)
     twin.reset(seed=seed)
     T = twin.period
-    n = int(round(cfg["duration"] / T))
+    n = round(cfg["duration"] / T)
     t = (np.arange(n) + 1) * T
     pd = desired_position(cfg, np.arange(n) * T)
     ctrl = AdmittanceController(params, variant, nc)

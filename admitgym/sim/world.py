@@ -9,14 +9,15 @@ solve (two ``mj_forward`` calls: the contact force is affine in the load, equili
 sets solref = (-k / ratio, -c / ratio). The damping is assumed to scale by the same ratio.
 
 Hand. A spring-damper between a scripted anchor and the end-effector sphere, applied as a Cartesian force
-(``xfrc_applied``) once per 2 ms tick (zero-order hold over the physics substeps; a hand's bandwidth is far below
-250 Hz). Paths: ``push_hold_release`` (Experiment I: the anchor moves along the +q0 tangent at ``push_speed``
-from ``t_attach`` to ``t_push_end`` (period A), then grasps the end effector where it is (the anchor offset so that the
-hand force is continuous) with the grasp stiffness until ``t_hold_end`` (period B), then lets go), ``circle`` (Experiment III: the anchor runs a
-horizontal circle of ``circle_radius`` through the initial end-effector position, one lap per
-``circle_period``, from ``t_attach`` on). While attached, the grasp also holds the end effector's
-orientation with a rotational spring-damper (``rot_stiffness`` Nm/rad, ``rot_damping`` Nm s/rad), as a hand
-that grips the flange does: a point force alone would fold the light wrist joints of a joint-space admittance.
+(``xfrc_applied``) once per 2 ms tick (zero-order hold over the physics substeps; a hand's bandwidth is far
+below 250 Hz). Paths: ``push_hold_release`` (Experiment I: the anchor moves along the +q0 tangent at
+``push_speed`` from ``t_attach`` to ``t_push_end`` (period A); then the hand grasps the end effector where it
+is, the anchor offset so that the hand force is continuous, with the grasp stiffness and damping until
+``t_hold_end`` (period B); then it lets go) and ``circle`` (Experiment III: the anchor runs a horizontal circle
+of ``circle_radius`` through the initial end-effector position, one lap per ``circle_period``, from
+``t_attach`` on). While attached, the grip also holds the end effector's orientation with a rotational
+spring-damper (``rot_stiffness`` Nm/rad, ``rot_damping`` Nm s/rad), as a hand that grips the flange does: a
+point force alone folds the light wrist joints of a joint-space admittance.
 """
 
 from __future__ import annotations
