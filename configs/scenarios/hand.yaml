@@ -1,7 +1,8 @@
 # Experiment I (paper, section 4.2; Fig. 7(a), Fig. 8, Table 2): moved by hand.
 # Joint 0 only, p_d = 0 throughout, F = 28 Nm. The hand takes the end effector at 0.5 s and pushes it along
 # the +q0 tangent at 5 cm/s (period A), grasps and holds it still from 2.0 s (period B), lets go at 4.0 s; the arm then
-# returns to p_d. Statistics over period B (2.2 s to 4.0 s: the first 0.2 s of the grasp stop the motion).
+# returns to p_d. The push is a spring-damper (2000 N/m, 100 N s/m), the grasp stiffer (1e4 N/m, 400 N s/m).
+# Pose: wrist 2 at 0, so that the push loads joint 0 and no wrist. Statistics over period B (2.2 s to 4.0 s: the first 0.2 s of the grasp stop the motion).
 name: hand
 duration: 5.0
 robot:
@@ -24,5 +25,9 @@ world:
     damping: 100.0
     grasp_stiffness: 10000.0
     grasp_damping: 400.0
+    # a push and a grasp of the flange, no turning grip: the other joints are held by their servos, and a
+    # rotational spring about the vertical would add to the grasp's stiffness on joint 0 (see docs/twin.md)
+    rot_stiffness: 0.0
+    rot_damping: 0.0
 metrics:
   window: [2.2, 4.0]
