@@ -1,0 +1,60 @@
+"""``admitgym tune``: tune the jerk limiter with random search, CMA-ES, PPO or SAC, and compare them."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+COMMAND = "tune"
+HELP = "tune (J, Js, Jy, H) with random search, CMA-ES, PPO or SAC on the same budget, and compare them"
+DESCRIPTION = """\
+Every method uses the same environment, the same reward and the same number of simulated episodes (for PPO
+and SAC, total_timesteps = episodes, since an episode is one step). One method writes its run directory
+into OUT; a comma list (e.g. random,cmaes,ppo) runs each into OUT/<method>/ and writes OUT/comparison.md,
+OUT/reward_vs_episodes.png and OUT/front.png (the vibration-responsiveness front with Table 1 and cN).
+
+Examples:
+  admitgym tune --method cmaes --episodes 600
+  admitgym tune --method random,cmaes,ppo --config configs/train/quick.yaml --out runs/compare
+"""
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--method", required=True, help="random, cmaes, ppo, sac, or a comma list of them")
+    p.add_argument(
+        "--config", default="configs/train/quick.yaml", metavar="PATH.yaml", help="training config (%(default)s)"
+    )
+    p.add_argument("--episodes", type=int, help="simulated episodes per method (default: the config's)")
+    p.add_argument("--seed", type=int, help="seed (default: the config's)")
+    p.add_argument("--out", metavar="DIR", help="output directory (default runs/tune-<methods>)")
+    p.add_argument("--resume", action="store_true", help="PPO/SAC: continue from the newest checkpoint")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def run(args: argparse.Namespace) -> int:
+    import agents
+    from admitgym.errors import ConfigError
+
+    methods = [m.strip() for m in args.method.split(",") if m.strip()]
+    bad = [m for m in methods if m not in agents.METHODS]
+    if not methods or bad:
+        raise ConfigError(f"--method: {bad or args.method!r} not among {list(agents.METHODS)}")
+    if len(set(methods)) != len(methods):
+        raise ConfigError(f"--method: {args.method!r} names a method twice")
+    cfg = agents.load_config(args.config)
+    out = Path(args.out) if args.out else Path("runs") / f"tune-{'-'.join(methods)}"
+    for m in methods:
+        d = out / m if len(methods) > 1 else out
+        best = agents.tune(m, cfg, d, args.episodes, args.seed, resume=args.resume, progress=not args.no_progress)
+        p = best["params"]
+        print(
+            f"{m}: best J={p['J']:.0f} Js={p['Js']:.0f} Jy={p['Jy']:.0f} H={p['H']:.0f}, reward {best['reward']:.3f}"
+            f" -> {d}/best.json"
+        )
+    if len(methods) > 1:
+        from agents.compare import compare
+
+        res = compare(out, methods)
+        print((out / "comparison.md").read_text())
+        print(f"winner: {res['winner']}; plots: {out}/reward_vs_episodes.png, {out}/front.png")
+    return 0
