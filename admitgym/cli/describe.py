@@ -26,9 +26,16 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--out", metavar="DIR", default="runs/describe", help="where to write the plot (default %(default)s)"
     )
-    p.add_argument("--ke", type=float, default=2000.0, help="environment stiffness K_e in Nm/rad (default %(default)s)")
+    p.add_argument(
+        "--ke",
+        type=float,
+        default=10000.0,
+        help="environment stiffness K_e, Nm/rad (default %(default)s: the twin's 1e5 N/m pole at 0.32 m from joint 0)",
+    )
     p.add_argument("--dead-time", type=float, default=0.006, help="plant dead time in s (default %(default)s)")
-    p.add_argument("--bandwidth", type=float, default=15.0, help="plant servo bandwidth in Hz (default %(default)s)")
+    p.add_argument(
+        "--bandwidth", type=float, default=25.0, help="plant servo bandwidth in Hz (default %(default)s, as the twin)"
+    )
     p.add_argument(
         "--omegas",
         default="6.28,31.4,94.2,188.5,376.9",
