@@ -99,6 +99,11 @@ _NONNEG = {
 
 
 def _number(key: str, v: Any) -> float:
+    if isinstance(v, str):  # YAML 1.1 reads 2e4 (no dot, no exponent sign) as a string
+        try:
+            v = float(v)
+        except ValueError:
+            raise ConfigError(f"{key}: expected a finite number, got {v!r}") from None
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise ConfigError(f"{key}: expected a finite number, got {v!r}")
     return float(v)
