@@ -51,7 +51,7 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
             if len(scores) == len(xs):
                 es.tell(xs, [-s for s in scores])
                 generations += 1
-        mean_x = np.clip(np.asarray(es.mean, dtype=float), -1.0, 1.0)
+        mean_x = np.clip(np.asarray(es.result.xfavorite, dtype=float), -1.0, 1.0)  # in the box, not genotype
         infos = [runner.run(mean_x)[1] for _ in range(runner.left)]
     finally:
         runner.close()

@@ -1,0 +1,60 @@
+"""CMA-ES improves on its first generation (on the twin's reward, and on a synthetic landscape)."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+
+import agents
+from agents import cmaes
+
+
+class _FakeRunner:
+    """Stands in for the twin: a smooth 4-D bowl with its optimum inside the box, plus a little noise."""
+
+    def __init__(self, cfg, out, seed, budget, progress=True):
+        self.budget, self.episode = budget, 0
+        self.rng = np.random.default_rng(seed)
+        self.rewards = []
+
+    @property
+    def left(self):
+        return self.budget - self.episode
+
+    def run(self, action):
+        self.episode += 1
+        x = np.asarray(action) - np.array([0.5, -0.3, 0.2, 0.6])
+        r = -float(x @ x) + 0.01 * self.rng.standard_normal()
+        self.rewards.append(r)
+        _FakeRunner.last = self
+        return r, {"reward": r, "vibration_ratio": 1.0, "responsiveness_ratio": 1.0}
+
+    def close(self):
+        pass
+
+
+def test_cmaes_converges_on_a_synthetic_bowl(tmp_path, monkeypatch):
+    monkeypatch.setattr(cmaes, "EpisodeRunner", _FakeRunner)
+    cfg = agents.load_config({"cmaes": {"popsize": 8, "sigma0": 0.3}})
+    best = cmaes.run(cfg, tmp_path, episodes=240, seed=0, progress=False)
+    r = np.array(_FakeRunner.last.rewards)
+    assert r[-8:].mean() > r[:8].mean() + 0.3
+    assert np.allclose(best["action"], [0.5, -0.3, 0.2, 0.6], atol=0.15)
+
+
+def test_cmaes_on_the_twin_beats_its_first_generation(tmp_path):
+    cfg = {
+        "episodes": 24,
+        "n_envs": 1,
+        "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
+        "cmaes": {"popsize": 4, "sigma0": 0.5, "x0": "center"},
+    }
+    best = agents.tune("cmaes", cfg, tmp_path, seed=0, progress=False)
+    with (tmp_path / "history.csv").open() as fh:
+        rewards = [float(r["reward"]) for r in csv.DictReader(fh)]
+    assert len(rewards) == 24
+    running = np.maximum.accumulate(rewards)
+    assert np.all(np.diff(running) >= 0)
+    assert max(rewards[4:]) >= max(rewards[:4])
+    assert best["generations"] >= 4

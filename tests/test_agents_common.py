@@ -1,0 +1,94 @@
+"""Training config validation, the run directory files and the black-box tuners on tiny budgets."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+import agents
+from admitgym.errors import ConfigError
+from agents.common import HISTORY_COLUMNS, config_hash, load_config, truncate_history, validate_config
+
+TINY = {
+    "episodes": 12,
+    "n_envs": 1,
+    "checkpoint_every": 8,
+    "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
+    "cmaes": {"popsize": 4, "sigma0": 0.4},
+}
+
+
+def _rows(path):
+    with path.open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        return reader.fieldnames, list(reader)
+
+
+def test_defaults_are_filled_and_the_shipped_configs_validate():
+    cfg = validate_config({"episodes": 5})
+    assert cfg["episodes"] == 5 and cfg["algo"] == "ppo" and cfg["ppo"]["gamma"] == 0.0
+    for name in ("quick", "full"):
+        c = load_config(f"configs/train/{name}.yaml")
+        assert c["n_envs"] == 2 and c["episodes"] >= 600
+    assert config_hash(cfg) == config_hash(json.loads(json.dumps(cfg)))
+    assert config_hash(cfg) != config_hash({**cfg, "seed": 1})
+
+
+@pytest.mark.parametrize(
+    "data, key",
+    [
+        ({"episodez": 3}, "episodez"),
+        ({"ppo": {"n_step": 3}}, "ppo.n_step"),
+        ({"env": {"weights": {"vib": 1.0}}}, "env.weights.vib"),
+        ({"episodes": 0}, "episodes"),
+        ({"algo": "dqn"}, "algo"),
+        ({"cmaes": {"popsize": 1}}, "cmaes.popsize"),
+    ],
+)
+def test_bad_config_names_the_key(data, key):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        validate_config(data)
+
+
+def test_unknown_method_is_rejected(tmp_path):
+    with pytest.raises(ConfigError, match="method"):
+        agents.tune("bayes", TINY, tmp_path)
+
+
+@pytest.mark.parametrize("method", ["random", "cmaes"])
+def test_black_box_tuner_writes_the_run_directory(tmp_path, method):
+    best = agents.tune(method, TINY, tmp_path / "a", seed=3, progress=False)
+    d = tmp_path / "a"
+    cols, rows = _rows(d / "history.csv")
+    assert tuple(cols) == HISTORY_COLUMNS
+    assert [int(r["episode"]) for r in rows] == list(range(1, 13))
+    assert all(r["scenario"] == "contact" for r in rows)
+    run = json.loads((d / "run.json").read_text())
+    assert run["method"] == method and run["episodes"] == 12 and run["seed"] == 3
+    assert run["config_hash"] == config_hash(run["config"]) and run["wall_s"] > 0 and run["finished"]
+    assert json.loads((d / "best.json").read_text()) == best
+    assert best["method"] == method and len(best["action"]) == 4 and np.isfinite(best["reward"])
+    p = best["params"]
+    assert p["Jy"] < p["J"] < p["Js"] and p["H"] >= 1 / p["P"]
+    rewards = [float(r["reward"]) for r in rows]
+    if method == "random":  # best = the best single candidate (one episode each)
+        assert best["reward"] == pytest.approx(max(rewards))
+        assert float(rows[0]["J"]) == pytest.approx(300.0, rel=0.01)  # candidate 0 is Table 1
+    else:  # best = the final mean, re-evaluated on the last episodes
+        k = best["n_episodes"]
+        assert best["reward"] == pytest.approx(np.mean(rewards[-k:]))
+
+    # the same seed gives the same history
+    agents.tune(method, TINY, tmp_path / "b", seed=3, progress=False)
+    assert _rows(tmp_path / "b" / "history.csv") == (cols, rows)
+    agents.tune(method, TINY, tmp_path / "c", seed=4, progress=False)
+    assert _rows(tmp_path / "c" / "history.csv")[1] != rows
+
+
+def test_truncate_history_keeps_the_first_episodes(tmp_path):
+    agents.tune("random", {**TINY, "episodes": 6}, tmp_path, progress=False)
+    assert truncate_history(tmp_path / "history.csv", 4) == 4
+    assert [int(r["episode"]) for r in _rows(tmp_path / "history.csv")[1]] == [1, 2, 3, 4]
