@@ -8,6 +8,9 @@ context and the same sensor-noise seed, so their differences are the controllers
 - ``paper``: cP with Table 1;
 - ``cN``: Table 1 with the simple jerk limiter J = [-J, J].
 
+Vibration is the 15 Hz high-pass std of the true motor torque (``vibration``) and of the measured torque
+estimate k_t c (``vibration_measured``); see :func:`admitgym.envs.scoring.episode_metrics`.
+
 The dead zone F and the speedJ acceleration A* are the scenario's (the profile's own F is for deployment).
 """
 
@@ -24,7 +27,7 @@ from admitgym.envs.context import Context, context_set, load_env_config
 
 SCENARIOS = ("contact", "hand", "circle")
 CONTROLLERS = ("profile", "paper", "cN")
-METRICS = ("vibration", "responsiveness", "contact_losses", "violations")
+METRICS = ("vibration", "vibration_measured", "responsiveness", "contact_losses", "violations")
 
 
 @dataclass(frozen=True)
@@ -86,14 +89,14 @@ def _params_for(params: LimiterParams, n_joints: int) -> LimiterParams:
 
 def run_episode(episode: Episode, params: LimiterParams, variant: str) -> dict[str, Any]:
     """Metrics of one episode (see ``admitgym.sim.metrics.evaluate_rollout``)."""
-    from admitgym.sim.metrics import evaluate_rollout
+    from admitgym.envs.scoring import episode_metrics
     from admitgym.sim.rollout import run_scenario
     from admitgym.sim.scenario import load_scenario
 
     scenario = load_scenario(episode.scenario, episode.overrides_dict())
     n = len(scenario.config["controller"]["joints"])
     rollout = run_scenario(scenario, _params_for(params, n), variant=variant, seed=episode.seed)
-    return dict(evaluate_rollout(rollout))
+    return episode_metrics(rollout)
 
 
 def evaluate(
@@ -129,6 +132,7 @@ def evaluate(
         for who, acc in scen.items():
             scen[who] = {
                 "vibration": float(np.mean(acc["vibration"])),
+                "vibration_measured": float(np.mean(acc["vibration_measured"])),
                 "responsiveness": float(np.mean(acc["responsiveness"])),
                 "contact_losses": int(np.sum(acc["contact_losses"])),
                 "violations": int(np.sum(acc["violations"])),

@@ -12,7 +12,8 @@ HELP = "evaluate a profile against the paper's Table 1 and cN on the twin's scen
 DESCRIPTION = """\
 Run each scenario in the twin with three controllers on the same contexts and noise seeds: the profile (cP
 with its parameters), the paper (cP with Table 1) and cN (Table 1 with J = [-J, J]). Prints vibration (15 Hz
-high-pass torque std, Nm), responsiveness (RMS velocity error against the ideal admittance, rad/s), contact
+high-pass std of the motor torque, Nm; the measured estimate k_t c is in the JSON as vibration_measured),
+responsiveness (RMS velocity error against the ideal admittance, rad/s), contact
 losses and torque-cap violations, with the ratios to the paper, and writes them as JSON:
   {scenario: {"profile"|"paper"|"cN": {"vibration", "responsiveness", "contact_losses", "violations", ...}}}
 

@@ -1,6 +1,7 @@
 """Scoring a limiter parameter set on a context: one twin rollout, its metrics, and the reward terms.
 
-The reward of the tuning environment is
+Vibration is measured on the twin's true motor torque (see :func:`episode_metrics`). The reward of the tuning
+environment is
 
     r = -(w_v vibration / vibration_paper + w_r responsiveness / responsiveness_paper)
         - w_c contact_losses - w_x min(1, violations / 50)
@@ -40,6 +41,28 @@ class RewardWeights:
                 raise ValueError(f"reward weight {k} must be a number >= 0, got {v!r}")
 
 
+def episode_metrics(rollout: Any) -> dict[str, Any]:
+    """The metrics of one rollout used for tuning and evaluation.
+
+    ``evaluate_rollout``'s figures (see :mod:`admitgym.sim.metrics`), except that ``vibration`` is the 15 Hz
+    high-pass std of the twin's true motor torque (Nm) over the statistics window, averaged over the
+    controlled joints: the physical vibration, without the sensor's current noise, which in stiff contact
+    is a floor of the same size as cP's vibration and would hide the differences between profiles. The
+    figure from the measured torque estimate k_t c (what a real robot reports) is kept as
+    ``vibration_measured``.
+    """
+    import numpy as np
+
+    from admitgym.sim.metrics import evaluate_rollout, highpass_std
+
+    out = dict(evaluate_rollout(rollout))
+    cutoff = rollout.settings.get("metrics.highpass_hz", 15.0)
+    true = highpass_std(rollout.motor_torque[:, rollout.joints], rollout.t, rollout.window, cutoff)
+    out["vibration_measured"] = out["vibration"]
+    out["vibration"] = float(np.mean(true))
+    return out
+
+
 def rollout_metrics(
     context: Context,
     params: LimiterParams,
@@ -53,14 +76,13 @@ def rollout_metrics(
     ``seed`` defaults to the context's own seed (sensor noise). With ``keep_rollout`` the rollout is returned
     under the key ``"rollout"``.
     """
-    from admitgym.sim.metrics import evaluate_rollout
     from admitgym.sim.rollout import run_scenario
     from admitgym.sim.scenario import load_scenario
 
     overrides = {**(episode_overrides or {}), **context.overrides()}
     scenario = load_scenario(context.scenario, overrides)
     rollout = run_scenario(scenario, params, variant=variant, seed=context.seed() if seed is None else seed)
-    out = dict(evaluate_rollout(rollout))
+    out = episode_metrics(rollout)
     out["ticks"] = len(rollout.t)
     if keep_rollout:
         out["rollout"] = rollout
