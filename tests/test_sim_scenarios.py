@@ -10,7 +10,7 @@ from admitgym.sim import load_scenario, run_scenario
 from admitgym.sim.metrics import SIGNALS, evaluate_rollout, table_stats
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _stats(name: str, variant: str, *overrides: str) -> dict:
     r = run_scenario(load_scenario(name, list(overrides)), None, variant)
     return {**table_stats(r), **evaluate_rollout(r), "rollout": r}

@@ -84,8 +84,8 @@ def test_fractional_dead_time_splits_the_substeps():
 
 
 def test_torque_caps_are_respected():
-    cfg = {"world": {"pole": True}, "sensor": {"current_noise": 0.0},
-           "robot": {"q0": [-2.67, -1.6, 1.6, -1.57, -1.57, 0.0], "torque_limits": [10, 56, 28, 12, 12, 12]}}  # fmt: skip
+    robot = {"q0": [-2.67, -1.6, 1.6, -1.57, -1.57, 0.0], "torque_limits": [10, 56, 28, 12, 12, 12]}
+    cfg = {"world": {"pole": True}, "sensor": {"current_noise": 0.0}, "robot": robot}
     twin = Twin(make_scenario(cfg))
     twin.reset()
     v = np.zeros(6)

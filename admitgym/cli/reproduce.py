@@ -41,6 +41,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
 
 
+_HEADER = f"{'paper cN':>10}{'paper cP':>10}{'cP/cN':>8}   {'twin cN':>10}{'twin cP':>10}{'cP/cN':>8}"
+
+
 def _fmt(x: float) -> str:
     return f"{x:.3g}" if x == x else "n/a"
 
@@ -56,8 +59,12 @@ def table(name: str, stats: dict[str, dict[str, Any]], window: tuple[float, floa
     paper = PAPER[name]
     lines = []
     if name == "circle":
-        lines.append(f"{TABLES[name]} ({name}): std of the 15 Hz high-pass f_c [Nm], t = {window[0]:g} to {window[1]:g} s")
-        lines.append(f"{'joint':<10}{'paper cN':>10}{'paper cP':>10}{'cP/cN':>8}   {'twin cN':>10}{'twin cP':>10}{'cP/cN':>8}")
+        lines.append(
+            f"{TABLES[name]} ({name}): std of the 15 Hz high-pass f_c [Nm], t = {window[0]:g} to {window[1]:g} s"
+        )
+        lines.append(
+            f"{'joint':<10}{'paper cN':>10}{'paper cP':>10}{'cP/cN':>8}   {'twin cN':>10}{'twin cP':>10}{'cP/cN':>8}"
+        )
         for i in range(6):
             pn, pp = paper["cN"]["f_c_hp"][i], paper["cP"]["f_c_hp"][i]
             tn, tp = stats["cN"]["f_c_hp"][i], stats["cP"]["f_c_hp"][i]
@@ -68,7 +75,9 @@ def table(name: str, stats: dict[str, dict[str, Any]], window: tuple[float, floa
     else:
         period = "period B" if name == "hand" else "contact"
         lines.append(f"{TABLES[name]} ({name}): std over {period}, t = {window[0]:.3f} to {window[1]:.3f} s (twin)")
-        lines.append(f"{'signal':<14}{'paper cN':>10}{'paper cP':>10}{'cP/cN':>8}   {'twin cN':>10}{'twin cP':>10}{'cP/cN':>8}")
+        lines.append(
+            f"{'signal':<14}{'paper cN':>10}{'paper cP':>10}{'cP/cN':>8}   {'twin cN':>10}{'twin cP':>10}{'cP/cN':>8}"
+        )
         for s in ("q", "v", "a", "j", "f_c"):
             pn, pp = paper["cN"][s], paper["cP"][s]
             tn, tp = stats["cN"][s], stats["cP"][s]
@@ -76,9 +85,8 @@ def table(name: str, stats: dict[str, dict[str, Any]], window: tuple[float, floa
                 f"{s + ' [' + UNITS[s] + ']':<14}{_fmt(pn):>10}{_fmt(pp):>10}{_ratio(pp, pn):>8}   "
                 f"{_fmt(tn):>10}{_fmt(tp):>10}{_ratio(tp, tn):>8}"
             )
-    lines.append(
-        f"{'contact losses':<14}{'':>10}{'':>10}{'':>8}   {stats['cN']['contact_losses']:>10}{stats['cP']['contact_losses']:>10}"
-    )
+    losses = f"{stats['cN']['contact_losses']:>10}{stats['cP']['contact_losses']:>10}"
+    lines.append(f"{'contact losses':<14}{'':>28}   {losses}")
     return "\n".join(lines)
 
 

@@ -17,7 +17,7 @@ import numpy as np
 from scipy import signal
 
 from admitgym.control.admittance import AdmittanceController
-from admitgym.control.params import LimiterParams
+from admitgym.control.params import SYMBOLS, LimiterParams
 from admitgym.sim.scenario import Scenario, load_scenario
 from admitgym.sim.twin import Twin
 
@@ -106,11 +106,13 @@ def run_scenario(
     joints = list(cfg["controller"]["joints"])
     nc = len(joints)
     if params.n_joints not in (None, nc):
-        if params.n_joints == 6:
-            params = LimiterParams(**{s: tuple(np.asarray(getattr(params, s))[joints]) for s in
-                                      ("M", "B", "K", "V", "A", "J", "P", "H", "Js", "Jy")}, T=params.T)  # fmt: skip
-        else:
+        if params.n_joints != 6:
             raise ValueError(f"params have {params.n_joints} joints, the scenario controls {nc}")
+        sliced = {}
+        for s in SYMBOLS:
+            val = getattr(params, s)
+            sliced[s] = tuple(val[i] for i in joints) if isinstance(val, tuple) else val
+        params = params.replace(**sliced)
     seed = cfg["seed"] if seed is None else int(seed)
     if twin is None:
         twin = Twin(scenario, seed=seed)

@@ -4,7 +4,8 @@ Pole. A vertical capsule (``pole_radius``) placed so that the end-effector spher
 ``contact_angle`` (the other joints at q0), on the side the arm moves towards. Its contact stiffness
 (N/m) and damping (N s/m) are set through MuJoCo's direct solref form. MuJoCo's soft contact scales the
 direct-form numbers by the regularisation of the solver, so the physical static stiffness is
-ratio * (-solref[0]); :func:`place_pole` measures that ratio at the contact pose with a two-point static
+ratio * (-solref[0]) (slightly penetration-dependent); :func:`place_pole` measures that ratio at the contact
+pose, at the penetration of a 20 N push (the stiffness set is the secant stiffness there), with a two-point static
 solve (two ``mj_forward`` calls: the contact force is affine in the load, equilibrium is force = load) and
 sets solref = (-k / ratio, -c / ratio). The damping is assumed to scale by the same ratio.
 
@@ -62,8 +63,9 @@ def place_pole(m: mujoco.MjModel, q0: np.ndarray, cfg: dict[str, Any]) -> dict[s
     m.geom_size[gid, :2] = (radius, half)
     m.geom_solimp[gid] = POLE_SOLIMP
     m.geom_solref[gid] = (-1.0e4, -1.0)
-    # two-point static solve at a small penetration r0
-    r0 = 1e-4
+    # two-point static solve at the penetration of a 20 N push (the contact scenario's ~6 Nm at ~0.3 m):
+    # MuJoCo's soft contact is not quite linear in the penetration, so calibrate where the scenario works
+    r0 = float(np.clip(20.0 / max(w["pole_stiffness"], 1.0), 1e-5, 2e-3))
     qp = qc.copy()
     qp[0] += side * r0 / np.linalg.norm(col)
     bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "ee")
@@ -90,6 +92,8 @@ def place_pole(m: mujoco.MjModel, q0: np.ndarray, cfg: dict[str, Any]) -> dict[s
         raise RuntimeError("pole calibration failed: the end effector does not touch the pole at contact_angle")
     load = forces[0] / (1.0 - slope)
     ratio = load / r0 / 1.0e4
+    if not math.isfinite(ratio) or ratio <= 0:
+        raise RuntimeError("pole calibration failed")
     m.geom_solref[gid] = (-w["pole_stiffness"] / ratio, -w["pole_damping"] / ratio)
     return {"pole_x": float(centre[0]), "pole_y": float(centre[1]), "solref_ratio": float(ratio)}
 
