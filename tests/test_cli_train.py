@@ -1,0 +1,59 @@
+"""`admitgym train` end to end in a subprocess: two parallel environments, checkpoints, --resume."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def admitgym(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "admitgym", *args], capture_output=True, text=True, timeout=300, cwd=ROOT
+    )
+
+
+def _config(tmp_path: Path, episodes: int, **extra) -> Path:
+    cfg = {
+        "seed": 2,
+        "episodes": episodes,
+        "n_envs": 2,
+        "checkpoint_every": 16,
+        "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
+        "ppo": {"n_steps": 8, "batch_size": 16, "n_epochs": 2},
+        **extra,
+    }
+    path = tmp_path / f"tiny{episodes}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def test_train_with_two_envs_then_resume_to_a_larger_budget(tmp_path):
+    out = tmp_path / "run"
+    r = admitgym("train", "--config", str(_config(tmp_path, 32)), "--out", str(out), "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert "best J=" in r.stdout and str(out) in r.stdout
+    for name in ("run.json", "history.csv", "best.json", "model.zip"):
+        assert (out / name).exists(), name
+    assert (out / "checkpoints" / "model_32_steps.zip").exists()
+    r = admitgym("train", "--config", str(_config(tmp_path, 64)), "--out", str(out), "--resume", "--no-progress")
+    assert r.returncode == 0, r.stderr
+    with (out / "history.csv").open() as fh:
+        assert [int(x["episode"]) for x in csv.DictReader(fh)] == list(range(1, 65))
+    assert json.loads((out / "best.json").read_text())["num_timesteps"] == 64
+
+
+def test_a_bad_config_key_exits_2_naming_it(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("episodes: 10\nppo: {n_stepz: 4}\n")
+    r = admitgym("train", "--config", str(path))
+    assert r.returncode == 2
+    assert "ppo.n_stepz" in r.stderr and "Traceback" not in r.stderr
+    r = admitgym("train", "--config", str(tmp_path / "missing.yaml"))
+    assert r.returncode == 2 and "missing.yaml" in r.stderr
