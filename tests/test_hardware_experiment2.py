@@ -1,0 +1,45 @@
+"""Experiment II end to end through the real client: the twin emulator with the pole, cP against cN."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+
+import pytest
+
+from admitgym.hardware.emulator.process import EmulatorProcess
+
+PROFILE = "configs/profiles/paper-table1.yaml"
+CONTACT_ANGLE = -2.6758  # joint 0 at the pole (configs/scenarios/contact.yaml)
+
+
+def run_experiment(tmp_path, variant, host):
+    prof = tmp_path / f"{variant}.yaml"
+    prof.write_text(open(PROFILE).read().replace("variant: cP", f"variant: {variant}"))
+    pd = tmp_path / "pd.csv"
+    pd.write_text("time,pd0\n0,-2.67\n1,-2.67\n5,-2.71\n")  # p_d from t = 1 s at -0.01 rad/s
+    log = tmp_path / f"{variant}.csv"
+    with EmulatorProcess(host, physics="twin", scenario="contact", duration_s=60, ready_timeout_s=60) as emu:
+        out = subprocess.run([sys.executable, "-m", "admitgym", "run", "--profile", str(prof), "--robot", host,
+                              "--duration", "4", "--pd", str(pd), "--log", str(log), "--max-overruns", "200"],
+                             capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    with open(log) as fh:
+        q = [(float(r["time_s"]), float(r["q0"])) for r in csv.DictReader(fh)]
+    first = next(i for i, (_, x) in enumerate(q) if x <= CONTACT_ANGLE)
+    after = [x for _, x in q[first:]]
+    separation_mrad = (max(after) - CONTACT_ANGLE) * 1e3
+    away = sum(x > CONTACT_ANGLE + 2e-4 for x in after) / len(after)
+    contacts = len(emu.events("contact_start"))
+    return q[first][0], separation_mrad, away, contacts
+
+
+@pytest.mark.slow
+def test_cp_keeps_contact_where_cn_bounces(tmp_path):
+    t_cp, sep_cp, away_cp, n_cp = run_experiment(tmp_path, "cP", "127.0.51.1")
+    t_cn, sep_cn, away_cn, n_cn = run_experiment(tmp_path, "cN", "127.0.51.2")
+    assert 1.3 < t_cp < 2.0 and 1.3 < t_cn < 2.0  # contact near t = 1.58 s as in the paper
+    assert sep_cp < 0.2 and away_cp == 0.0  # cP: the arm never leaves the pole by more than 0.2 mrad
+    assert sep_cn > 1.0 and away_cn > 0.05  # cN: it bounces off
+    assert n_cn > n_cp
