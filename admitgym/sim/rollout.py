@@ -153,7 +153,7 @@ def run_scenario(
         ncon[k] = d.ncon
         ee[k] = d.site_xpos[0]
         if hand is not None:
-            hf[k] = twin.hand_force
+            hf[k] = twin._hand_force
             if hand.attached:
                 anchor[k] = hand.anchor
     if hand is None:

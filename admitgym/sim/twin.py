@@ -24,10 +24,9 @@ import numpy as np
 from admitgym.sim.model import load_model
 from admitgym.sim.scenario import Scenario, make_scenario
 from admitgym.sim.servo import ACCEL_RANGE, ServoParams, SpeedJServo, pd_gains
-from admitgym.sim.world import Hand, ee_point, place_pole, rotation_vector
+from admitgym.sim.world import Hand, ee_point, place_pole, rotation_vector9
 
-_ZERO3 = np.zeros(3)
-_ZERO3.flags.writeable = False
+_ZERO3 = (0.0, 0.0, 0.0)
 
 
 @functools.lru_cache(maxsize=8)
@@ -114,11 +113,11 @@ class Twin:
         self._rng = np.random.default_rng(self._seed if seed is None else seed)
         self._noise = np.zeros((1, 6))
         self._noise_i = 0
-        self._ee_prev = d.site_xpos[0].copy()
-        self._R_prev = d.xmat[self._ee_body].reshape(3, 3).copy()
+        self._ee_prev = d.site_xpos[0].tolist()
+        self._R_prev = d.xmat[self._ee_body].tolist()
         if self.hand is not None:
             self.hand.reset(self._ee_prev)
-        self._read(np.zeros(3))
+        self._read(_ZERO3)
 
     def _read(self, hand_force: np.ndarray) -> None:
         """Latch this tick's noise sample and hand force; the readings are computed when accessed."""
@@ -127,7 +126,12 @@ class Twin:
             if self._noise_i >= len(self._noise):
                 self._noise = self._rng.normal(0.0, self.current_noise, size=(1024, 6))
                 self._noise_i = 0
-        self.hand_force = hand_force
+        self._hand_force = hand_force
+
+    @property
+    def hand_force(self) -> np.ndarray:
+        """The hand's force on the end effector during the last tick, world frame, N."""
+        return np.array(self._hand_force)
 
     @property
     def time(self) -> float:
@@ -199,15 +203,18 @@ class Twin:
             raise ValueError(f"v_cmd must be 6 finite joint velocities (rad/s), got {v_cmd!r}")
         hf = _ZERO3
         if self.hand is not None:
-            p = d.site_xpos[0]
-            vel = (p - self._ee_prev) / self.period
-            hf = self.hand.force(d.time, p, vel)
-            R = d.xmat[self._ee_body].reshape(3, 3)
-            w = rotation_vector(self._R_prev, R) / self.period
-            d.xfrc_applied[self._ee_body, :3] = hf
-            d.xfrc_applied[self._ee_body, 3:] = self.hand.torque(R, w)
-            self._R_prev = R.copy()
-            self._ee_prev = p.copy()
+            hand, T = self.hand, self.period
+            p = d.site_xpos[0].tolist()
+            e = self._ee_prev
+            hf = hand.force(d.time, p, ((p[0] - e[0]) / T, (p[1] - e[1]) / T, (p[2] - e[2]) / T))
+            xfrc = d.xfrc_applied[self._ee_body]
+            xfrc[:3] = hf
+            if hand.grips:
+                R = d.xmat[self._ee_body].tolist()
+                w = rotation_vector9(self._R_prev, R)
+                xfrc[3:] = hand.torque(R, (w[0] / T, w[1] / T, w[2] / T))
+                self._R_prev = R
+            self._ee_prev = p
         rem = servo.delay_substeps
         if rem:
             mujoco.mj_step(m, d, rem)
@@ -218,7 +225,7 @@ class Twin:
         if self.current_noise > 0:
             self._read(hf)
         else:
-            self.hand_force = hf
+            self._hand_force = hf
 
     # ------------------------------------------------------------------ helpers
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:

@@ -98,6 +98,19 @@ def place_pole(m: mujoco.MjModel, q0: np.ndarray, cfg: dict[str, Any]) -> dict[s
     return {"pole_x": float(centre[0]), "pole_y": float(centre[1]), "solref_ratio": float(ratio)}
 
 
+def rotation_vector9(Ra: list[float], Rb: list[float]) -> tuple[float, float, float]:
+    """:func:`rotation_vector` on row-major 3x3 rotations given as 9 floats (S = Rb Ra^T)."""
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = Ra
+    b0, b1, b2, b3, b4, b5, b6, b7, b8 = Rb
+    s21 = b6 * a3 + b7 * a4 + b8 * a5
+    s12 = b3 * a6 + b4 * a7 + b5 * a8
+    s02 = b0 * a6 + b1 * a7 + b2 * a8
+    s20 = b6 * a0 + b7 * a1 + b8 * a2
+    s10 = b3 * a0 + b4 * a1 + b5 * a2
+    s01 = b0 * a3 + b1 * a4 + b2 * a5
+    return (0.5 * (s21 - s12), 0.5 * (s02 - s20), 0.5 * (s10 - s01))
+
+
 def rotation_vector(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
     """Small-angle rotation vector (world frame, rad) that turns orientation Ra into Rb:
     0.5 * sum_i Ra[:, i] x Rb[:, i] (exact direction, sin of the angle as magnitude)."""
@@ -106,66 +119,82 @@ def rotation_vector(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
 
 
 class Hand:
-    """The scripted hand of ``cfg['world']['hand']``: call :meth:`force` once per tick."""
+    """The scripted hand of ``cfg['world']['hand']``: call :meth:`force` (and :meth:`torque`) once per tick.
+
+    Computed in Python floats (3-vectors are too small for numpy to pay off at 500 Hz)."""
 
     def __init__(self, h: dict[str, Any], p0: np.ndarray, tangent: np.ndarray) -> None:
         self.h = h
         self.path = h["path"]
-        self.p0 = np.array(p0, dtype=float)
-        self.tangent = tangent / np.linalg.norm(tangent)
-        self._grasp: np.ndarray | None = None
-        self.anchor = self.p0.copy()
-        self.attached = False
-        self._last = np.zeros(3)
-        self._R0: np.ndarray | None = None
+        tangent = np.asarray(tangent, dtype=float)
+        self.tangent = tuple((tangent / np.linalg.norm(tangent)).tolist())
+        self.grips = h["rot_stiffness"] > 0 or h["rot_damping"] > 0
+        self.reset(p0)
 
     def reset(self, p0: np.ndarray) -> None:
-        self.p0 = np.array(p0, dtype=float)
-        self._grasp = None
-        self.anchor = self.p0.copy()
+        self.p0 = tuple(float(x) for x in p0)
+        self._grasp: tuple[float, float, float] | None = None
+        self.anchor = self.p0
         self.attached = False
-        self._last = np.zeros(3)
-        self._R0: np.ndarray | None = None
+        self._last = (0.0, 0.0, 0.0)
+        self._R0: list[float] | None = None
 
-    def torque(self, R: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """The grasp's torque (Nm, world frame) holding the end effector's orientation R (3x3, world) at the
-        orientation it had when the hand took it; w is the angular velocity (rad/s). Zero when not attached."""
+    def torque(self, R: list[float], w: tuple[float, float, float]) -> tuple[float, float, float]:
+        """The grip's torque (Nm, world frame) holding the end effector's orientation R (9 floats, row-major
+        world rotation) at the orientation it had when the hand took it; w is the angular velocity (rad/s)."""
         if not self.attached:
             self._R0 = None
-            return np.zeros(3)
+            return (0.0, 0.0, 0.0)
         if self._R0 is None:
-            self._R0 = R.copy()
-        e = rotation_vector(R, self._R0)
-        return self.h["rot_stiffness"] * e - self.h["rot_damping"] * w
+            self._R0 = list(R)
+        ex, ey, ez = rotation_vector9(R, self._R0)
+        k, c = self.h["rot_stiffness"], self.h["rot_damping"]
+        return (k * ex - c * w[0], k * ey - c * w[1], k * ez - c * w[2])
 
-    def force(self, t: float, p: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def force(
+        self, t: float, p: tuple[float, float, float], v: tuple[float, float, float]
+    ) -> tuple[float, float, float]:
         """The hand's force on the end effector (N, world frame) at time t, sphere centre p, velocity v."""
         h = self.h
+        zero = (0.0, 0.0, 0.0)
         if self.path == "none" or t < h["t_attach"]:
             self.attached = False
-            return np.zeros(3)
+            return zero
         s = t - h["t_attach"]
+        tx, ty, tz = self.tangent
         if self.path == "push_hold_release":
             if t < h["t_push_end"]:
                 u = h["push_speed"]
-                self.anchor = self.p0 + self.tangent * (u * s)
-                va = self.tangent * u
+                x0, y0, z0 = self.p0
+                us = u * s
+                self.anchor = (x0 + tx * us, y0 + ty * us, z0 + tz * us)
+                va = (tx * u, ty * u, tz * u)
                 k, c = h["stiffness"], h["damping"]
             elif t < h["t_hold_end"]:
                 if self._grasp is None:  # grasp where the end effector is, with the push force continuous
-                    self._grasp = p + self._last / h["grasp_stiffness"] if h["grasp_stiffness"] > 0 else p.copy()
+                    kg = h["grasp_stiffness"]
+                    fx, fy, fz = self._last if kg > 0 else zero
+                    kg = kg if kg > 0 else 1.0
+                    self._grasp = (p[0] + fx / kg, p[1] + fy / kg, p[2] + fz / kg)
                 self.anchor = self._grasp
-                va = np.zeros(3)
+                va = zero
                 k, c = h["grasp_stiffness"], h["grasp_damping"]
             else:
                 self.attached = False
-                return np.zeros(3)
+                return zero
         else:  # circle in the horizontal plane through p0, centre at p0 - R x
             R, w = h["circle_radius"], 2.0 * math.pi / h["circle_period"]
             th = w * s
-            self.anchor = self.p0 + R * np.array([math.cos(th) - 1.0, math.sin(th), 0.0])
-            va = R * w * np.array([-math.sin(th), math.cos(th), 0.0])
+            ct, st = math.cos(th), math.sin(th)
+            x0, y0, z0 = self.p0
+            self.anchor = (x0 + R * (ct - 1.0), y0 + R * st, z0)
+            va = (-R * w * st, R * w * ct, 0.0)
             k, c = h["stiffness"], h["damping"]
         self.attached = True
-        self._last = k * (self.anchor - p) + c * (va - v)
+        a = self.anchor
+        self._last = (
+            k * (a[0] - p[0]) + c * (va[0] - v[0]),
+            k * (a[1] - p[1]) + c * (va[1] - v[1]),
+            k * (a[2] - p[2]) + c * (va[2] - v[2]),
+        )
         return self._last
