@@ -1,0 +1,84 @@
+"""Sweep throughput: trials per minute on a local Ray instance with 1 and 2 workers, and the speed-up.
+
+Each trial is a real one (random search on the contact scenario, then a held-out evaluation and a profile
+export), as in configs/sweep/tiny.yaml but with a few more episodes. Ray's start and each worker's first
+imports are done before the clock starts (a warm-up task per worker), so the figure is the steady throughput.
+Goal: >= 1.8x with 2 workers (the trials are independent).
+
+    .venv/bin/python benchmarks/bench_sweep.py [--trials 6] [--episodes 30]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+
+def _warm(_: int) -> float:
+    t0 = time.perf_counter()
+    import importlib
+
+    for name in ("agents", "agents.evaluation", "agents.sweep", "admitgym.sim.rollout"):
+        importlib.import_module(name)
+
+    return time.perf_counter() - t0
+
+
+def sweep_config(trials: int, episodes: int) -> dict:
+    return {
+        "name": "bench",
+        "train": {
+            "episodes": episodes,
+            "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
+        },
+        "grid": {"method": ["random"], "seed": {"range": [0, trials]}},
+        "evaluation": {"scenarios": ["contact"], "episodes": 1, "contexts": "heldout", "overrides": {"duration": 1.8}},
+    }
+
+
+def measure(workers: int, trials: int, episodes: int) -> tuple[float, float]:
+    """(trials per minute, wall s) with ``workers`` single-CPU trials at a time."""
+    import ray
+
+    from admitgym import distributed
+    from agents.sweep import expand, load_sweep_config
+
+    specs = expand(load_sweep_config(sweep_config(trials, episodes)))
+    with distributed.session(num_cpus=workers):
+        warm = ray.remote(num_cpus=1)(_warm)
+        ray.get([warm.remote(i) for i in range(workers)])
+        done = []
+        t0 = time.perf_counter()
+        distributed.run_trials(
+            specs, 1, 0, lambda s, r, a: done.append(s["trial_id"]), lambda s, why, a, f: print(why) or True
+        )
+        wall = time.perf_counter() - t0
+    assert len(done) == trials, f"{len(done)} of {trials} trials finished"
+    return 60.0 * trials / wall, wall
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=int, default=6)
+    ap.add_argument("--episodes", type=int, default=30, help="tuning episodes per trial")
+    args = ap.parse_args()
+    res = {w: measure(w, args.trials, args.episodes) for w in (1, 2)}
+    print(f"{'workers':>8s} {'trials':>7s} {'wall s':>8s} {'trials/min':>11s}")
+    for w, (tpm, wall) in res.items():
+        print(f"{w:8d} {args.trials:7d} {wall:8.1f} {tpm:11.1f}")
+    speedup = res[2][0] / res[1][0]
+    print(f"speed-up with 2 workers: {speedup:.2f}x (goal >= 1.8x)")
+    import os
+
+    load = os.getloadavg()[0]
+    if load > 2.5:
+        print(f"note: the machine's load average was {load:.1f} (other processes share the cores)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
