@@ -2,7 +2,8 @@
 # Joint 0 only, p_d = 0 throughout, F = 28 Nm. The hand takes the end effector at 0.5 s and pushes it along
 # the +q0 tangent at 5 cm/s (period A), grasps and holds it still from 2.0 s (period B), lets go at 4.0 s; the arm then
 # returns to p_d. The push is a spring-damper (2000 N/m, 100 N s/m), the grasp stiffer (1e4 N/m, 400 N s/m).
-# Pose: wrist 2 at 0, so that the push loads joint 0 and no wrist. Statistics over period B (2.2 s to 4.0 s: the first 0.2 s of the grasp stop the motion).
+# Pose: wrist 2 at 0, so that the push loads joint 0 and no wrist. Statistics over period B, from 0.5 s after the grasp (the hand needs that long to stop
+# the arm; the stopping transient is not the holding vibration of Table 2) to 4.0 s.
 name: hand
 duration: 5.0
 robot:
@@ -30,4 +31,4 @@ world:
     rot_stiffness: 0.0
     rot_damping: 0.0
 metrics:
-  window: [2.2, 4.0]
+  window: [2.5, 4.0]
