@@ -113,3 +113,19 @@ def test_short_runs_and_seeds():
     b = run_scenario(load_scenario("contact", ["duration=0.5"]), None, "cP", seed=1)
     c = run_scenario(load_scenario("contact", ["duration=0.5"]), None, "cP", seed=1)
     assert np.array_equal(b.f_c, c.f_c) and not np.array_equal(a.f_c, b.f_c)
+
+
+def test_contact_phenomenon_holds_across_noise_seeds():
+    for seed in range(1, 5):
+        n = _stats("contact", "cN", f"seed={seed}")
+        p = _stats("contact", "cP", f"seed={seed}")
+        assert n["contact_losses"] >= 1, seed
+        assert p["vibration"] < n["vibration"] and p["f_c"] < n["f_c"], seed
+
+
+@pytest.mark.slow
+def test_hand_jerk_and_acceleration_lower_across_noise_seeds():
+    for seed in range(1, 8):
+        n = _stats("hand", "cN", f"seed={seed}")
+        p = _stats("hand", "cP", f"seed={seed}")
+        assert p["a"] < n["a"] and p["j"] < n["j"], seed
