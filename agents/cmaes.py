@@ -39,20 +39,19 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
     try:
         while runner.left - final_k >= 1:
             xs = es.ask()
-            scores = []
-            for x in xs:
-                if runner.left - final_k < 1:
-                    break
-                n = min(repeats, runner.left - final_k)
-                mean = float(np.mean([runner.run(np.asarray(x))[0] for _ in range(n)]))
-                scores.append(mean)
-                if best_seen is None or mean > best_seen[0]:
-                    best_seen = (mean, np.asarray(x, dtype=float))
+            room = runner.left - final_k
+            n_eval = min(len(xs), room // repeats) if room >= repeats else 1
+            reps = repeats if room >= repeats else room
+            results = runner.run_many([x for x in xs[:n_eval] for _ in range(reps)])
+            scores = [float(np.mean([r for r, _ in results[j * reps : (j + 1) * reps]])) for j in range(n_eval)]
+            for x, score in zip(xs, scores):
+                if best_seen is None or score > best_seen[0]:
+                    best_seen = (score, np.asarray(x, dtype=float))
             if len(scores) == len(xs):
-                es.tell(xs, [-s for s in scores])
+                es.tell(xs, [-v for v in scores])
                 generations += 1
         mean_x = np.clip(np.asarray(es.result.xfavorite, dtype=float), -1.0, 1.0)  # in the box, not genotype
-        infos = [runner.run(mean_x)[1] for _ in range(runner.left)]
+        infos = [info for _, info in runner.run_many([mean_x] * runner.left)]
     finally:
         runner.close()
     return write_best(

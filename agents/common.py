@@ -376,17 +376,31 @@ def table1_action() -> np.ndarray:
 
 
 class EpisodeRunner:
-    """Runs single episodes for the black-box tuners and records each in the history.
+    """Runs episodes for the black-box tuners, ``n_envs`` at a time, and records each in the history.
 
-    The first reset is seeded with ``seed``; later ones continue the environment's generator, so a seed fixes
-    the sequence of contexts (the same sequence an RL run with one environment would see).
+    With ``n_envs`` 1 the environment runs in this process: its first reset is seeded with ``seed`` and later
+    ones continue its generator. With more, a ``SubprocVecEnv`` like the RL runs' (environment i seeded with
+    ``seed + i``, auto-reset after each one-step episode), so a seed fixes the sequence of contexts, and it is
+    the same sequence PPO/SAC see with the same ``n_envs``. A batch smaller than ``n_envs`` (only at an odd
+    end of the budget) pads the step with copies whose episodes are discarded.
     """
 
     def __init__(self, cfg: Mapping[str, Any], out: Path, seed: int, budget: int, progress: bool = True) -> None:
-        self.env = make_env(cfg)
+        self.n_envs = int(cfg.get("n_envs", 1))
         self.seed = int(seed)
         self.budget = int(budget)
         self.episode = 0
+        self.env = self.venv = None
+        if self.n_envs > 1:
+            import functools
+
+            from stable_baselines3.common.vec_env import SubprocVecEnv
+
+            self.venv = SubprocVecEnv([functools.partial(make_env, dict(cfg)) for _ in range(self.n_envs)])
+            self.venv.seed(self.seed)
+            self.venv.reset()
+        else:
+            self.env = make_env(cfg)
         self.history = HistoryWriter(Path(out) / "history.csv")
         self._bar = None
         if progress:
@@ -400,17 +414,36 @@ class EpisodeRunner:
 
     def run(self, action: np.ndarray) -> tuple[float, dict[str, Any]]:
         """One episode with ``action`` on the next context; returns its reward and info."""
-        self.env.reset(seed=self.seed if self.episode == 0 else None)
-        _, reward, _, _, info = self.env.step(np.asarray(action, dtype=np.float32))
-        self.episode += 1
-        self.history.write(history_row(self.episode, info))
-        if self._bar is not None:
-            self._bar.update(1)
-            self._bar.set_postfix(reward=f"{reward:.3f}")
-        return float(reward), info
+        return self.run_many([action])[0]
+
+    def run_many(self, actions: list[np.ndarray]) -> list[tuple[float, dict[str, Any]]]:
+        """One episode per action (at most ``left``), ``n_envs`` in parallel; (reward, info) each, in order."""
+        actions = [np.asarray(a, dtype=np.float32) for a in actions][: self.left]
+        results: list[tuple[float, dict[str, Any]]] = []
+        for k in range(0, len(actions), self.n_envs):
+            chunk = actions[k : k + self.n_envs]
+            if self.venv is None:
+                self.env.reset(seed=self.seed if self.episode == 0 else None)
+                info = self.env.step(chunk[0])[4]
+                infos = [info]
+            else:
+                batch = np.stack(chunk + [chunk[-1]] * (self.n_envs - len(chunk)))
+                _, _, _, all_infos = self.venv.step(batch)
+                infos = list(all_infos[: len(chunk)])
+            for info in infos:
+                self.episode += 1
+                self.history.write(history_row(self.episode, info))
+                results.append((float(info["reward"]), info))
+                if self._bar is not None:
+                    self._bar.update(1)
+                    self._bar.set_postfix(reward=f"{info['reward']:.3f}")
+        return results
 
     def close(self) -> None:
         self.history.close()
         if self._bar is not None:
             self._bar.close()
-        self.env.close()
+        if self.env is not None:
+            self.env.close()
+        if self.venv is not None:
+            self.venv.close()

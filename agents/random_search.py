@@ -19,15 +19,20 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
     rng = np.random.default_rng(seed)
     runner = EpisodeRunner(cfg, out, seed, episodes, progress)
     best: tuple[float, np.ndarray, list] | None = None
-    first = True
+    n_cand = -(-episodes // repeats)
+    candidates = [table1_action()] + [rng.uniform(-1.0, 1.0, 4) for _ in range(n_cand - 1)]
+    per_batch = max(1, runner.n_envs)
     try:
-        while runner.left > 0:
-            action = table1_action() if first else rng.uniform(-1.0, 1.0, 4)
-            first = False
-            infos = [runner.run(action)[1] for _ in range(min(repeats, runner.left))]
-            mean = float(np.mean([i["reward"] for i in infos]))
-            if best is None or mean > best[0]:
-                best = (mean, action, infos)
+        for k in range(0, n_cand, per_batch):
+            group = candidates[k : k + per_batch]
+            results = runner.run_many([a for a in group for _ in range(repeats)])
+            for j, action in enumerate(group):
+                infos = [info for _, info in results[j * repeats : (j + 1) * repeats]]
+                if not infos:
+                    break
+                mean = float(np.mean([i["reward"] for i in infos]))
+                if best is None or mean > best[0]:
+                    best = (mean, action, infos)
     finally:
         runner.close()
     mean, action, infos = best

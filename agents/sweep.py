@@ -6,6 +6,7 @@ A sweep config (``configs/sweep/*.yaml``)::
     train: {episodes: 4, env: {scenarios: [contact]}}   # the base training config (or a path to one)
     grid:                      # every combination; a list of such mappings gives their union
       method: [random, cmaes]  # tuner (agents.tune): random | cmaes | ppo | sac
+      num_cpus: [1]            # CPUs of the trial's Ray task (default: resources.num_cpus)
       seed: {range: [0, 2]}    # a list, or {range: [start, stop]} (stop excluded)
       env.weights.vibration: [1.0, 2.0]   # any dotted key of the training config
       context.dead_time: [0.004]          # restrict the training contexts to one value (dead_time,
@@ -20,7 +21,7 @@ A sweep config (``configs/sweep/*.yaml``)::
       contexts: heldout
       seed: 1000
       overrides: {}            # dotted scenario overrides applied to every evaluation episode
-    resources: {num_cpus: 1}   # CPUs per trial (a Ray task's num_cpus)
+    resources: {num_cpus: 1}   # CPUs per trial (a Ray task's num_cpus), unless the grid sets num_cpus
     failures: {max_retries: 1, on_failure: skip}   # skip: record the failure and go on; stop: end the sweep
     testing: {crash_first_attempt: []}             # tests only: trial indices whose worker dies on attempt 1
 
@@ -248,7 +249,7 @@ def expand(sweep: Mapping[str, Any]) -> list[dict[str, Any]]:
                 cfg = copy.deepcopy(base)
                 restrict: dict[str, Any] = {}
                 for k, v in settings.items():
-                    if k == "method":
+                    if k in ("method", "num_cpus"):
                         continue
                     if k.startswith("context."):
                         ck = k.split(".", 1)[1]
@@ -282,6 +283,7 @@ def expand(sweep: Mapping[str, Any]) -> list[dict[str, Any]]:
                         "env_config": env_text,
                         "evaluation": {**ev, "scenarios": list(scen)},
                         "crash_on_attempt": 0,
+                        "num_cpus": float(settings.get("num_cpus", sweep["resources"]["num_cpus"])),
                     }
                 )
     crash = set(sweep["testing"]["crash_first_attempt"] or [])
@@ -593,7 +595,7 @@ def run_sweep(
                 log(f"Ray: {info['address']}, {info['num_cpus']} CPUs, {sweep['resources']['num_cpus']} per trial")
                 distributed.run_trials(
                     todo,
-                    float(sweep["resources"]["num_cpus"]),
+                    None,
                     int(sweep["failures"]["max_retries"]),
                     on_result,
                     on_failure,

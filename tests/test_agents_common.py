@@ -92,3 +92,14 @@ def test_truncate_history_keeps_the_first_episodes(tmp_path):
     agents.tune("random", {**TINY, "episodes": 6}, tmp_path, progress=False)
     assert truncate_history(tmp_path / "history.csv", 4) == 4
     assert [int(r["episode"]) for r in _rows(tmp_path / "history.csv")[1]] == [1, 2, 3, 4]
+
+
+def test_random_search_on_two_parallel_envs_is_seeded_and_sees_the_ppo_contexts(tmp_path):
+    cfg = {**TINY, "episodes": 7, "n_envs": 2, "random": {"repeats": 2}}
+    for name in ("a", "b"):
+        agents.tune("random", cfg, tmp_path / name, seed=9, progress=False)
+    a, b = (_rows(tmp_path / n / "history.csv")[1] for n in ("a", "b"))
+    assert a == b and [int(r["episode"]) for r in a] == list(range(1, 8))
+    assert a[0]["J"] == a[1]["J"] and a[2]["J"] == a[3]["J"] != a[0]["J"]  # each candidate on 2 episodes
+    best = json.loads((tmp_path / "a" / "best.json").read_text())
+    assert best["reward"] >= max(np.mean([float(r["reward"]) for r in a[i : i + 2]]) for i in (0, 2, 4)) - 1e-9
