@@ -120,12 +120,12 @@ def _reason(exc: BaseException) -> str:
 
 def run_trials(
     specs: list[dict[str, Any]],
-    num_cpus: float,
+    num_cpus: float | None,
     max_retries: int,
     on_result: Callable[[dict[str, Any], dict[str, Any], int], None],
     on_failure: Callable[[dict[str, Any], str, int, bool], bool],
 ) -> None:
-    """Run every trial spec as a Ray task (``num_cpus`` each) in the current Ray session.
+    """Run every trial spec as a Ray task (``num_cpus`` each, or the spec's own) in the current Ray session.
 
     Ray's own retries are off, so every failure is seen here: a task that raises, or whose worker dies, is
     reported through ``on_failure(spec, reason, attempt, final)`` and resubmitted until it has had
@@ -134,10 +134,16 @@ def run_trials(
     soon as it completes.
     """
     ray = require_ray()
-    task = ray.remote(_trial).options(num_cpus=num_cpus, max_retries=0, retry_exceptions=False)
+    task = ray.remote(_trial)
+
+    def submit(spec: dict[str, Any], attempt: int) -> None:
+        cpus = float(num_cpus if num_cpus is not None else spec.get("num_cpus", 1))
+        ref = task.options(num_cpus=cpus, max_retries=0, retry_exceptions=False).remote(spec, attempt)
+        pending[ref] = (spec, attempt)
+
     pending: dict[Any, tuple[dict[str, Any], int]] = {}
     for spec in specs:
-        pending[task.remote(spec, 1)] = (spec, 1)
+        submit(spec, 1)
     try:
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
@@ -150,7 +156,7 @@ def run_trials(
                 if not on_failure(spec, _reason(exc), attempt, final):
                     return
                 if not final:
-                    pending[task.remote(spec, attempt + 1)] = (spec, attempt + 1)
+                    submit(spec, attempt + 1)
                 continue
             on_result(spec, result, attempt)
     finally:

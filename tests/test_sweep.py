@@ -175,3 +175,16 @@ def test_cli_sweep_without_ray_says_how_to_install(monkeypatch, capsys, tmp_path
     assert main(["sweep", "--config", str(TINY), "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err
     assert "pip install 'admitgym[ray]'" in err
+
+
+def test_cli_evaluate_ray_identical_to_local(local_ray, tmp_path):
+    from admitgym.cli import main
+
+    profile = ROOT / "configs" / "profiles" / "paper-table1.yaml"
+    common = ["evaluate", "--profile", str(profile), "--scenario", "contact", "--set", "duration=1.5"]
+    common += ["--contexts", "heldout", "--episodes", "2", "--seed", "5"]
+    assert main([*common, "--json", str(tmp_path / "local.json")]) == 0
+    assert main([*common, "--ray", "--json", str(tmp_path / "ray.json")]) == 0
+    local = json.loads((tmp_path / "local.json").read_text())
+    remote = json.loads((tmp_path / "ray.json").read_text())
+    assert remote["contact"] == local["contact"]

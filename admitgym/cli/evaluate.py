@@ -21,6 +21,7 @@ Examples:
   admitgym evaluate --profile configs/profiles/ur3e-tuned.yaml
   admitgym evaluate --profile P.yaml --scenario contact --set servo.dead_time=0.012 --json -
   admitgym evaluate --profile P.yaml --contexts heldout --episodes 8
+  admitgym evaluate --profile P.yaml --contexts heldout --episodes 64 --ray     (needs admitgym[ray])
 """
 
 
@@ -34,6 +35,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="default: the scenario's settings; heldout/train: contexts drawn from that set")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the noise and of the context draws (default 0)")
     p.add_argument("--json", metavar="PATH|-", help="write the results as JSON (- for stdout)")
+    p.add_argument("--ray", action="store_true",
+                   help="run the rollouts on Ray (local, or --address); results identical to local")  # fmt: skip
+    p.add_argument("--address", metavar="auto|HOST:PORT", help="with --ray: join this Ray cluster")
 
 
 def flat_overrides(items: list[str]) -> dict[str, str]:
@@ -64,7 +68,13 @@ def run(args: argparse.Namespace) -> int:
     plan = plan_episodes(scenarios, args.episodes, args.contexts, seed, overrides)
     out = sys.stderr if args.json == "-" else sys.stdout
     print(f"profile {args.profile}: {profile.variant}, {params_summary(profile.params.joint(0))}", file=out)
-    results = evaluate(profile.params, plan, variant=profile.variant, progress=out is sys.stdout)
+    if args.ray or args.address:
+        from admitgym.distributed import ray_map
+
+        with ray_map(args.address) as map_fn:
+            results = evaluate(profile.params, plan, variant=profile.variant, progress=False, map_fn=map_fn)
+    else:
+        results = evaluate(profile.params, plan, variant=profile.variant, progress=out is sys.stdout)
     print(format_table(results), file=out)
     if args.json:
         doc = {
