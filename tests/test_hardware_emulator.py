@@ -85,7 +85,7 @@ c.disconnect(); r.disconnect()
     summary = next(e for e in ev if e["event"] == "summary")
     assert 240 <= summary["speedj_count"] <= 260 and summary["speedj_max_abs_qd"] == pytest.approx(0.2)
     assert 400 < summary["speedj_rate_hz"] < 560
-    assert [e for e in ev if e["event"] == "watchdog"][0]["min_frequency"] == 25.0
+    assert next(e for e in ev if e["event"] == "watchdog")["min_frequency"] == 25.0
 
 
 def test_watchdog_stops_the_program_when_the_client_goes_silent():
@@ -102,7 +102,7 @@ print("RUNNING", c.isProgramRunning())
         ev = emu.events()
     assert "RUNNING False" in out.stdout, out.stdout + out.stderr
     expired = [e for e in ev if e["event"] == "watchdog_expired"]
-    start = [e for e in ev if e["event"] == "command_first_seen" and e["name"] == "speedJ"][0]
+    start = next(e for e in ev if e["event"] == "command_first_seen" and e["name"] == "speedJ")
     assert expired and 0.015 <= expired[0]["t"] - start["t"] <= 0.1  # 1/50 Hz after the last input
 
 

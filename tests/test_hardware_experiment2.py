@@ -22,7 +22,8 @@ def run_experiment(tmp_path, variant, host):
     log = tmp_path / f"{variant}.csv"
     with EmulatorProcess(host, physics="twin", scenario="contact", duration_s=60, ready_timeout_s=60) as emu:
         out = subprocess.run([sys.executable, "-m", "admitgym", "run", "--profile", str(prof), "--robot", host,
-                              "--duration", "4", "--pd", str(pd), "--log", str(log), "--max-overruns", "200"],
+                              "--duration", "4", "--pd", str(pd), "--log", str(log), "--max-overruns", "200",
+                              "--watchdog-hz", "5", "--stall-timeout", "0.5"],
                              capture_output=True, text=True, timeout=60)  # fmt: skip
     assert out.returncode == 0, out.stderr
     with open(log) as fh:

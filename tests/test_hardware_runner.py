@@ -13,10 +13,10 @@ import pytest
 
 from admitgym import profile as profiles
 from admitgym.control import LimiterParams
+from admitgym.errors import ConfigError
 from admitgym.hardware.gravity import gravity_torques
 from admitgym.hardware.log import CycleLog, header
 from admitgym.hardware.runner import FAULTS, FileReference, HoldReference, Runner, check_joints
-from admitgym.errors import ConfigError
 
 KT = np.array([18.0, 18.0, 9.5, 4.0, 4.0, 4.0])
 Q0 = [-2.67, -1.6, 1.6, -1.57, -1.57, 0.0]
@@ -32,7 +32,7 @@ class FakeRobot:
 
     abandoned = False
 
-    def __init__(self, script=None, period_s=0.002):
+    def __init__(self, script=None, period_s=0.0):
         self.k = 0
         self.q = list(Q0)
         self.current = (gravity_torques(self.q) / KT).tolist()
@@ -81,7 +81,7 @@ class FakeRobot:
 
 
 def run(prof, robot, **kw):
-    kw.setdefault("duration_s", 0.2)
+    kw.setdefault("max_cycles", 100)
     kw.setdefault("max_overruns", 1000)  # this shared 2-core VM stalls now and then; tested on its own below
     return Runner(prof, robot, kw.pop("reference", HoldReference()), **kw).run()
 
@@ -91,7 +91,7 @@ def test_completes_and_stops(prof, tmp_path):
     log = CycleLog(str(tmp_path / "log.csv"), [0])
     res = run(prof, rb, log=log)
     assert res.reason == "completed" and res.exit_status == 0
-    assert res.cycles > 80 and len(rb.sent) == res.cycles
+    assert res.cycles == 100 and len(rb.sent) == res.cycles
     assert rb.stopped_with is True and rb.watchdog == 20.0
     rows = (tmp_path / "log.csv").read_text().splitlines()
     assert rows[0].split(",") == header([0]) and len(rows) == res.cycles + 1
@@ -102,10 +102,12 @@ def test_completes_and_stops(prof, tmp_path):
 def test_commanded_speed_never_exceeds_v(prof):
     # the linear variant has no limits: a large external torque makes it ask for far more than V
     lin = dataclasses.replace(prof, variant="linear")
+
     def push(k, r):
         r.current = ((gravity_torques(r.q) - np.array([10.0, 0, 0, 0, 0, 0])) / KT).tolist()
+
     rb = FakeRobot(push)
-    res = run(lin, rb, duration_s=0.2)
+    res = run(lin, rb, max_cycles=100)
     v_max = float(prof.params.arrays(1)["V"][0])
     sent = np.array(rb.sent)
     assert res.reason == "completed"
@@ -116,8 +118,9 @@ def test_commanded_speed_never_exceeds_v(prof):
 def test_push_moves_the_joint_the_right_way(prof):
     def push(k, r):
         r.current = ((gravity_torques(r.q) - np.array([10.0, 0, 0, 0, 0, 0])) / KT).tolist()
+
     rb = FakeRobot(push)
-    run(prof, rb, duration_s=0.1)
+    run(prof, rb, max_cycles=50)
     assert rb.sent[-1][0] > 0  # f > 0 (a push in +q) moves the joint in +q
 
 
@@ -135,7 +138,7 @@ def test_push_moves_the_joint_the_right_way(prof):
 def test_faults_stop_the_arm(prof, name, script, reason, alive):
     rb = FakeRobot(script)
     messages = []
-    res = run(prof, rb, duration_s=2.0, on_fault=lambda r, m: messages.append((r, m)))
+    res = run(prof, rb, max_cycles=1000, on_fault=lambda r, m: messages.append((r, m)))
     assert res.reason == reason and res.exit_status == FAULTS[reason] != 0
     assert messages == [(reason, res.message)] and "\n" not in res.message
     assert rb.stopped_with is alive
@@ -146,7 +149,8 @@ def test_lost_connection_raises_in_a_getter(prof):
     def boom(k, r):
         if k == 10:
             raise RuntimeError("RTDE receive: not connected")
-    res = run(prof, FakeRobot(boom), duration_s=1.0)
+
+    res = run(prof, FakeRobot(boom), max_cycles=1000)
     assert res.reason == "connection_lost" and "not connected" in res.message
 
 
@@ -160,7 +164,7 @@ def test_refused_speedj(prof):
 def test_repeated_overruns(prof):
     rb = FakeRobot(period_s=0.0)
     rb.wait_period = lambda t0: time.sleep(0.005)  # every cycle 5 ms: all overruns
-    res = run(prof, rb, duration_s=2.0, max_overruns=5)
+    res = run(prof, rb, max_cycles=1000, max_overruns=5)
     assert res.reason == "overruns" and res.overruns == 6
 
 
@@ -168,8 +172,9 @@ def test_sigint_stops_cleanly(prof, tmp_path):
     def interrupt(k, r):
         if k == 30:
             os.kill(os.getpid(), signal.SIGINT)
+
     rb = FakeRobot(interrupt)
-    res = run(prof, rb, duration_s=5.0, log=CycleLog(str(tmp_path / "l.csv"), [0]))
+    res = run(prof, rb, max_cycles=1000, log=CycleLog(str(tmp_path / "l.csv"), [0]))
     assert res.reason == "sigint" and res.exit_status == 130 and rb.stopped_with is True
     assert 25 <= res.cycles <= 32
     assert len((tmp_path / "l.csv").read_text().splitlines()) == res.cycles + 1
@@ -180,7 +185,7 @@ def test_log_is_flushed_every_cycle(prof, tmp_path):
     path = tmp_path / "l.csv"
     seen = []
     rb = FakeRobot(lambda k, r: seen.append(len(path.read_text().splitlines())) if k in (10, 50) else None)
-    run(prof, rb, duration_s=0.15, log=CycleLog(str(path), [0]))
+    run(prof, rb, max_cycles=75, log=CycleLog(str(path), [0]))
     assert seen == [10, 50]  # header + every completed cycle, readable while the run goes on
 
 

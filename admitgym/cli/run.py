@@ -31,6 +31,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log", metavar="PATH", help="CSV log, one row per cycle, flushed as it goes")
     parser.add_argument("--max-overruns", type=int, metavar="N", help="overruns allowed within 1 s (default: profile)")
     parser.add_argument("--watchdog-hz", type=float, default=20.0, help="ur_rtde watchdog minimum frequency")
+    parser.add_argument("--stall-timeout", type=float, default=0.1, metavar="S",
+                        help="no new robot state for S seconds is a lost connection (default 0.1)")  # fmt: skip
     parser.add_argument("--connect-timeout", type=float, default=2.0, metavar="S", help="RTDE probe deadline")
 
 
@@ -56,6 +58,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--duration must be positive")
     if args.max_overruns is not None and args.max_overruns < 0:
         raise ConfigError("--max-overruns must be >= 0")
+    if not 0.004 <= args.stall_timeout <= 2.0:
+        raise ConfigError("--stall-timeout must lie in [0.004, 2] s (ur_rtde itself gives up after 2.5 s)")
     if not 0 < args.connect_timeout <= 60:
         raise ConfigError("--connect-timeout must lie in (0, 60] s")
     reference = FileReference(args.pd, len(joints)) if args.pd else HoldReference()
@@ -65,11 +69,13 @@ def run(args: argparse.Namespace) -> int:
     except BaseException:
         log.close()
         raise
+
     def on_fault(reason: str, message: str) -> None:
         print(f"admitgym run: {reason.replace('_', ' ')}: {message}; stopping the arm", file=sys.stderr, flush=True)
 
     runner = Runner(prof, robot, reference, duration_s=args.duration, log=log, max_overruns=args.max_overruns,
-                    watchdog_hz=args.watchdog_hz, joints=joints, on_fault=on_fault)  # fmt: skip
+                    watchdog_hz=args.watchdog_hz, joints=joints, on_fault=on_fault,
+                    stall_s=args.stall_timeout)  # fmt: skip
     result = runner.run()
     print(result.summary(joints), flush=True)
     if robot.abandoned:

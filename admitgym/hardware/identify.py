@@ -3,13 +3,14 @@ the dead time and the servo bandwidth estimated from target (v_r, getTargetQd) a
 
 The dead time is measured on the controller's clock (``getTimestamp``): each step edge is sent right after a
 state with timestamp t_c; the ramp of v_r that follows (slope A*) is fitted by a line and extrapolated back to
-the level before the edge, at t_0; the dead time is t_0 - t_c, averaged over the edges. The servo bandwidth is
+the level before the edge, at t_0; the dead time is t_0 - t_c, the median over the edges. The servo bandwidth is
 the first-order lag from v_r to the actual velocity that fits best (a grid search).
 """
 
 from __future__ import annotations
 
 import math
+import statistics
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -122,7 +123,7 @@ def identify(robot, joint: int, accel: float = 5.0, step_v: float = 0.1, sine_am
     dts = dead_times(rec)
     if not dts:
         raise RuntimeError("no step edge produced a usable v_r ramp (is the joint moving?)")
-    dt = sum(dts) / len(dts)
+    dt = statistics.median(dts)  # robust to one edge disturbed by a late cycle
     bw, rms = servo_bandwidth(rec)
     return {
         "dead_time": dt,

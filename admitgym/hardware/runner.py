@@ -126,7 +126,7 @@ class RunResult:
             if not xs:
                 return float("nan")
             s = sorted(xs)
-            return s[min(len(s) - 1, int(math.ceil(p / 100 * len(s))) - 1)]
+            return s[min(len(s) - 1, math.ceil(p / 100 * len(s)) - 1)]
 
         stds = [f"j{j} {s:.3f}" for j, s in zip(joints, self.torque_std())]
         lines = [
@@ -161,6 +161,8 @@ class Runner:
         watchdog_hz: float = 20.0,
         joints: Sequence[int] | None = None,
         on_fault: Callable[[str, str], None] | None = None,
+        max_cycles: int | None = None,
+        stall_s: float = STALE_CYCLES * PERIOD_S,
     ) -> None:
         self.profile = profile
         self.robot = robot
@@ -179,6 +181,8 @@ class Runner:
         self.limits = [tuple(map(float, lim)) for lim in profile.joint_limits]
         self._signal: str | None = None
         self.on_fault = on_fault
+        self.max_cycles = max_cycles
+        self.stale_cycles = max(2, round(stall_s / PERIOD_S))
 
     def _on_signal(self, signum, frame) -> None:
         self._signal = "sigint" if signum == signal.SIGINT else "sigterm"
@@ -243,7 +247,7 @@ class Runner:
                 self._fault(res, self._signal, f"stopped by {self._signal.upper()}")
                 return True
             t = time.monotonic() - t_start
-            if self.duration_s is not None and t >= self.duration_s:
+            if (self.duration_s is not None and t >= self.duration_s) or k == self.max_cycles:
                 return True
             try:
                 q = rb.actual_q()
@@ -265,9 +269,9 @@ class Runner:
                 return True
             if ts == last_ts:
                 stale += 1
-                if stale >= STALE_CYCLES:
-                    self._fault(res, "connection_lost",
-                                f"no new robot state for {stale * PERIOD_S * 1e3:.0f} ms (stream stalled or lost)")  # fmt: skip
+                if stale >= self.stale_cycles:
+                    ms = stale * PERIOD_S * 1e3
+                    self._fault(res, "connection_lost", f"no new robot state for {ms:.0f} ms (stream stalled or lost)")
                     return False
             else:
                 last_ts, stale = ts, 0
@@ -314,8 +318,9 @@ class Runner:
                 while overruns and overruns[0] <= k - OVERRUN_WINDOW:
                     overruns.popleft()
                 if len(overruns) > self.max_overruns:
-                    self._fault(res, "overruns", f"{len(overruns)} cycle overruns within {OVERRUN_WINDOW * PERIOD_S:g} s "
-                                f"(bound {self.max_overruns})")  # fmt: skip
+                    window = OVERRUN_WINDOW * PERIOD_S
+                    msg = f"{len(overruns)} cycle overruns within {window:g} s (bound {self.max_overruns})"
+                    self._fault(res, "overruns", msg)
                     return True
             amax = max(abs(x) for x in v6)
             if amax > res.max_abs_v_cmd:

@@ -46,7 +46,7 @@ def ramp_towards(v: float, target: float, step: float) -> float:
 
 
 class KinematicPhysics:
-    """Integrates the ramped, delayed speedJ velocity; see the module docstring. ``settings``: KINEMATIC_DEFAULTS keys."""
+    """Integrates the ramped, delayed speedJ velocity (module docstring); ``settings``: KINEMATIC_DEFAULTS keys."""
 
     def __init__(self, settings: Mapping[str, Any] | None = None) -> None:
         s = dict(KINEMATIC_DEFAULTS)

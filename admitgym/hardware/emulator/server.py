@@ -133,6 +133,7 @@ class Emulator:
         self.latency = False
         self.watchdog_hz = 0.0
         self.last_input_t = 0.0
+        self.ticks_since_input = 0
         self.conns: list[_RtdeConn] = []
         self.other_socks: list[socket.socket] = []
         self._listeners: list[socket.socket] = []
@@ -250,6 +251,7 @@ class Emulator:
                 elif name.startswith("input_double_register_"):
                     self.in_double[int(name[22:])] = value
             self.last_input_t = time.monotonic()
+            self.ticks_since_input = 0
             cmd = self.in_int[self.reg_offset]
             self.commands[cmd] = self.commands.get(cmd, 0) + 1
             if self.commands[cmd] == 1 and cmd != 0:
@@ -406,7 +408,7 @@ class Emulator:
         o = self.reg_offset
         if cmd == CMD_SET_WATCHDOG:
             self.watchdog_hz = float(self.in_double[o])
-            self.last_input_t = time.monotonic()
+            self.ticks_since_input = 0
             self.log("watchdog", min_frequency=self.watchdog_hz)
         else:
             self.log("command", cmd=cmd, double0=self.in_double[o])
@@ -529,8 +531,10 @@ class Emulator:
                     break
                 with self._lock:
                     self._apply_faults()
+                    self.ticks_since_input += 1
                     if self.watchdog_hz > 0 and self.runtime_state == RUNTIME_PLAYING:
-                        if now - self.last_input_t > 1.0 / self.watchdog_hz:
+                        # counted in controller cycles, so a stall of this process is not taken for silence
+                        if self.ticks_since_input * PERIOD_S > 1.0 / self.watchdog_hz:
                             self.log("watchdog_expired", min_frequency=self.watchdog_hz)
                             self._end_program("watchdog")
                     if self.runtime_state == RUNTIME_PLAYING and not self.frozen:
@@ -554,8 +558,8 @@ class Emulator:
                 delay = next_t - time.monotonic()
                 if delay > 0:
                     time.sleep(delay)
-                elif delay < -0.05:
-                    next_t = time.monotonic()  # fell far behind: do not try to catch up in a burst
+                elif delay < -PERIOD_S:
+                    next_t = time.monotonic()  # late (a loaded machine): skip the lost slots, never burst
         finally:
             self.stop()
             self.log("summary", cycles=cycles, **self.summary())
