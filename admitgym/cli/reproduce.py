@@ -110,6 +110,7 @@ def plot(name: str, rollouts: dict[str, Any], directory: Path) -> Path:
             ax.plot(r.ee[:, 0], r.ee[:, 1], r.ee[:, 2], lw=0.8, label="end effector")
             ok = ~np.isnan(r.anchor[:, 0])
             ax.plot(r.anchor[ok, 0], r.anchor[ok, 1], r.anchor[ok, 2], "--", lw=0.6, label="hand anchor")
+            ax.set_box_aspect(tuple(float(max(x, 1e-3)) for x in np.ptp(r.ee, axis=0)))  # true proportions
             ax.set_title(f"{ctrl}: end-effector path [m]")
             ax.legend(fontsize=7)
             for i in range(6):
