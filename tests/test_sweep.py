@@ -188,3 +188,15 @@ def test_cli_evaluate_ray_identical_to_local(local_ray, tmp_path):
     local = json.loads((tmp_path / "local.json").read_text())
     remote = json.loads((tmp_path / "ray.json").read_text())
     assert remote["contact"] == local["contact"]
+
+
+def test_report_from_the_tiny_sweep(tiny_sweep, tmp_path):
+    from agents.report import write_report
+
+    out, _, _ = tiny_sweep
+    path = write_report(out, tmp_path / "report", cn=False, log=lambda s: None)
+    md = path.read_text()
+    assert "# Tuning map: sweep `tiny`" in md and "## Tuning rules the data support" in md
+    assert "do not support" in md  # 16 episodes are too few for a J/A threshold, and the report says so
+    for png in ("front_contact.png", "dependence.png", "heldout.png"):
+        assert (tmp_path / "report" / png).exists()
