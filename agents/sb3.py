@@ -107,6 +107,9 @@ def run(
         if start is not None:
             model = Algo.load(start[0], env=venv, device="cpu", tensorboard_log=str(out / "tb"))
             model.num_timesteps = done_steps
+            buffer = out / "checkpoints" / f"model_replay_buffer_{done_steps}_steps.pkl"
+            if algo == "sac" and buffer.exists():
+                model.load_replay_buffer(buffer)
         else:
             section = dict(cfg[algo])
             net_arch = section.pop("net_arch")

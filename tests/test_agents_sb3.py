@@ -58,3 +58,15 @@ def test_ppo_trains_and_resumes_after_an_interruption(tmp_path):
     # resuming a finished run does nothing more
     best3 = agents.tune("ppo", {**CFG, "episodes": 80}, tmp_path, seed=1, resume=True, progress=False)
     assert best3["num_timesteps"] == 80 and _episodes(tmp_path / "history.csv") == list(range(1, 81))
+
+
+def test_sac_trains_and_resumes_with_its_replay_buffer(tmp_path):
+    cfg = {**CFG, "episodes": 16, "checkpoint_every": 8, "sac": {"learning_starts": 8, "batch_size": 8}}
+    best = agents.tune("sac", cfg, tmp_path, seed=0, progress=False)
+    assert best["method"] == "sac" and best["num_timesteps"] == 16
+    assert (tmp_path / "checkpoints" / "model_replay_buffer_8_steps.pkl").exists()
+    (tmp_path / "model.zip").unlink()
+    (tmp_path / "checkpoints" / "model_16_steps.zip").unlink()
+    best = agents.tune("sac", {**cfg, "episodes": 24}, tmp_path, seed=0, resume=True, progress=False)
+    assert best["num_timesteps"] == 24 and _episodes(tmp_path / "history.csv") == list(range(1, 25))
+    assert policy_action(tmp_path, Context()).shape == (4,)
