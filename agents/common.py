@@ -174,7 +174,9 @@ def load_config(path: str | Path | Mapping[str, Any] | None) -> dict[str, Any]:
         return validate_config(path)
     p = Path(path)
     if not p.exists() and not p.suffix and (TRAIN_CONFIG_DIR / f"{p}.yaml").exists():
-        p = TRAIN_CONFIG_DIR / f"{p}.yaml"
+        p = TRAIN_CONFIG_DIR / f"{p}.yaml"  # a bare name: quick, full
+    elif not p.exists() and not p.is_absolute() and (ROOT / p).exists():
+        p = ROOT / p  # configs/train/... from outside the checkout
     try:
         data = yaml.safe_load(p.read_text())
     except FileNotFoundError:
