@@ -4,7 +4,8 @@ the dead time and the servo bandwidth estimated from target (v_r, getTargetQd) a
 The dead time is measured on the controller's clock (``getTimestamp``): each step edge is sent right after a
 state with timestamp t_c; the ramp of v_r that follows (slope A*) is fitted by a line and extrapolated back to
 the level before the edge, at t_0; the dead time is t_0 - t_c, the median over the edges. The servo bandwidth is
-the first-order lag from v_r to the actual velocity that fits best (a grid search).
+the bandwidth of the twin's servo model (a PD on the target position with velocity feed-forward, damping
+ratio 0.7) that best explains the actual velocity from v_r (a grid search).
 """
 
 from __future__ import annotations
@@ -95,25 +96,42 @@ def dead_times(rec: Record, lo: float = 0.1, hi: float = 0.9) -> list[float]:
     return out
 
 
-def servo_bandwidth(rec: Record) -> tuple[float, float]:
-    """The first-order bandwidth (Hz) from v_r to the actual velocity that fits best, and its RMS error."""
-    pts = {}
+def servo_bandwidth(rec: Record, damping_ratio: float = 0.7, substeps: int = 4) -> tuple[float, float]:
+    """The servo bandwidth (Hz) that best explains the actual velocity from v_r, and the RMS error (rad/s).
+
+    The servo model is the twin's: a PD on the target position q_r (v_r integrated) with velocity feed-forward,
+    a = w^2 (q_r - q) + 2 zeta w (v_r - qd), w = 2 pi bandwidth, integrated over ``substeps`` per 2 ms cycle.
+    With the feed-forward, a ramp of v_r is followed exactly; the corners of the ramps carry the information.
+    """
+    import numpy as np
+
+    pts: dict[float, tuple[float, float]] = {}
     for t, x, y in zip(rec.t, rec.target, rec.actual):
         pts[t] = (x, y)
     ts = sorted(pts)
-    xs = [pts[t][0] for t in ts]
-    ys = [pts[t][1] for t in ts]
-    best = (float("inf"), 0.0)
-    for i in range(200):
-        bw = 0.5 * (1.05**i)  # 0.5 Hz .. ~8 kHz
-        a = 1.0 - math.exp(-2 * math.pi * bw * PERIOD_S)
-        y, err = ys[0], 0.0
-        for x, yy in zip(xs, ys):
-            y += a * (x - y)
-            err += (y - yy) ** 2
-        best = min(best, (err, bw))
-    rms = math.sqrt(best[0] / max(1, len(xs)))
-    return best[1], rms
+    vr = np.array([pts[t][0] for t in ts])
+    qd_meas = np.array([pts[t][1] for t in ts])
+    bws = 0.5 * 1.04 ** np.arange(156)  # 0.5 Hz .. about 230 Hz (the explicit substeps stay stable below that)
+    w = 2 * np.pi * bws
+    kp, kv = w * w, 2 * damping_ratio * w
+    h = PERIOD_S / substeps
+    q = np.zeros_like(w)
+    qd = np.full_like(w, qd_meas[0])
+    q_r = 0.0
+    err = np.zeros_like(w)
+    for k in range(1, len(vr)):
+        # the state of sample k reflects v_r_k applied over the cycle that ended at it
+        steps = max(1, round((ts[k] - ts[k - 1]) / PERIOD_S))
+        for _ in range(steps):
+            q_r += vr[k] * PERIOD_S
+            for _ in range(substeps):
+                a = kp * (q_r - q) + kv * (vr[k] - qd)
+                qd = qd + a * h
+                q = q + qd * h
+        err += (qd - qd_meas[k]) ** 2
+    err[~np.isfinite(err)] = np.inf
+    i = int(np.argmin(err))
+    return float(bws[i]), float(np.sqrt(err[i] / max(1, len(vr) - 1)))
 
 
 def identify(robot, joint: int, accel: float = 5.0, step_v: float = 0.1, sine_amp: float = 0.1,

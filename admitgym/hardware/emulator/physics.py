@@ -5,8 +5,9 @@ its acceleration argument) and ``brake(decel)`` (a stop: ramp to zero at ``decel
 ``qd``, ``target_q``, ``target_qd``, ``current`` (A), ``motor_torque`` (Nm), ``in_contact``.
 
 ``KinematicPhysics`` integrates the ramped velocity: the command reaches the servo after a dead time, the
-target velocity v_r follows it at no more than A*, the actual velocity follows v_r through a first-order
-servo of the given bandwidth, and the current is the gravity holding torque over the torque constant.
+target velocity v_r follows it at no more than A*, the joint follows the target position (v_r integrated)
+through the twin's servo law, a PD with velocity feed-forward of the given bandwidth and damping ratio (unit
+inertia, 4 substeps), and the current is the gravity holding torque over the torque constant.
 """
 
 from __future__ import annotations
@@ -22,13 +23,16 @@ from admitgym.errors import ConfigError
 from admitgym.hardware.gravity import GravityModel
 
 PERIOD_S = 0.002
+SUBSTEPS = 4
+H = PERIOD_S / SUBSTEPS
 PAPER_TORQUE_CONSTANTS = (18.0, 18.0, 9.5, 4.0, 4.0, 4.0)
 #: The q the emulator starts at unless ``robot.q0`` says otherwise (joint 0 as in Experiment II).
 DEFAULT_Q0 = (-2.67, -1.5708, 1.5708, -1.5708, -1.5708, 0.0)
 
 KINEMATIC_DEFAULTS: dict[str, Any] = {
     "servo.dead_time": 0.006,  # s, delay between speedJ and target_qd seen by the client
-    "servo.bandwidth_hz": 30.0,  # first-order servo from target_qd to actual_qd; 0 means ideal
+    "servo.bandwidth_hz": 25.0,  # PD servo on the target position (as the twin's); 0 means ideal tracking
+    "servo.damping_ratio": 0.7,
     "robot.q0": list(DEFAULT_Q0),
     "robot.torque_constants": list(PAPER_TORQUE_CONSTANTS),
     "current.noise": 0.0,  # A, std of the noise added to actual_current
@@ -67,7 +71,9 @@ class KinematicPhysics:
         if self.bandwidth_hz < 0 or len(q0) != 6 or len(self.kt) != 6 or min(self.kt) <= 0:
             raise ConfigError("servo.bandwidth_hz >= 0, robot.q0 six angles, robot.torque_constants six > 0")
         self.delay_cycles = round(self.dead_time / PERIOD_S)
-        self.alpha = 1.0 if self.bandwidth_hz == 0 else 1.0 - math.exp(-2 * math.pi * self.bandwidth_hz * PERIOD_S)
+        self.damping_ratio = float(s["servo.damping_ratio"])
+        w = 2 * math.pi * self.bandwidth_hz
+        self.kp, self.kv = w * w, 2 * self.damping_ratio * w
         self.gravity = GravityModel()
         self.rng = np.random.default_rng(int(s["seed"]))
         self.q0 = q0
@@ -107,8 +113,15 @@ class KinematicPhysics:
             s = step * abs(dv[i]) / lead if lead > 0 else 0.0
             self.target_qd[i] = ramp_towards(self.target_qd[i], v[i], s)
             self.target_q[i] += self.target_qd[i] * PERIOD_S
-            self.qd[i] += self.alpha * (self.target_qd[i] - self.qd[i])
-            self.q[i] += self.qd[i] * PERIOD_S
+            if self.bandwidth_hz == 0:
+                self.qd[i], self.q[i] = self.target_qd[i], self.target_q[i]
+                continue
+            # PD on the target position with velocity feed-forward, 4 substeps (the twin's servo, unit inertia)
+            q, qd, qr, vr = self.q[i], self.qd[i], self.target_q[i], self.target_qd[i]
+            for _ in range(SUBSTEPS):
+                qd += (self.kp * (qr - q) + self.kv * (vr - qd)) * H
+                q += qd * H
+            self.q[i], self.qd[i] = q, qd
         self._update_current()
 
 
