@@ -61,7 +61,7 @@ def session(address: str | None = None, num_cpus: int | None = None, quiet: bool
                 msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
                 raise AdmitgymError(f"--address {address}: cannot join the Ray cluster ({msg})") from None
         else:
-            ray.init(num_cpus=int(num_cpus or os.cpu_count() or 1), **kwargs)
+            ray.init(address="local", num_cpus=int(num_cpus or os.cpu_count() or 1), **kwargs)
         started = True
     try:
         cpus = int(ray.cluster_resources().get("CPU", 0))

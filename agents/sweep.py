@@ -21,7 +21,8 @@ A sweep config (``configs/sweep/*.yaml``)::
       contexts: heldout
       seed: 1000
       overrides: {}            # dotted scenario overrides applied to every evaluation episode
-    resources: {num_cpus: 1}   # CPUs per trial (a Ray task's num_cpus), unless the grid sets num_cpus
+    resources: {num_cpus: null}  # CPUs per trial (a Ray task's num_cpus); null: the trial's n_envs (the tuners
+                                 # step n_envs environments in parallel); a grid key num_cpus overrides it
     failures: {max_retries: 1, on_failure: skip}   # skip: record the failure and go on; stop: end the sweep
     testing: {crash_first_attempt: []}             # tests only: trial indices whose worker dies on attempt 1
 
@@ -63,7 +64,7 @@ SWEEP_DEFAULTS: dict[str, Any] = {
     "grid": {},
     "sample": {"n": 0, "seed": 0, "space": {}},
     "evaluation": {"scenarios": None, "episodes": 4, "contexts": "heldout", "seed": 1000, "overrides": {}},
-    "resources": {"num_cpus": 1},
+    "resources": {"num_cpus": None},
     "failures": {"max_retries": 1, "on_failure": "skip"},
     "testing": {"crash_first_attempt": []},
 }
@@ -152,8 +153,8 @@ def _validate(cfg: dict[str, Any]) -> None:
     if not isinstance(ev["overrides"] or {}, Mapping):
         raise ConfigError("evaluation.overrides must map dotted scenario keys to values")
     c = cfg["resources"]["num_cpus"]
-    if isinstance(c, bool) or not isinstance(c, (int, float)) or c <= 0:
-        raise ConfigError(f"resources.num_cpus must be a number > 0, got {c!r}")
+    if c is not None and (isinstance(c, bool) or not isinstance(c, (int, float)) or c <= 0):
+        raise ConfigError(f"resources.num_cpus must be a number > 0 (or null: the trial's n_envs), got {c!r}")
     r = cfg["failures"]["max_retries"]
     if isinstance(r, bool) or not isinstance(r, int) or r < 0:
         raise ConfigError(f"failures.max_retries must be an integer >= 0, got {r!r}")
@@ -283,7 +284,7 @@ def expand(sweep: Mapping[str, Any]) -> list[dict[str, Any]]:
                         "env_config": env_text,
                         "evaluation": {**ev, "scenarios": list(scen)},
                         "crash_on_attempt": 0,
-                        "num_cpus": float(settings.get("num_cpus", sweep["resources"]["num_cpus"])),
+                        "num_cpus": float(settings.get("num_cpus") or sweep["resources"]["num_cpus"] or cfg["n_envs"]),
                     }
                 )
     crash = set(sweep["testing"]["crash_first_attempt"] or [])
@@ -592,7 +593,8 @@ def run_sweep(
     try:
         if todo:
             with distributed.session(address, num_cpus) as info:
-                log(f"Ray: {info['address']}, {info['num_cpus']} CPUs, {sweep['resources']['num_cpus']} per trial")
+                per = ", ".join(f"{c:g}" for c in sorted({s["num_cpus"] for s in todo}))
+                log(f"Ray: {info['address']}, {info['num_cpus']} CPUs; CPUs per trial: {per}")
                 distributed.run_trials(
                     todo,
                     None,

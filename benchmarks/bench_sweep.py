@@ -33,6 +33,7 @@ def sweep_config(trials: int, episodes: int) -> dict:
         "name": "bench",
         "train": {
             "episodes": episodes,
+            "n_envs": 1,
             "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
         },
         "grid": {"method": ["random"], "seed": {"range": [0, trials]}},

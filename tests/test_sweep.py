@@ -23,7 +23,7 @@ TINY = ROOT / "configs" / "sweep" / "tiny.yaml"
 @pytest.fixture(scope="module")
 def local_ray():
     """One local Ray instance for the module (starting Ray takes seconds)."""
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
     yield
     ray.shutdown()
 

@@ -9,7 +9,7 @@
 name: map
 train:
   episodes: 60
-  n_envs: 2
+  n_envs: 1                       # one process per trial: the sweep parallelises across trials
   env:
     context_set: train
     scenarios: [contact]
@@ -27,12 +27,12 @@ grid:
   - method: [ppo]
     seed: {range: [0, 3]}
     episodes: [800]
-    num_cpus: [2]                 # PPO steps n_envs = 2 environments in subprocesses
+    n_envs: [2]                   # PPO steps 2 environments in subprocesses: its trials take 2 CPUs
 evaluation:
   scenarios: [contact]
   episodes: 6
   contexts: heldout
   seed: 1000
   overrides: {duration: 4.0}
-resources: {num_cpus: 1}
+resources: {num_cpus: null}     # CPUs per trial: its n_envs
 failures: {max_retries: 1, on_failure: skip}

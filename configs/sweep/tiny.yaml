@@ -4,6 +4,7 @@
 name: tiny
 train:
   episodes: 4
+  n_envs: 1                   # one process per trial: the sweep parallelises across trials
   env:
     scenarios: [contact]
     episode_overrides: {contact: {duration: 1.8}}
@@ -17,5 +18,5 @@ evaluation:
   contexts: heldout
   seed: 1000
   overrides: {duration: 1.8}
-resources: {num_cpus: 1}
+resources: {num_cpus: 1}    # CPUs per trial (null: the trial's n_envs)
 failures: {max_retries: 1, on_failure: skip}
