@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import csv
 import json
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,3 +60,28 @@ def test_a_bad_config_key_exits_2_naming_it(tmp_path):
     assert "ppo.n_stepz" in r.stderr and "Traceback" not in r.stderr
     r = admitgym("train", "--config", str(tmp_path / "missing.yaml"))
     assert r.returncode == 2 and "missing.yaml" in r.stderr
+
+
+@pytest.mark.slow
+def test_a_real_interruption_loses_at_most_one_checkpoint_interval(tmp_path):
+    out = tmp_path / "run"
+    cfg = _config(tmp_path, 400)
+    cmd = [sys.executable, "-m", "admitgym", "train", "--config", str(cfg), "--out", str(out), "--no-progress"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 240
+    while not (out / "checkpoints" / "model_32_steps.zip").exists():
+        assert proc.poll() is None and time.monotonic() < deadline, "training ended before its first checkpoints"
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=60)
+    assert proc.returncode != 0 and not (out / "model.zip").exists()
+    with (out / "history.csv").open() as fh:
+        done = len(list(csv.DictReader(fh)))
+    steps = max(int(p.name.split("_")[1]) for p in (out / "checkpoints").glob("model_*_steps.zip"))
+    assert done - steps <= 16 + 2  # at most one interval (plus one vector step) past the newest checkpoint
+    total = steps + 32
+    r = admitgym("train", "--config", str(_config(tmp_path, total)), "--out", str(out), "--resume", "--no-progress")
+    assert r.returncode == 0, r.stderr
+    with (out / "history.csv").open() as fh:
+        assert [int(x["episode"]) for x in csv.DictReader(fh)] == list(range(1, total + 1))
+    assert json.loads((out / "model.json").read_text())["num_timesteps"] == total
