@@ -98,6 +98,10 @@ def run(
     done_steps = 0 if start is None else start[1]
     if start is not None:
         truncate_history(out / "history.csv", done_steps)
+    else:  # a fresh run: checkpoints of an earlier run in OUT must not be resumed from later
+        for p in (out / "checkpoints").glob("model_*_steps.*"):
+            p.unlink()
+        (out / "model.json").unlink(missing_ok=True)
     fns = [functools.partial(_env_fn, cfg) for _ in range(n_envs)]
     venv = SubprocVecEnv(fns) if n_envs > 1 else DummyVecEnv(fns)
     venv = VecMonitor(venv)
