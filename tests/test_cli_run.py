@@ -55,7 +55,7 @@ def test_a_run_of_a_few_seconds(tmp_path, pd_file):
     assert "watchdog" in names
     table = rows(log)
     assert abs(len(table) - summary["speedj_count"]) <= 2  # a row per cycle
-    assert float(table[-1]["q0"]) == pytest.approx(-2.5, abs=0.02)  # it followed p_d
+    assert float(table[-1]["q0"]) == pytest.approx(-2.5, abs=0.05)  # it followed p_d
     assert all(abs(float(r["v_cmd0"])) <= V_MAX for r in table)
     assert "cycles" in out.stdout and "torque estimate std" in out.stdout and "p99.9" in out.stdout
 

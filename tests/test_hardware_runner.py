@@ -161,6 +161,14 @@ def test_refused_speedj(prof):
     assert res.reason == "speedj_refused" and res.cycles == 0
 
 
+def test_refused_speedj_during_a_safety_stop_names_the_stop(prof):
+    rb = FakeRobot()
+    rb.speedj_ok = False
+    rb.speed_j = lambda v, a, t: setattr(rb, "bits", 1 << 7)  # the control stream saw the e-stop first
+    res = run(prof, rb)
+    assert res.reason == "emergency_stop" and res.exit_status == 5
+
+
 def test_repeated_overruns(prof):
     rb = FakeRobot(period_s=0.0)
     rb.wait_period = lambda t0: time.sleep(0.005)  # every cycle 5 ms: all overruns

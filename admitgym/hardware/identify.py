@@ -3,7 +3,8 @@ the dead time and the servo bandwidth estimated from target (v_r, getTargetQd) a
 
 The dead time is measured on the controller's clock (``getTimestamp``): each step edge is sent right after a
 state with timestamp t_c; the ramp of v_r that follows (slope A*) is fitted by a line and extrapolated back to
-the level before the edge, at t_0; the dead time is t_0 - t_c, the median over the edges. The servo bandwidth is
+the level before the edge, at t_0; the dead time is t_0 - t_c, the smallest over the edges (a late cycle on
+the computer's side only adds delay). The servo bandwidth is
 the bandwidth of the twin's servo model (a PD on the target position with velocity feed-forward, damping
 ratio 0.7) that best explains the actual velocity from v_r (a grid search).
 """
@@ -11,7 +12,6 @@ ratio 0.7) that best explains the actual velocity from v_r (a grid search).
 from __future__ import annotations
 
 import math
-import statistics
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -141,7 +141,8 @@ def identify(robot, joint: int, accel: float = 5.0, step_v: float = 0.1, sine_am
     dts = dead_times(rec)
     if not dts:
         raise RuntimeError("no step edge produced a usable v_r ramp (is the joint moving?)")
-    dt = statistics.median(dts)  # robust to one edge disturbed by a late cycle
+    # a late cycle on the computer's side only ever adds delay to an edge: the smallest is the servo's own
+    dt = min(dts)
     bw, rms = servo_bandwidth(rec)
     return {
         "dead_time": dt,

@@ -307,7 +307,17 @@ class Runner:
                 return False
             w1 = perf()
             if not ok:
-                self._fault(res, "speedj_refused", "the robot refused speedJ (control script not running)")
+                # the control stream may have seen a safety stop before this cycle's state did: say which
+                try:
+                    bits = rb.safety_bits()
+                except RuntimeError:
+                    bits = 0
+                if bits & SAFETY_ESTOP_BITS:
+                    self._fault(res, "emergency_stop", f"the robot reports an emergency stop (safety bits {bits:#x})")
+                elif bits & SAFETY_PROTECTIVE_BIT:
+                    self._fault(res, "protective_stop", f"the robot reports a protective stop (safety bits {bits:#x})")
+                else:
+                    self._fault(res, "speedj_refused", "the robot refused speedJ (control script not running)")
                 return True
             # overrun: the cycle's work outlasted the period, or the loop was late to start it
             over = (w1 - c0) > PERIOD_S or (prev_start is not None and c0 - prev_start > 1.5 * PERIOD_S)

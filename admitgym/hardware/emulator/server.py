@@ -80,6 +80,8 @@ class _RtdeConn:
         self.inputs: list[tuple[list[str], list[str], struct.Struct]] = []
         self.streaming = False
         self.closed = False
+        self.handoff = False  # after START the main loop reads this connection, before every cycle
+        self.buf = b""
 
     def send(self, data: bytes) -> None:
         with self.lock:
@@ -202,10 +204,42 @@ class Emulator:
                 if self.frozen:
                     continue
                 self._rtde_message(conn, kind, payload)
+                if kind == P.START:
+                    # from now on the main loop reads the inputs before each cycle, in order with the cycles
+                    # (a reader thread could lag behind the loop by several cycles on a loaded machine)
+                    sock.setblocking(False)
+                    conn.handoff = True
+                    return
         except (ConnectionError, OSError):
             pass
         conn.close()
         self.log("rtde_disconnect", conn=conn.index)
+
+    def _drain_inputs(self) -> None:
+        """Read and handle every message that has arrived on the streaming connections (main loop)."""
+        for c in self.conns:
+            if not c.handoff or c.closed:
+                continue
+            try:
+                while True:
+                    chunk = c.sock.recv(65536)
+                    if not chunk:
+                        raise ConnectionError("closed")
+                    c.buf += chunk
+            except (BlockingIOError, InterruptedError):
+                pass
+            except (ConnectionError, OSError):
+                c.close()
+                self.log("rtde_disconnect", conn=c.index)
+                continue
+            buf = c.buf
+            while len(buf) >= 3:
+                size, kind = P.HEADER.unpack_from(buf)
+                if size < 3 or len(buf) < size:
+                    break
+                payload, buf = buf[3:size], buf[size:]
+                self._rtde_message(c, kind, payload)
+            c.buf = buf
 
     def _rtde_message(self, conn: _RtdeConn, kind: int, payload: bytes) -> None:
         if kind == P.REQUEST_PROTOCOL_VERSION:
@@ -440,7 +474,9 @@ class Emulator:
             conns, self.conns = self.conns, []
             others, self.other_socks = self.other_socks, []
         for c in conns:
-            c.close()
+            if not c.closed:
+                c.close()
+                self.log("rtde_disconnect", conn=c.index)
         for s in others:
             with contextlib.suppress(OSError):
                 s.shutdown(socket.SHUT_RDWR)
@@ -530,6 +566,8 @@ class Emulator:
                     self.log("duration_reached", duration_s=self.duration_s)
                     break
                 with self._lock:
+                    if not self.frozen:
+                        self._drain_inputs()
                     self._apply_faults()
                     self.ticks_since_input += 1
                     if self.watchdog_hz > 0 and self.runtime_state == RUNTIME_PLAYING:
