@@ -24,7 +24,8 @@ A sweep config (``configs/sweep/*.yaml``)::
     resources: {num_cpus: null}  # CPUs per trial (a Ray task's num_cpus); null: the trial's n_envs (the tuners
                                  # step n_envs environments in parallel); a grid key num_cpus overrides it
     failures: {max_retries: 1, on_failure: skip}   # skip: record the failure and go on; stop: end the sweep
-    testing: {crash_first_attempt: []}             # tests only: trial indices whose worker dies on attempt 1
+    testing: {crash_first_attempt: []}             # tests only: trial indices whose worker dies (after tuning,
+                                                   # before the evaluation) on their first attempt
 
 The sweep directory holds ``sweep.json`` (the config and the trial list), ``results.csv`` (one row per trial,
 appended as each finishes: :func:`columns`), and ``trials/<trial_id>/`` with the tuning run (run.json,
@@ -232,7 +233,7 @@ def expand(sweep: Mapping[str, Any]) -> list[dict[str, Any]]:
     base = validate_config(base)
     grids = sweep["grid"] if isinstance(sweep["grid"], list) else [sweep["grid"]]
     space = dict(sweep["sample"]["space"] or {})
-    n_samples = int(sweep["sample"]["n"]) if space else 1
+    n_samples = max(1, int(sweep["sample"]["n"])) if space else 1
     rng = np.random.default_rng(int(sweep["sample"]["seed"]))
     ev = dict(sweep["evaluation"])
     specs: list[dict[str, Any]] = []
@@ -439,8 +440,6 @@ def run_trial(spec: dict[str, Any], attempt: int = 1) -> dict[str, Any]:
     Returns ``{"row": figures, "files": {relative path: bytes}}``; the driver writes the files into the trial's
     directory, so a worker on another machine needs no shared file system.
     """
-    if spec.get("crash_on_attempt") == attempt:  # tests only: the worker dies as if killed
-        os._exit(17)
     import agents
     from admitgym import profile as prof
     from admitgym._version import code_version
@@ -457,6 +456,8 @@ def run_trial(spec: dict[str, Any], attempt: int = 1) -> dict[str, Any]:
             cfg["env"]["config"] = str(env_path)
         run_dir = tmp / "run"
         best = agents.tune(spec["method"], cfg, run_dir, progress=False)
+        if spec.get("crash_on_attempt") == attempt:  # tests only: the worker dies mid-trial, as if killed
+            os._exit(17)
         params = LimiterParams.from_mapping(best["params"])
         ev = spec["evaluation"]
         row: dict[str, Any] = {
