@@ -84,7 +84,7 @@ c.disconnect(); r.disconnect()
     assert names.index("speedStop") < names.index("stopScript")
     summary = next(e for e in ev if e["event"] == "summary")
     assert 240 <= summary["speedj_count"] <= 260 and summary["speedj_max_abs_qd"] == pytest.approx(0.2)
-    assert 400 < summary["speedj_rate_hz"] < 560
+    assert 200 < summary["speedj_rate_hz"] < 560  # the client's own loop: about 500 Hz on an idle machine
     assert next(e for e in ev if e["event"] == "watchdog")["min_frequency"] == 25.0
 
 

@@ -307,11 +307,17 @@ class Runner:
                 return False
             w1 = perf()
             if not ok:
-                # the control stream may have seen a safety stop before this cycle's state did: say which
-                try:
-                    bits = rb.safety_bits()
-                except RuntimeError:
-                    bits = 0
+                # the control stream may have seen a safety stop before the state stream: wait up to 20 ms to
+                # say which (the arm is not being driven: the program no longer takes commands)
+                bits = 0
+                for _ in range(10):
+                    try:
+                        bits = rb.safety_bits()
+                    except RuntimeError:
+                        break
+                    if bits & (SAFETY_ESTOP_BITS | SAFETY_PROTECTIVE_BIT):
+                        break
+                    time.sleep(PERIOD_S)
                 if bits & SAFETY_ESTOP_BITS:
                     self._fault(res, "emergency_stop", f"the robot reports an emergency stop (safety bits {bits:#x})")
                 elif bits & SAFETY_PROTECTIVE_BIT:
