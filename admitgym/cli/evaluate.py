@@ -30,6 +30,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", default="all", choices=["contact", "hand", "circle", "all"], help="default: all")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario value by its dotted key (as in `admitgym reproduce`)")  # fmt: skip
+    p.add_argument("--calibration", metavar="PATH", help="a twin calibration of `admitgym identify` (servo values)")
     p.add_argument("--episodes", type=int, default=1, help="episodes per scenario (default 1)")
     p.add_argument("--contexts", default="default", choices=["default", "heldout", "train"],
                    help="default: the scenario's settings; heldout/train: contexts drawn from that set")  # fmt: skip
@@ -60,7 +61,9 @@ def run(args: argparse.Namespace) -> int:
     from agents.evaluation import evaluate, format_table, params_summary, plan_episodes
 
     profile = prof.load(args.profile)  # validated before any simulation
-    overrides = flat_overrides(args.overrides)
+    from admitgym.sim.calibration import calibration_overrides
+
+    overrides = {**calibration_overrides(getattr(args, "calibration", None)), **flat_overrides(args.overrides)}
     seed = int(overrides.pop("seed", args.seed))
     scenarios = ["contact", "hand", "circle"] if args.scenario == "all" else [args.scenario]
     for s in scenarios:  # bad keys and values are reported before anything runs

@@ -36,6 +36,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", metavar="PATH|-", help="write the results as JSON ('-' for stdout)")
     parser.add_argument("--plots", metavar="DIR", help="write PNG plots like Figs. 8-10 to DIR")
     parser.add_argument(
+        "--calibration", metavar="PATH", help="a twin calibration of `admitgym identify` (servo values)"
+    )
+    parser.add_argument(
         "--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
         help="override a scenario value by its dotted key (repeatable)",
     )  # fmt: skip
@@ -149,10 +152,13 @@ def plot(name: str, rollouts: dict[str, Any], directory: Path) -> Path:
 def run(args: argparse.Namespace) -> int:
     from admitgym._version import code_version
     from admitgym.control.params import LimiterParams
+    from admitgym.sim.calibration import calibration_overrides
     from admitgym.sim.metrics import evaluate_rollout, table_stats
     from admitgym.sim.rollout import run_scenario
     from admitgym.sim.scenario import load_scenario
 
+    cal = calibration_overrides(getattr(args, "calibration", None))
+    args.overrides = [f"{k}={v}" for k, v in cal.items()] + list(args.overrides)  # --set wins over the file
     names = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
     scenarios = {n: load_scenario(n, args.overrides) for n in names}  # validates every --set first
     to_stdout = args.json == "-"
