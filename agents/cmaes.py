@@ -1,8 +1,10 @@
 """CMA-ES (the ``cma`` package, ask/tell) over the 4-D action box, maximising the episode reward.
 
-Each candidate is scored on ``cmaes.repeats`` episodes (mean reward), each on the next context drawn from the
-training set. The search starts at Table 1's action (``cmaes.x0: table1``) or the box centre with step size
-``cmaes.sigma0`` and population ``cmaes.popsize``, bounded to [-1, 1]^4.
+Common random numbers: each generation draws ``cmaes.repeats`` contexts from the training set and every
+candidate of the generation is scored on those same contexts (mean reward), so the ranking CMA-ES learns from
+compares parameter sets, not lucky against unlucky contexts (the reward's spread across contexts is larger
+than its spread across good parameter sets). The search starts at Table 1's action (``cmaes.x0: table1``) or
+the box centre with step size ``cmaes.sigma0`` and population ``cmaes.popsize``, bounded to [-1, 1]^4.
 
 ``best``: the last ``k = max(1, min(popsize, episodes // 10))`` episodes of the budget evaluate the final
 distribution mean (CMA-ES's estimate of the optimum, less biased by lucky contexts than the best single
@@ -17,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.common import EpisodeRunner, table1_action, write_best
+from agents.common import EpisodeRunner, context_sampler, table1_action, write_best
 
 
 def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool = True) -> dict[str, Any]:
@@ -34,6 +36,8 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
         {"bounds": [-1.0, 1.0], "popsize": popsize, "seed": int(seed) + 1, "verbose": -9},
     )
     runner = EpisodeRunner(cfg, out, seed, episodes, progress)
+    contexts = context_sampler(cfg)
+    ctx_rng = np.random.default_rng([int(seed), 7919])
     best_seen: tuple[float, np.ndarray] | None = None
     generations = 0
     try:
@@ -42,7 +46,8 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
             room = runner.left - final_k
             n_eval = min(len(xs), room // repeats) if room >= repeats else 1
             reps = repeats if room >= repeats else room
-            results = runner.run_many([x for x in xs[:n_eval] for _ in range(reps)])
+            gen_ctx = [contexts.sample(ctx_rng) for _ in range(reps)]
+            results = runner.run_many([x for x in xs[:n_eval] for _ in range(reps)], gen_ctx * n_eval)
             scores = [float(np.mean([r for r, _ in results[j * reps : (j + 1) * reps]])) for j in range(n_eval)]
             for x, score in zip(xs, scores):
                 if best_seen is None or score > best_seen[0]:

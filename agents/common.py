@@ -209,6 +209,17 @@ def make_env(cfg: Mapping[str, Any]):
     return LimiterTuningEnv(**env_kwargs(cfg))
 
 
+def context_sampler(cfg: Mapping[str, Any]):
+    """The ContextSet the config's environment draws from (for tuners that pin contexts themselves)."""
+    from admitgym.envs.context import context_set, load_env_config
+
+    env = cfg["env"]
+    data = load_env_config(env["config"])
+    if env["scenarios"] is not None:
+        data = {**data, "scenarios": list(env["scenarios"])}
+    return context_set(data, env["context_set"])
+
+
 def seed_everything(seed: int) -> None:
     random.seed(seed)
     np.random.seed(seed % 2**32)  # noqa: NPY002  (libraries that still draw from the global state)
@@ -381,10 +392,11 @@ class EpisodeRunner:
     """Runs episodes for the black-box tuners, ``n_envs`` at a time, and records each in the history.
 
     With ``n_envs`` 1 the environment runs in this process: its first reset is seeded with ``seed`` and later
-    ones continue its generator. With more, a ``SubprocVecEnv`` like the RL runs' (environment i seeded with
-    ``seed + i``, auto-reset after each one-step episode), so a seed fixes the sequence of contexts, and it is
-    the same sequence PPO/SAC see with the same ``n_envs``. A batch smaller than ``n_envs`` (only at an odd
-    end of the budget) pads the step with copies whose episodes are discarded.
+    ones continue its generator (pinned contexts do not consume draws). With more, a ``SubprocVecEnv`` like
+    the RL runs' (environment i seeded with ``seed + i``, auto-reset after each one-step episode), so a seed
+    fixes the sequence of contexts, and it is the same sequence PPO/SAC see with the same ``n_envs``. A batch
+    smaller than ``n_envs`` (only at an odd end of the budget) pads the step with copies whose episodes are
+    discarded.
     """
 
     def __init__(self, cfg: Mapping[str, Any], out: Path, seed: int, budget: int, progress: bool = True) -> None:
@@ -403,6 +415,8 @@ class EpisodeRunner:
             self.venv.reset()
         else:
             self.env = make_env(cfg)
+            self.env.reset(seed=self.seed)  # draws the first context, as a vector env's first reset does
+        self._fresh = True
         self.history = HistoryWriter(Path(out) / "history.csv")
         self._bar = None
         if progress:
@@ -418,17 +432,27 @@ class EpisodeRunner:
         """One episode with ``action`` on the next context; returns its reward and info."""
         return self.run_many([action])[0]
 
-    def run_many(self, actions: list[np.ndarray]) -> list[tuple[float, dict[str, Any]]]:
-        """One episode per action (at most ``left``), ``n_envs`` in parallel; (reward, info) each, in order."""
+    def run_many(self, actions: list[np.ndarray], contexts: list | None = None) -> list[tuple[float, dict[str, Any]]]:
+        """One episode per action (at most ``left``), ``n_envs`` in parallel; (reward, info) each, in order.
+
+        ``contexts`` (a Context per action) pins each episode's context instead of drawing the next one.
+        """
         actions = [np.asarray(a, dtype=np.float32) for a in actions][: self.left]
         results: list[tuple[float, dict[str, Any]]] = []
         for k in range(0, len(actions), self.n_envs):
             chunk = actions[k : k + self.n_envs]
+            ctxs = None if contexts is None else contexts[k : k + len(chunk)]
             if self.venv is None:
-                self.env.reset(seed=self.seed if self.episode == 0 else None)
-                info = self.env.step(chunk[0])[4]
-                infos = [info]
+                if ctxs is not None:
+                    self.env.reset(options={"context": ctxs[0]})
+                elif not self._fresh:
+                    self.env.reset()
+                infos = [self.env.step(chunk[0])[4]]
+                self._fresh = False
             else:
+                if ctxs is not None:
+                    for i, ctx in enumerate(ctxs):
+                        self.venv.env_method("reset", options={"context": ctx}, indices=[i])
                 batch = np.stack(chunk + [chunk[-1]] * (self.n_envs - len(chunk)))
                 _, _, _, all_infos = self.venv.step(batch)
                 infos = list(all_infos[: len(chunk)])

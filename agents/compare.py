@@ -114,7 +114,8 @@ def compare(out: Path, methods: list[str], n_contexts: int = 6) -> dict[str, Any
         "",
         f"Same environment, reward and budget for every method; contexts from `{cfg['env']['context_set']}`, "
         f"seed {runs[methods[0]]['run']['seed']}. Table 1 scores {table1['reward']:.3f} on the common contexts "
-        f"(-2 with unit weights), cN (Table 1 parameters, linear jerk limit) {cn['reward']:.3f} "
+        f"(-2 with unit weights, less its own contact-loss and violation penalties), "
+        f"cN (Table 1 parameters, linear jerk limit) {cn['reward']:.3f} "
         f"(vibration x{cn['vibration_ratio']:.2f}, responsiveness x{cn['responsiveness_ratio']:.2f}).",
         "",
         "| method | episodes | best reward | final mean (last 10 %) | J | Js | Jy | H | vib. ratio | resp. ratio "

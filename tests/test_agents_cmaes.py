@@ -30,7 +30,7 @@ class _FakeRunner:
         _FakeRunner.last = self
         return r, {"reward": r, "vibration_ratio": 1.0, "responsiveness_ratio": 1.0}
 
-    def run_many(self, actions):
+    def run_many(self, actions, contexts=None):
         return [self.run(a) for a in actions[: self.left]]
 
     def close(self):
@@ -61,3 +61,8 @@ def test_cmaes_on_the_twin_beats_its_first_generation(tmp_path):
     assert np.all(np.diff(running) >= 0)
     assert best["reward"] > np.mean(rewards[:4])  # the final mean beats the first generation's mean
     assert best["generations"] >= 4
+    with (tmp_path / "history.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    keys = ("scenario", "dead_time", "bandwidth_hz", "stiffness_class", "pole_stiffness", "payload")
+    first_gen = {tuple(r[k] for k in keys) for r in rows[:4]}
+    assert len(first_gen) == 1  # common random numbers: a generation shares its context
