@@ -4,7 +4,8 @@ Common random numbers: each generation draws ``cmaes.repeats`` contexts from the
 candidate of the generation is scored on those same contexts (mean reward), so the ranking CMA-ES learns from
 compares parameter sets, not lucky against unlucky contexts (the reward's spread across contexts is larger
 than its spread across good parameter sets). The search starts at Table 1's action (``cmaes.x0: table1``) or
-the box centre with step size ``cmaes.sigma0`` and population ``cmaes.popsize``, bounded to [-1, 1]^4.
+the box centre with step size ``cmaes.sigma0`` (capped at ``cmaes.maxstd``) and population ``cmaes.popsize``,
+bounded to [-1, 1]^4.
 
 ``best``: the last ``k = max(1, min(popsize, episodes // 10))`` episodes of the budget evaluate the final
 distribution mean (CMA-ES's estimate of the optimum, less biased by lucky contexts than the best single
@@ -33,7 +34,13 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
     es = cma.CMAEvolutionStrategy(
         x0.tolist(),
         float(c["sigma0"]),
-        {"bounds": [-1.0, 1.0], "popsize": popsize, "seed": int(seed) + 1, "verbose": -9},
+        {
+            "bounds": [-1.0, 1.0],
+            "popsize": popsize,
+            "seed": int(seed) + 1,
+            "verbose": -9,
+            "maxstd": float(c["maxstd"]),  # the reward is jagged across contexts: keep the search from diverging
+        },
     )
     runner = EpisodeRunner(cfg, out, seed, episodes, progress)
     contexts = context_sampler(cfg)

@@ -80,7 +80,7 @@ DEFAULTS: dict[str, Any] = {
         "net_arch": [64, 64],
     },
     "random": {"repeats": 1},
-    "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 1, "x0": "table1"},
+    "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 1, "x0": "table1", "maxstd": 0.5},
 }
 
 
@@ -161,6 +161,7 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     _int(cfg["random"], "repeats", 1, "random.")
     c = cfg["cmaes"]
     _num(c, "sigma0", "cmaes.", positive=True)
+    _num(c, "maxstd", "cmaes.", positive=True)
     _int(c, "popsize", 2, "cmaes.")
     _int(c, "repeats", 1, "cmaes.")
     if not (c["x0"] in ("table1", "center") or (isinstance(c["x0"], list) and len(c["x0"]) == 4)):
