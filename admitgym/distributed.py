@@ -55,6 +55,7 @@ def session(address: str | None = None, num_cpus: int | None = None, quiet: bool
     if not ray.is_initialized():
         kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": not quiet}
         if address:
+            check_reachable(address)
             try:
                 ray.init(address=address, **kwargs)
             except (ConnectionError, RuntimeError, ValueError) as exc:
@@ -69,6 +70,25 @@ def session(address: str | None = None, num_cpus: int | None = None, quiet: bool
     finally:
         if started:
             ray.shutdown()
+
+
+def check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    """A HOST:PORT that does not answer is an error at once (Ray itself keeps retrying for minutes)."""
+    import socket
+
+    if address == "auto" or address.startswith(("ray://", "local")):
+        return
+    host, sep, port = address.rpartition(":")
+    if not sep or not port.isdigit():
+        raise AdmitgymError(f"--address {address}: expected auto or HOST:PORT")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        raise AdmitgymError(
+            f"--address {address}: no Ray head answers there ({exc.strerror or exc}); start one with "
+            f"`ray start --head --port {port}`, or leave out --address for a local instance"
+        ) from None
 
 
 # -- remote functions ---------------------------------------------------------------------------------

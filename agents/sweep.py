@@ -542,11 +542,13 @@ def run_sweep(
     sweep = load_sweep_config(config)
     specs = expand(sweep)
     out = Path(out or Path("runs") / (sweep["name"] or "sweep"))
-    if out.exists() and any(out.iterdir()) and not resume and (out / RESULTS).exists():
+    if not resume and read_results(out):
         from admitgym.errors import AdmitgymError
 
         raise AdmitgymError(f"{out}: holds a sweep already; pass --resume to complete it, or choose another --out")
     distributed.require_ray()
+    if address:
+        distributed.check_reachable(address)  # before anything is written
     out.mkdir(parents=True, exist_ok=True)
     (out / "trials").mkdir(exist_ok=True)
     meta = {"config": sweep, "trials": [{k: s[k] for k in ("trial_id", "index", "method", "settings")} for s in specs]}

@@ -200,3 +200,11 @@ def test_report_from_the_tiny_sweep(tiny_sweep, tmp_path):
     assert "do not support" in md  # 16 episodes are too few for a J/A threshold, and the report says so
     for png in ("front_contact.png", "dependence.png", "heldout.png"):
         assert (tmp_path / "report" / png).exists()
+
+
+def test_unreachable_address_is_one_line_error(tmp_path, capsys):
+    from admitgym.cli import main
+
+    assert main(["sweep", "--config", str(TINY), "--out", str(tmp_path / "x"), "--address", "127.0.0.1:1"]) == 2
+    assert "no Ray head answers" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
