@@ -5,7 +5,7 @@ export), as in configs/sweep/tiny.yaml but with a few more episodes. Ray's start
 imports are done before the clock starts (a warm-up task per worker), so the figure is the steady throughput.
 Goal: >= 1.8x with 2 workers (the trials are independent).
 
-    .venv/bin/python benchmarks/bench_sweep.py [--trials 6] [--episodes 30]
+    .venv/bin/python benchmarks/bench_sweep.py [--trials 8] [--episodes 40]
 """
 
 from __future__ import annotations
@@ -64,8 +64,8 @@ def measure(workers: int, trials: int, episodes: int) -> tuple[float, float]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--trials", type=int, default=6)
-    ap.add_argument("--episodes", type=int, default=30, help="tuning episodes per trial")
+    ap.add_argument("--trials", type=int, default=8)
+    ap.add_argument("--episodes", type=int, default=40, help="tuning episodes per trial")
     args = ap.parse_args()
     res = {w: measure(w, args.trials, args.episodes) for w in (1, 2)}
     print(f"{'workers':>8s} {'trials':>7s} {'wall s':>8s} {'trials/min':>11s}")
