@@ -293,7 +293,8 @@ def _ticks(ax, x: bool = True, y: bool = True) -> None:
         if on and axis.get_scale() == "log":
             lo, hi = sorted(axis.get_view_interval())
             narrow = lo > 0 and hi / lo < 4  # less than about half a decade: label 1..9 x 10^k
-            subs = tuple(float(k) for k in range(1, 10)) if narrow else (1.0, 2.0, 5.0)
+            wide = lo > 0 and hi / lo > 300  # more than about 2.5 decades: label the decades only
+            subs = tuple(float(k) for k in range(1, 10)) if narrow else (1.0,) if wide else (1.0, 2.0, 5.0)
             axis.set_major_locator(LogLocator(base=10, subs=subs))
             axis.set_major_formatter(fmt)
             axis.set_minor_formatter(NullFormatter())
