@@ -4,7 +4,7 @@ For each method directory (``OUT/<method>/``): the budget, the best reward the m
 final mean reward (last 10 % of its episodes), the best parameters and their vibration and responsiveness
 ratios against Table 1. Because each method scores its best set on its own draws, every best set is also
 re-scored on the same few common contexts (the most frequent training contexts), together with Table 1 (reward
--2 with unit weights) and cN (the linear-jerk variant with Table 1's parameters); the winner is decided there.
+-2 with unit weights) and cN (Table 1's parameters with the simple jerk limit J = [-J, J]); the winner is decided there.
 """
 
 from __future__ import annotations
@@ -115,7 +115,7 @@ def compare(out: Path, methods: list[str], n_contexts: int = 6) -> dict[str, Any
         f"Same environment, reward and budget for every method; contexts from `{cfg['env']['context_set']}`, "
         f"seed {runs[methods[0]]['run']['seed']}. Table 1 scores {table1['reward']:.3f} on the common contexts "
         f"(-2 with unit weights, less its own contact-loss and violation penalties), "
-        f"cN (Table 1 parameters, linear jerk limit) {cn['reward']:.3f} "
+        f"cN (Table 1 parameters, simple jerk limit J = [-J, J]) {cn['reward']:.3f} "
         f"(vibration x{cn['vibration_ratio']:.2f}, responsiveness x{cn['responsiveness_ratio']:.2f}).",
         "",
         "| method | episodes | best reward | final mean (last 10 %) | J | Js | Jy | H | vib. ratio | resp. ratio "
@@ -131,7 +131,8 @@ def compare(out: Path, methods: list[str], n_contexts: int = 6) -> dict[str, Any
             f"{c['responsiveness_ratio']:.2f}) | {x['wall_s']:.1f} |"
         )
     lines += [
-        f"| Table 1 | - | {table1['reward']:.3f} | - | 300 | 1200 | 30 | 1000 | 1.00 | 1.00 | {table1['reward']:.3f} "
+        f"| Table 1 | - | {table1['reward']:.3f} | - | {paper.J:.0f} | {paper.Js:.0f} | {paper.Jy:.0f} | {paper.H:.0f} "
+        f"| 1.00 | 1.00 | {table1['reward']:.3f} "
         "(1.00, 1.00) | - |",
         "",
         f"**Winner: {winner['method']}** (highest reward of its best parameter set on the common contexts, "
