@@ -54,6 +54,7 @@ DEFAULTS: dict[str, Any] = {
         "scenarios": None,
         "weights": None,
         "episode_overrides": None,
+        "calibration": None,
     },
     "ppo": {
         "n_steps": 32,
@@ -142,6 +143,8 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
             if k not in known:
                 raise ConfigError(f"config: unknown key 'env.weights.{k}' (known: {list(known)})")
             _num(env["weights"], k, "env.weights.")
+    if env["calibration"] is not None and not isinstance(env["calibration"], str):
+        raise ConfigError(f"config: env.calibration must be a path, got {env['calibration']!r}")
     if env["episode_overrides"] is not None and not isinstance(env["episode_overrides"], Mapping):
         raise ConfigError("config: env.episode_overrides must map scenario names to override mappings")
     p = cfg["ppo"]
@@ -212,13 +215,13 @@ def make_env(cfg: Mapping[str, Any]):
 
 def context_sampler(cfg: Mapping[str, Any]):
     """The ContextSet the config's environment draws from (for tuners that pin contexts themselves)."""
-    from admitgym.envs.context import context_set, load_env_config
+    from admitgym.envs.context import apply_calibration, context_set, load_env_config
 
     env = cfg["env"]
     data = load_env_config(env["config"])
     if env["scenarios"] is not None:
         data = {**data, "scenarios": list(env["scenarios"])}
-    return context_set(data, env["context_set"])
+    return apply_calibration(context_set(data, env["context_set"]), env.get("calibration"))
 
 
 def seed_everything(seed: int) -> None:

@@ -58,3 +58,26 @@ def test_evaluate_uses_the_calibration_and_set_wins(tmp_path):
     assert r.returncode == 0, r.stderr
     ov = json.loads(r.stdout)["settings"]["overrides"]
     assert ov["servo.dead_time"] == 0.01 and float(ov["servo.bandwidth_hz"]) == 22.0
+
+
+def test_the_tuning_environment_trains_on_the_calibrated_servo(tmp_path):
+    from admitgym.envs.limiter_tuning import LimiterTuningEnv
+
+    cal = identified(tmp_path, dead_time=0.0071, bandwidth=18.0)
+    env = LimiterTuningEnv(calibration=cal)
+    contexts = [env.reset(seed=s)[1]["context"] for s in range(8)]
+    assert {c["dead_time"] for c in contexts} == {0.007}
+    assert {c["bandwidth_hz"] for c in contexts} == {18.0}
+    assert len({c["pole_stiffness"] for c in contexts}) > 1  # the rest is still randomised
+    assert env.overrides_for(env.context)["servo.accel_limit"] == 5.0
+
+
+def test_train_refuses_a_bad_calibration_before_running(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("kind: nope\n")
+    r = subprocess.run(
+        [sys.executable, "-m", "admitgym", "train", "--config", str(ROOT / "configs/train/quick.yaml"),
+         "--calibration", str(bad), "--out", str(tmp_path / "run")],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert r.returncode == 2 and "kind" in r.stderr and not (tmp_path / "run").exists()

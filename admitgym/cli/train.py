@@ -29,6 +29,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", required=True, metavar="PATH.yaml", help="training config (configs/train/*.yaml)")
     p.add_argument("--out", metavar="DIR", help="run directory (default runs/<config stem>)")
     p.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in OUT")
+    p.add_argument(
+        "--calibration", metavar="PATH", help="a twin calibration of `admitgym identify`: train on that servo"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -36,6 +39,11 @@ def run(args: argparse.Namespace) -> int:
     import agents
 
     cfg = agents.load_config(args.config)
+    if args.calibration:
+        from admitgym.sim.calibration import calibration_overrides
+
+        calibration_overrides(args.calibration)  # a bad file is reported before anything runs
+        cfg["env"]["calibration"] = str(args.calibration)
     out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
     best = agents.tune(cfg["algo"], cfg, out, resume=args.resume, progress=not args.no_progress)
     p = best["params"]

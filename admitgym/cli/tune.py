@@ -28,6 +28,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, help="seed (default: the config's)")
     p.add_argument("--out", metavar="DIR", help="output directory (default runs/tune-<methods>)")
     p.add_argument("--resume", action="store_true", help="PPO/SAC: continue from the newest checkpoint")
+    p.add_argument(
+        "--calibration", metavar="PATH", help="a twin calibration of `admitgym identify`: train on that servo"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
@@ -42,6 +45,11 @@ def run(args: argparse.Namespace) -> int:
     if len(set(methods)) != len(methods):
         raise ConfigError(f"--method: {args.method!r} names a method twice")
     cfg = agents.load_config(args.config)
+    if args.calibration:
+        from admitgym.sim.calibration import calibration_overrides
+
+        calibration_overrides(args.calibration)  # a bad file is reported before anything runs
+        cfg["env"]["calibration"] = str(args.calibration)
     out = Path(args.out) if args.out else Path("runs") / f"tune-{'-'.join(methods)}"
     for m in methods:
         d = out / m if len(methods) > 1 else out

@@ -124,6 +124,23 @@ class ContextSet:
         return out
 
 
+def apply_calibration(cs: ContextSet, calibration: str | Path | None) -> ContextSet:
+    """``cs`` with its dead times and servo bandwidths replaced by those of a calibration file (if given)."""
+    if calibration is None:
+        return cs
+    from dataclasses import replace
+
+    from admitgym.sim.calibration import calibration_overrides
+
+    cal = calibration_overrides(calibration)
+    changes: dict[str, Any] = {}
+    if "servo.dead_time" in cal:
+        changes["dead_time"] = (cal["servo.dead_time"],)
+    if "servo.bandwidth_hz" in cal:
+        changes["bandwidth_hz"] = (cal["servo.bandwidth_hz"],)
+    return replace(cs, **changes)
+
+
 def _tuple(data: Mapping[str, Any], key: str, where: str) -> tuple[float, ...]:
     v = data.get(key)
     if not isinstance(v, list) or not v or not all(isinstance(x, (int, float)) for x in v):

@@ -11,7 +11,7 @@ from gymnasium import spaces
 
 from admitgym.control.params import LimiterParams
 from admitgym.envs.action import N_ACTION, ActionMap
-from admitgym.envs.context import SCENARIOS, Context, context_set, load_env_config
+from admitgym.envs.context import SCENARIOS, Context, apply_calibration, context_set, load_env_config
 from admitgym.envs.scoring import ReferenceCache, RewardWeights, reward_terms, rollout_metrics
 
 
@@ -86,6 +86,7 @@ class LimiterTuningEnv(gym.Env):
     | ``weights`` | all 1.0 | :class:`~admitgym.envs.scoring.RewardWeights` or a dict of its fields |
     | ``base_params`` | Table 1 | the fixed M, B, K, V, A, P, T |
     | ``episode_overrides`` | from the config | scenario overrides per scenario (e.g. shorter durations) |
+    | ``calibration`` | ``None`` | an ``admitgym identify`` file: its dead time, bandwidth, A* replace the drawn |
     | ``render_mode`` | ``None`` | ``"rgb_array"``: MuJoCo's offscreen renderer (``MUJOCO_GL=egl`` headless) |
 
     ## Version History
@@ -106,11 +107,16 @@ class LimiterTuningEnv(gym.Env):
         weights: RewardWeights | dict[str, float] | None = None,
         base_params: LimiterParams | None = None,
         episode_overrides: dict[str, dict[str, Any]] | None = None,
+        calibration: str | Path | None = None,
         render_mode: str | None = None,
         render_size: tuple[int, int] = (480, 640),
     ) -> None:
         cfg = load_env_config(config)
-        self._contexts = _context_set(cfg, context_set, scenarios)
+        from admitgym.sim.calibration import calibration_overrides
+
+        self._contexts = apply_calibration(_context_set(cfg, context_set, scenarios), calibration)
+        cal = calibration_overrides(calibration)
+        self._calibration = {k: v for k, v in cal.items() if k == "servo.accel_limit"}
         self.fixed_context = context
         self.per_joint = bool(per_joint)
         self.n_joints = int(n_joints if n_joints is not None else (6 if per_joint else 1))
@@ -139,7 +145,7 @@ class LimiterTuningEnv(gym.Env):
         return self.action_map.to_params(np.asarray(action, dtype=float), self.base_params, n)
 
     def overrides_for(self, context: Context) -> dict[str, Any]:
-        return dict(self.episode_overrides.get(context.scenario, {}) or {})
+        return {**self._calibration, **dict(self.episode_overrides.get(context.scenario, {}) or {})}
 
     # -- Gymnasium API ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
