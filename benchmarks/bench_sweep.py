@@ -5,7 +5,7 @@ export), as in configs/sweep/tiny.yaml but with a few more episodes. Ray's start
 imports are done before the clock starts (a warm-up task per worker), so the figure is the steady throughput.
 Goal: >= 1.8x with 2 workers (the trials are independent).
 
-    .venv/bin/python benchmarks/bench_sweep.py [--trials 8] [--episodes 40]
+    .venv/bin/python benchmarks/bench_sweep.py [--trials 8] [--episodes 40] [--repeat 2]
 """
 
 from __future__ import annotations
@@ -66,18 +66,24 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=8)
     ap.add_argument("--episodes", type=int, default=40, help="tuning episodes per trial")
+    ap.add_argument("--repeat", type=int, default=2, help="interleaved repetitions; the best of each is shown")
     args = ap.parse_args()
-    res = {w: measure(w, args.trials, args.episodes) for w in (1, 2)}
+    import os
+
+    runs: dict[int, list[tuple[float, float]]] = {1: [], 2: []}
+    loads = []
+    for _ in range(args.repeat):  # interleaved, best of each: other processes on the machine add noise
+        for w in (1, 2):
+            runs[w].append(measure(w, args.trials, args.episodes))
+            loads.append(os.getloadavg()[0])
+    res = {w: max(r) for w, r in runs.items()}
     print(f"{'workers':>8s} {'trials':>7s} {'wall s':>8s} {'trials/min':>11s}")
     for w, (tpm, wall) in res.items():
         print(f"{w:8d} {args.trials:7d} {wall:8.1f} {tpm:11.1f}")
     speedup = res[2][0] / res[1][0]
-    print(f"speed-up with 2 workers: {speedup:.2f}x (goal >= 1.8x)")
-    import os
-
-    load = os.getloadavg()[0]
-    if load > 2.5:
-        print(f"note: the machine's load average was {load:.1f} (other processes share the cores)")
+    print(f"speed-up with 2 workers: {speedup:.2f}x (goal >= 1.8x; best of {args.repeat} interleaved runs)")
+    if max(loads) > 2.5:
+        print(f"note: the load average reached {max(loads):.1f}: other processes shared the cores")
     return 0
 
 
