@@ -347,7 +347,7 @@ def read_results(out: Path) -> list[dict[str, str]]:
     with path.open(newline="") as fh:
         reader = csv.DictReader(fh)
         n = len(reader.fieldnames or [])
-        return [r for r in reader if r.get("trial_id") and None not in r and len(r) == n]
+        return [r for r in reader if r.get("trial_id") and None not in r and None not in r.values() and len(r) == n]
 
 
 def load_results(out: Path) -> list[dict[str, Any]]:

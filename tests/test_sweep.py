@@ -208,3 +208,15 @@ def test_unreachable_address_is_one_line_error(tmp_path, capsys):
     assert main(["sweep", "--config", str(TINY), "--out", str(tmp_path / "x"), "--address", "127.0.0.1:1"]) == 2
     assert "no Ray head answers" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_half_written_row_is_not_a_finished_trial(tiny_sweep, tmp_path):
+    from agents.sweep import read_results
+
+    out0, _, _ = tiny_sweep
+    out = tmp_path / "cut"
+    shutil.copytree(out0, out)
+    text = (out / "results.csv").read_text()
+    (out / "results.csv").write_text(text[: len(text) - 40])  # the driver died while appending the last row
+    rows = read_results(out)
+    assert len(rows) == 3 and all(r["status"] == "ok" for r in rows)
