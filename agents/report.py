@@ -182,6 +182,32 @@ def context_effects(ep: Mapping[str, np.ndarray]) -> list[dict[str, Any]]:
     return out
 
 
+def region_rule(best: list[dict[str, Any]]) -> str:
+    """Where the quietest parameter sets of the contexts (responsiveness within 1.1x, no loss) lie."""
+    if len(best) < 3:
+        return "- Where the quietest sets lie: too few contexts with a set within 1.1x Table 1's responsiveness."
+    ja = np.array([b["J"] for b in best]) / TABLE1["A"]
+    jyj = np.array([b["Jy"] / b["J"] for b in best])
+    jsj = np.array([b["Js"] / b["J"] for b in best])
+    h = np.array([b["H"] for b in best])
+    vib = np.array([b["vibration_ratio"] for b in best])
+
+    def rng(x: np.ndarray) -> str:
+        return f"{_num(float(np.min(x)))}-{_num(float(np.max(x)))} (median {_num(float(np.median(x)))})"
+
+    return (
+        f"- **Where the quiet sets lie**: in each of the {len(best)} contexts, the quietest set within 1.1x Table 1's "
+        f"responsiveness error and without contact loss ({_num(float(np.median(vib)))}x Table 1's vibration, "
+        f"median) has J/A {rng(ja)}, Js/J {rng(jsj)}, Jy/J {rng(jyj)} and H {rng(h)} 1/s; Table 1 has J/A 60, "
+        f"Js/J 1.67, Jy/J 0.1, H 3000. Start there: J just above eq. (32)'s minimum, a much lower Jy and a "
+        f"steeper H than Table 1's."
+        if np.median(ja) < 120 and np.median(jyj) < 0.1 and np.median(h) > 3000
+        else f"- **Where the quiet sets lie**: in each of the {len(best)} contexts, the quietest set within 1.1x "
+        f"Table 1's responsiveness error and without contact loss has J/A {rng(ja)}, Js/J {rng(jsj)}, Jy/J "
+        f"{rng(jyj)} and H {rng(h)} 1/s (Table 1: J/A 60, Js/J 1.67, Jy/J 0.1, H 3000)."
+    )
+
+
 # -- cN and Table 1 on a representative context of each group ------------------------------------------
 def cn_markers(groups: list[tuple[str, float, str]], ep, overrides: Mapping[str, Any]) -> dict[tuple, tuple]:
     """(responsiveness ratio, vibration ratio, contact losses) of cN / Table 1 per (scenario, dead time, class)."""
@@ -546,6 +572,7 @@ def write_report(
             f"contact-loss rate {rates}). Lowest vibration / Table 1 with responsiveness error <= 1.1x and no "
             f"loss: {bests}."
         )
+    rules_end = len(md)  # the region rule is inserted here once the fronts are known
     md += [
         "",
         "rho: Spearman rank correlation over the episodes that kept contact; an effect counts when |rho| >= 0.1 "
@@ -567,6 +594,7 @@ def write_report(
         png = f"front_{scen}.png"
         best_rows += plot_fronts(ep, scen, markers, out / png)
         md += [f"![front {scen}]({png})", ""]
+    md[rules_end:rules_end] = [region_rule(best_rows)]
     if best_rows:
         md += [
             "The lowest-vibration episode per context with responsiveness error at most 1.1x Table 1 and no contact "
