@@ -457,6 +457,7 @@ def run_trial(spec: dict[str, Any], attempt: int = 1) -> dict[str, Any]:
         run_dir = tmp / "run"
         best = agents.tune(spec["method"], cfg, run_dir, progress=False)
         if spec.get("crash_on_attempt") == attempt:  # tests only: the worker dies mid-trial, as if killed
+            shutil.rmtree(tmp, ignore_errors=True)
             os._exit(17)
         params = LimiterParams.from_mapping(best["params"])
         ev = spec["evaluation"]
