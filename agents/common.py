@@ -129,8 +129,8 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     _int(cfg, "n_envs", 1)
     _int(cfg, "checkpoint_every", 1)
     env = cfg["env"]
-    if env["context_set"] not in ("train", "heldout"):
-        raise ConfigError(f"config: env.context_set must be 'train' or 'heldout', got {env['context_set']!r}")
+    if env["context_set"] not in ("train", "heldout", "extrapolate"):
+        raise ConfigError(f"config: env.context_set must be train, heldout or extrapolate, got {env['context_set']!r}")
     if env["scenarios"] is not None and (
         not isinstance(env["scenarios"], list) or not all(isinstance(s, str) for s in env["scenarios"])
     ):

@@ -147,7 +147,7 @@ def _validate(cfg: dict[str, Any]) -> None:
     if not isinstance(cfg["sample"]["space"], Mapping):
         raise ConfigError("sample.space must map dotted keys to distributions")
     ev = cfg["evaluation"]
-    if ev["contexts"] not in ("default", "heldout", "train"):
+    if ev["contexts"] not in ("default", "heldout", "extrapolate", "train"):
         raise ConfigError(f"evaluation.contexts must be default, heldout or train, got {ev['contexts']!r}")
     if isinstance(ev["episodes"], bool) or not isinstance(ev["episodes"], int) or ev["episodes"] < 0:
         raise ConfigError(f"evaluation.episodes must be an integer >= 0 (0: no evaluation), got {ev['episodes']!r}")

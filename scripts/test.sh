@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Set up, then lint and run the test suite. `--slow` runs only the slow end-to-end tests.
+# Set up (with the Ray extra, so the sweep tests run), then lint and run the test suite.
+# `--slow` runs only the slow end-to-end tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh --ray
 export MUJOCO_GL=${MUJOCO_GL:-egl}
 if [ "${1:-}" = "--slow" ]; then
   exec .venv/bin/python -m pytest -q -m slow

@@ -58,7 +58,9 @@ def test_reset_is_seeded_and_draws_contexts_from_the_yaml():
     assert {c["dead_time"] for c in a} <= {0.004, 0.005, 0.006, 0.007, 0.008}
     heldout = LimiterTuningEnv(context_set="heldout")
     c = heldout.reset(seed=1)[1]["context"]
-    assert c["dead_time"] in (0.003, 0.0095, 0.011)
+    assert c["dead_time"] in (0.0035, 0.0055, 0.0065, 0.0075)
+    far = LimiterTuningEnv(context_set="extrapolate").reset(seed=1)[1]["context"]
+    assert far["dead_time"] in (0.003, 0.0095, 0.011)
 
 
 def test_per_joint_variant_has_a_24_dim_action():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import atexit
 import os
 import select
 import signal
@@ -29,7 +30,11 @@ class EmulatorProcess:
         events_path: str | None = None,
     ) -> None:
         self.host = host
-        self.events_path = events_path or tempfile.mktemp(prefix="admitgym-emu-", suffix=".jsonl")
+        if events_path is None:  # a temporary event log, removed when this process exits
+            fd, events_path = tempfile.mkstemp(prefix="admitgym-emu-", suffix=".jsonl")
+            os.close(fd)
+            atexit.register(_remove, events_path)
+        self.events_path = events_path
         self.argv = [sys.executable, "-m", "admitgym", "emulate", "--host", host, "--physics", physics,
                      "--scenario", scenario, "--duration", str(duration_s), "--events", self.events_path]  # fmt: skip
         for s in settings:
@@ -79,3 +84,10 @@ class EmulatorProcess:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+def _remove(path: str) -> None:
+    try:
+        os.unlink(path)
+    except FileNotFoundError:
+        pass
