@@ -80,7 +80,7 @@ DEFAULTS: dict[str, Any] = {
         "ent_coef": "auto",
         "net_arch": [64, 64],
     },
-    "random": {"repeats": 1},
+    "random": {"repeats": 1, "center": None, "radius": 0.2, "common": False},
     "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 1, "x0": "table1", "maxstd": 0.5},
 }
 
@@ -161,7 +161,15 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     for k in ("learning_rate", "tau"):
         _num(s, k, "sac.", positive=True)
     _num(s, "gamma", "sac.")
-    _int(cfg["random"], "repeats", 1, "random.")
+    r = cfg["random"]
+    _int(r, "repeats", 1, "random.")
+    _num(r, "radius", "random.", positive=True)
+    if not (
+        r["center"] is None or r["center"] == "table1" or (isinstance(r["center"], list) and len(r["center"]) == 4)
+    ):
+        raise ConfigError(f"config: random.center must be null, 'table1' or 4 numbers, got {r['center']!r}")
+    if not isinstance(r["common"], bool):
+        raise ConfigError(f"config: random.common must be true or false, got {r['common']!r}")
     c = cfg["cmaes"]
     _num(c, "sigma0", "cmaes.", positive=True)
     _num(c, "maxstd", "cmaes.", positive=True)

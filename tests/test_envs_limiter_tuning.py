@@ -97,3 +97,12 @@ def test_rgb_array_render(monkeypatch):
         pytest.skip(f"no offscreen OpenGL here: {exc}")
     assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8 and frame.std() > 0
     env.close()
+
+
+def test_an_episode_too_short_for_its_statistics_window_is_an_error_not_a_nan_reward():
+    from admitgym.errors import ConfigError
+
+    env = LimiterTuningEnv(scenarios=["hand"], episode_overrides={"hand": {"duration": 1.8}})
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match=r"episode_overrides.hand.duration"):
+        env.step(np.zeros(4))

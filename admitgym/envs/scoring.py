@@ -18,6 +18,8 @@ from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from admitgym.control.params import LimiterParams
 from admitgym.envs.context import Context
 
@@ -84,6 +86,13 @@ def rollout_metrics(
     rollout = run_scenario(scenario, params, variant=variant, seed=context.seed() if seed is None else seed)
     out = episode_metrics(rollout)
     out["ticks"] = len(rollout.t)
+    if not all(np.isfinite(out[k]) for k in ("vibration", "responsiveness")):
+        from admitgym.errors import ConfigError
+
+        raise ConfigError(
+            f"the {context.scenario} rollout has no data in its statistics window {rollout.window} s "
+            f"(duration {rollout.t[-1]:.3g} s): lengthen the episode (episode_overrides.{context.scenario}.duration)"
+        )
     if keep_rollout:
         out["rollout"] = rollout
     return out
