@@ -26,9 +26,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from admitgym.errors import ConfigError
+from admitgym.yamlfile import read_yaml
 
 METHODS = ("random", "cmaes", "ppo", "sac")
 ROOT = Path(__file__).resolve().parents[1]
@@ -189,12 +189,7 @@ def load_config(path: str | Path | Mapping[str, Any] | None) -> dict[str, Any]:
         p = TRAIN_CONFIG_DIR / f"{p}.yaml"  # a bare name: quick, full
     elif not p.exists() and not p.is_absolute() and (ROOT / p).exists():
         p = ROOT / p  # configs/train/... from outside the checkout
-    try:
-        data = yaml.safe_load(p.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{p}: no such training config") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{p}: not valid YAML ({exc})") from None
+    data = read_yaml(p, "training config")
     try:
         return validate_config(data)
     except ConfigError as exc:

@@ -53,6 +53,7 @@ import numpy as np
 import yaml
 
 from admitgym.errors import ConfigError
+from admitgym.yamlfile import read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEP_CONFIG_DIR = ROOT / "configs" / "sweep"
@@ -115,12 +116,7 @@ def load_sweep_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         p = Path(path)
         if not p.exists() and not p.suffix and (SWEEP_CONFIG_DIR / f"{p}.yaml").exists():
             p = SWEEP_CONFIG_DIR / f"{p}.yaml"
-        try:
-            data = yaml.safe_load(p.read_text())
-        except FileNotFoundError:
-            raise ConfigError(f"{p}: no such sweep config") from None
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"{p}: not valid YAML ({exc})") from None
+        data = read_yaml(p, "sweep config")
         where = str(p)
         if not isinstance(data, Mapping):
             raise ConfigError(f"{p}: must be a YAML mapping")

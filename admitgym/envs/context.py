@@ -13,10 +13,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 import admitgym
 from admitgym.errors import ConfigError
+from admitgym.yamlfile import read_yaml
 
 CONFIG_DIR = Path(admitgym.__file__).resolve().parents[1] / "configs"
 DEFAULT_CONFIG = CONFIG_DIR / "envs" / "limiter_tuning.yaml"
@@ -151,10 +151,7 @@ def _tuple(data: Mapping[str, Any], key: str, where: str) -> tuple[float, ...]:
 def load_env_config(path: str | Path | None = None) -> dict[str, Any]:
     """Read an environment config (default ``configs/envs/limiter_tuning.yaml``), validated."""
     path = Path(path) if path is not None else DEFAULT_CONFIG
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such environment config") from None
+    data = read_yaml(path, "environment config")
     if not isinstance(data, Mapping):
         raise ConfigError(f"{path}: must be a YAML mapping")
     unknown = sorted(set(data) - {"scenarios", "episode_overrides", "contexts"})

@@ -10,9 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from admitgym.errors import ConfigError
+from admitgym.yamlfile import read_yaml
 
 SERVO_KEYS = ("dead_time", "bandwidth_hz", "accel_limit")
 
@@ -25,12 +24,7 @@ def calibration_overrides(path: str | Path | None, physics_step: float = 0.0005)
     if path is None:
         return {}
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"--calibration {path}: no such file") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"--calibration {path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    data = read_yaml(path, "twin calibration file")
     if not isinstance(data, dict) or data.get("kind") != "twin-calibration":
         raise ConfigError(f"--calibration {path}: kind: expected 'twin-calibration' (a file of `admitgym identify`)")
     if data.get("schema_version") != 1:

@@ -20,6 +20,7 @@ import admitgym
 from admitgym.errors import ConfigError
 from admitgym.sim.force import PAPER_TORQUE_CONSTANTS
 from admitgym.sim.model import ARMATURE, TORQUE_LIMITS
+from admitgym.yamlfile import read_yaml
 
 #: Where the shipped scenarios live.
 SCENARIO_DIR = Path(admitgym.__file__).resolve().parents[1] / "configs" / "scenarios"
@@ -285,9 +286,6 @@ def load_scenario(
             p = SCENARIO_DIR / f"{name_or_path}.yaml"
         if not p.is_file():
             raise ConfigError(f"scenario {str(name_or_path)!r}: no such scenario (known: {', '.join(NAMES)}) or file")
-        try:
-            data = yaml.safe_load(p.read_text()) or {}
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"scenario {p.name}: invalid YAML: {exc}") from None
+        data = read_yaml(p, "scenario") or {}
         base = make_scenario(data)
     return base.with_overrides(overrides)
