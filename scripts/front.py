@@ -125,8 +125,11 @@ def main() -> None:
     within = [r for r in front if r["hand_responsiveness"] <= 1.1]
     if within:
         q = min(within, key=lambda r: r["contact_vibration"])
-        print(f"quietest no-loss set within 1.1x Table 1's responsiveness: contact vibration x{q['contact_vibration']:.2f}, "
-              f"responsiveness x{q['hand_responsiveness']:.2f} (J={q['J']:.0f} Js={q['Js']:.0f} Jy={q['Jy']:.1f} H={q['H']:.0f})")  # fmt: skip
+        print(
+            "quietest no-loss set within 1.1x Table 1's responsiveness: "
+            f"contact vibration x{q['contact_vibration']:.2f}, responsiveness x{q['hand_responsiveness']:.2f} "
+            f"(J={q['J']:.0f} Js={q['Js']:.0f} Jy={q['Jy']:.1f} H={q['H']:.0f})"
+        )
 
 
 if __name__ == "__main__":

@@ -33,7 +33,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--calibration", metavar="PATH", help="a twin calibration of `admitgym identify` (servo values)")
     p.add_argument("--episodes", type=int, default=1, help="episodes per scenario (default 1)")
     p.add_argument("--contexts", default="default", choices=["default", "heldout", "extrapolate", "train"],
-                   help="default: the scenario's settings; heldout, extrapolate, train: contexts drawn from that set")  # fmt: skip
+                   help="default: the scenario's own; heldout, extrapolate, train: drawn from that set")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the noise and of the context draws (default 0)")
     p.add_argument("--json", metavar="PATH|-", help="write the results as JSON (- for stdout)")
     p.add_argument("--ray", action="store_true",
