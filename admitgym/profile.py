@@ -47,6 +47,7 @@ import yaml
 from admitgym.control.admittance import VARIANTS
 from admitgym.control.params import SYMBOLS, UNITS, LimiterParams
 from admitgym.errors import ProfileError
+from admitgym.yamlfile import read_yaml
 
 SCHEMA_VERSION = 1
 ROBOT_JOINTS = 6
@@ -266,16 +267,7 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
 def load(path: str | os.PathLike[str]) -> Profile:
     """Read and validate a profile file; a bad file raises ``ProfileError`` naming the field and the problem."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ProfileError(f"{path}: no such profile file") from None
-    except OSError as exc:
-        raise ProfileError(f"{path}: cannot read ({exc.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ProfileError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    data = read_yaml(path, "profile file", error=ProfileError)
     try:
         return from_dict(data, source=str(path))
     except ProfileError as exc:
