@@ -44,6 +44,10 @@ class FakeRobot:
         self.stopped_with = None
         self.watchdog = None
         self.speedj_ok = True
+        self.link_up = True
+
+    def connected(self):
+        return self.link_up
 
     def actual_q(self):
         self.script(self.k, self)
@@ -159,6 +163,14 @@ def test_refused_speedj(prof):
     rb.speedj_ok = False
     res = run(prof, rb)
     assert res.reason == "speedj_refused" and res.cycles == 0
+
+
+def test_speedj_failing_on_a_dropped_link_is_a_lost_connection(prof):
+    rb = FakeRobot()
+    rb.speedj_ok = False
+    rb.link_up = False
+    res = run(prof, rb)
+    assert res.reason == "connection_lost" and res.exit_status == 6 and rb.stopped_with is False
 
 
 def test_refused_speedj_during_a_safety_stop_names_the_stop(prof):

@@ -323,6 +323,13 @@ class Runner:
                 elif bits & SAFETY_PROTECTIVE_BIT:
                     self._fault(res, "protective_stop", f"the robot reports a protective stop (safety bits {bits:#x})")
                 else:
+                    try:
+                        alive = rb.connected()
+                    except RuntimeError:
+                        alive = False
+                    if not alive:  # a dropped connection also makes speedJ return False: say which it was
+                        self._fault(res, "connection_lost", "speedJ failed: the connection to the robot was lost")
+                        return False
                     self._fault(res, "speedj_refused", "the robot refused speedJ (control script not running)")
                 return True
             # overrun: the cycle's work outlasted the period, or the loop was late to start it
