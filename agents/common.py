@@ -143,8 +143,12 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
             if k not in known:
                 raise ConfigError(f"config: unknown key 'env.weights.{k}' (known: {list(known)})")
             _num(env["weights"], k, "env.weights.")
-    if env["calibration"] is not None and not isinstance(env["calibration"], str):
-        raise ConfigError(f"config: env.calibration must be a path, got {env['calibration']!r}")
+    if env["calibration"] is not None:
+        if not isinstance(env["calibration"], str):
+            raise ConfigError(f"config: env.calibration must be a path, got {env['calibration']!r}")
+        from admitgym.sim.calibration import calibration_overrides
+
+        calibration_overrides(env["calibration"])  # a bad file is reported before anything runs
     if env["episode_overrides"] is not None and not isinstance(env["episode_overrides"], Mapping):
         raise ConfigError("config: env.episode_overrides must map scenario names to override mappings")
     p = cfg["ppo"]
@@ -180,8 +184,15 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     return cfg
 
 
-def load_config(path: str | Path | Mapping[str, Any] | None) -> dict[str, Any]:
-    """Read and validate a training config (a YAML path, a name in configs/train, or a mapping)."""
+def load_config(path: str | Path | Mapping[str, Any] | None, calibration: str | Path | None = None) -> dict[str, Any]:
+    """Read and validate a training config (a YAML path, a name in configs/train, or a mapping).
+
+    ``calibration`` (a file of ``admitgym identify``) replaces the config's ``env.calibration``.
+    """
+    if calibration is not None:
+        cfg = load_config(path)
+        cfg["env"]["calibration"] = str(calibration)
+        return validate_config(cfg)
     if path is None or isinstance(path, Mapping):
         return validate_config(path)
     p = Path(path)

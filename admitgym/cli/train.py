@@ -38,12 +38,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import agents
 
-    cfg = agents.load_config(args.config)
-    if args.calibration:
-        from admitgym.sim.calibration import calibration_overrides
-
-        calibration_overrides(args.calibration)  # a bad file is reported before anything runs
-        cfg["env"]["calibration"] = str(args.calibration)
+    cfg = agents.load_config(args.config, calibration=args.calibration)
     out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
     best = agents.tune(cfg["algo"], cfg, out, resume=args.resume, progress=not args.no_progress)
     p = best["params"]

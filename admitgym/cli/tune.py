@@ -44,12 +44,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--method: {bad or args.method!r} not among {list(agents.METHODS)}")
     if len(set(methods)) != len(methods):
         raise ConfigError(f"--method: {args.method!r} names a method twice")
-    cfg = agents.load_config(args.config)
-    if args.calibration:
-        from admitgym.sim.calibration import calibration_overrides
-
-        calibration_overrides(args.calibration)  # a bad file is reported before anything runs
-        cfg["env"]["calibration"] = str(args.calibration)
+    cfg = agents.load_config(args.config, calibration=args.calibration)
     out = Path(args.out) if args.out else Path("runs") / f"tune-{'-'.join(methods)}"
     for m in methods:
         d = out / m if len(methods) > 1 else out
