@@ -30,7 +30,55 @@ _CKPT = re.compile(r"model_(\d+)_steps\.zip$")
 
 
 def _env_fn(cfg: dict[str, Any]):
+    import multiprocessing
+    import signal
+
+    if multiprocessing.parent_process() is not None:
+        # a SubprocVecEnv worker: Ctrl-C goes to the whole process group, and the trainer stops the workers
+        # itself at a step boundary (see _StopOnSignal); a worker dying mid-message would hang the shutdown
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     return make_env(cfg)
+
+
+class _StopOnSignal:
+    """SIGINT/SIGTERM set a flag that a callback turns into a clean stop at the next environment step.
+
+    Raising KeyboardInterrupt wherever the signal lands can cut a SubprocVecEnv message in half, and the
+    environments' shutdown then waits forever; stopping between steps leaves the pipes whole.
+    """
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def __enter__(self) -> _StopOnSignal:
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.signum = signum
+
+    def __exit__(self, *exc: Any) -> None:
+        import signal
+
+        for s, old in self._old.items():
+            signal.signal(s, old)
+
+    def callback(self):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        flag = self
+
+        class _Stop(BaseCallback):
+            def _on_step(self) -> bool:
+                return flag.signum is None
+
+        return _Stop()
 
 
 def _algo_class(name: str):
@@ -141,14 +189,17 @@ def run(
                 name_prefix="model",
                 save_replay_buffer=algo == "sac",
             )
-            callbacks = CallbackList([ckpt, _history_callback(out / "history.csv", start is not None, int(episodes))])
-            model.learn(
-                total_timesteps=remaining,
-                callback=callbacks,
-                reset_num_timesteps=start is None,
-                progress_bar=progress,
-                tb_log_name=algo,
-            )
+            history = _history_callback(out / "history.csv", start is not None, int(episodes))
+            with _StopOnSignal() as stop:
+                model.learn(
+                    total_timesteps=remaining,
+                    callback=CallbackList([ckpt, history, stop.callback()]),
+                    reset_num_timesteps=start is None,
+                    progress_bar=progress,
+                    tb_log_name=algo,
+                )
+            if stop.signum is not None:  # interrupted: the checkpoints stand, no final model
+                raise KeyboardInterrupt
         model.save(out / "model.zip")
         (out / "model.json").write_text(json.dumps({"algo": algo, "num_timesteps": int(model.num_timesteps)}) + "\n")
     finally:

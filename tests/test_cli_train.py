@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -63,16 +64,20 @@ def test_a_bad_config_key_exits_2_naming_it(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_real_interruption_loses_at_most_one_checkpoint_interval(tmp_path):
+@pytest.mark.parametrize("target", ["process", "group"])  # kill -INT PID, or Ctrl-C at a terminal
+def test_a_real_interruption_loses_at_most_one_checkpoint_interval(tmp_path, target):
     out = tmp_path / "run"
     cfg = _config(tmp_path, 400)
     cmd = [sys.executable, "-m", "admitgym", "train", "--config", str(cfg), "--out", str(out), "--no-progress"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     deadline = time.monotonic() + 240
     while not (out / "checkpoints" / "model_32_steps.zip").exists():
         assert proc.poll() is None and time.monotonic() < deadline, "training ended before its first checkpoints"
         time.sleep(0.2)
-    proc.send_signal(signal.SIGINT)
+    if target == "group":
+        os.killpg(proc.pid, signal.SIGINT)  # the workers of the SubprocVecEnv get it too
+    else:
+        proc.send_signal(signal.SIGINT)
     proc.communicate(timeout=60)
     assert proc.returncode != 0 and not (out / "model.zip").exists()
     with (out / "history.csv").open() as fh:
