@@ -131,25 +131,29 @@ def run_scenario(
     q_cmd, f_log = np.empty((n, nc)), np.empty((n, nc))
     q_meas, qd_meas, tqd, cur, tau = (np.empty((n, 6)) for _ in range(5))
     ncon = np.empty(n, dtype=int)
+    sat = np.empty((n, 6), dtype=bool)
     ee, hf, anchor = np.empty((n, 3)), np.empty((n, 3)), np.full((n, 3), np.nan)
     vfull = np.zeros(6)
     hand = twin.hand
     d = twin.data
     servo = twin.servo
     c = twin.current
+    qpos, qvel, grav, act = d.qpos[:6], d.qvel[:6], d.qfrc_gravcomp[:6], d.actuator_force
+    cap = twin.torque_limits * (1.0 - 1e-9)
     for k in range(n):
-        x = (-kt * c + d.qfrc_gravcomp)[joints]
+        x = (grav - kt * c)[joints]
         f = x - np.minimum(np.maximum(x, nF), F)  # dzn_[-F, F](x), eq. (38b)
         q_cmd[k] = ctrl.step(f, pd[k])
         vfull[joints] = ctrl.velocity
         twin.tick(vfull, accel)
+        tau[k] = twin.motor_torque
         c = twin.current
         f_log[k] = f
         cur[k] = c
-        q_meas[k] = d.qpos
-        qd_meas[k] = d.qvel
+        q_meas[k] = qpos
+        qd_meas[k] = qvel
         tqd[k] = servo.v_r
-        tau[k] = d.qfrc_actuator
+        sat[k] = np.abs(act) >= cap
         ncon[k] = d.ncon
         ee[k] = d.site_xpos[0]
         if hand is not None:
@@ -160,7 +164,6 @@ def run_scenario(
         hf[:] = 0.0
     contact = ncon > 0
     f_c = cur * kt  # row k: the estimate read after tick k
-    sat = np.abs(tau) >= twin.torque_limits * (1.0 - 1e-9)
     # commanded v, a, j from the q_k series (the controller's own definitions, eqs. 11, 13, 15)
     qh = np.vstack([np.repeat(q0[None, :], 3, axis=0), q_cmd])
     v = np.diff(qh, axis=0)[2:] / T

@@ -19,7 +19,14 @@ import yaml
 import admitgym
 from admitgym.errors import ConfigError
 from admitgym.sim.force import PAPER_TORQUE_CONSTANTS
-from admitgym.sim.model import ARMATURE, TORQUE_LIMITS
+from admitgym.sim.model import (
+    ARMATURE,
+    COULOMB_FRICTION,
+    GEAR_DAMPING,
+    GEAR_STIFFNESS,
+    TORQUE_LIMITS,
+    VISCOUS_FRICTION,
+)
 from admitgym.yamlfile import read_yaml
 
 #: Where the shipped scenarios live.
@@ -36,8 +43,10 @@ DEFAULTS: dict[str, Any] = {
     "robot": {
         "q0": [0.0, -1.6, 1.6, -1.57, -1.57, 0.0],  # rad, the initial pose
         "armature": list(ARMATURE),  # kg m^2, reflected rotor inertia
-        "damping": [0.0] * 6,  # Nm s/rad, joint viscous friction
-        "frictionloss": [0.0] * 6,  # Nm, joint Coulomb friction
+        "damping": list(VISCOUS_FRICTION),  # Nm s/rad, joint viscous friction (motor side)
+        "frictionloss": list(COULOMB_FRICTION),  # Nm, joint Coulomb friction (motor side)
+        "gear_stiffness": list(GEAR_STIFFNESS),  # Nm/rad, harmonic drive torsional stiffness (0: rigid joint)
+        "gear_damping": list(GEAR_DAMPING),  # Nm s/rad, across the gear
         "torque_limits": list(TORQUE_LIMITS),  # Nm
         "torque_constants": list(PAPER_TORQUE_CONSTANTS),  # Nm/A
         "payload": 0.0,  # kg at the flange
@@ -45,7 +54,8 @@ DEFAULTS: dict[str, Any] = {
     "servo": {
         "dead_time": 0.006,  # s
         "accel_limit": 5.0,  # rad/s^2, speedJ's A*
-        "bandwidth_hz": 25.0,  # Hz
+        "pd_frequency_hz": 25.0,  # Hz, natural frequency of the joint PD (sets its gains)
+        "bandwidth_hz": None,  # Hz, former name of pd_frequency_hz (wins when set); not the -3 dB bandwidth
         "damping_ratio": 0.7,
     },
     "sensor": {
@@ -62,8 +72,9 @@ DEFAULTS: dict[str, Any] = {
     },
     "world": {
         "pole": False,
-        "pole_stiffness": 1.0e5,  # N/m, contact stiffness of the pole
-        "pole_damping": 100.0,  # N s/m
+        "pole_stiffness": 1.0e5,  # N/m, the pole's first bending mode at the contact (world.py)
+        "pole_damping": 4.0,  # N s/m, that mode's damping (damping ratio about 0.02)
+        "pole_mass": 0.09,  # kg, that mode's modal mass
         "pole_radius": 0.0125,  # m
         "contact_angle": -2.6758,  # rad, joint-0 angle at which the end effector touches the pole
         "hand": {
@@ -72,10 +83,13 @@ DEFAULTS: dict[str, Any] = {
             "t_push_end": 1.5,  # s, end of period A
             "t_hold_end": 3.5,  # s, end of period B (then release)
             "push_speed": 0.1,  # m/s, anchor speed along the +q0 tangent during the push
-            "stiffness": 2000.0,  # N/m, while pushing / guiding
+            "mass": 1.5,  # kg, the hand and forearm's effective mass at the flange
+            "stiffness": 2000.0,  # N/m, the arm's impedance while pushing / guiding
             "damping": 40.0,  # N s/m
-            "grasp_stiffness": 2.0e4,  # N/m, while holding (period B)
-            "grasp_damping": 150.0,  # N s/m
+            "grasp_stiffness": 3000.0,  # N/m, the (co-contracted) arm's impedance while holding (period B)
+            "grasp_damping": 50.0,  # N s/m
+            "palm_stiffness": 2.0e4,  # N/m, the palm's tissue between the hand mass and the flange
+            "palm_damping": 100.0,  # N s/m
             "rot_stiffness": 20.0,  # Nm/rad, the grip's resistance to turning the end effector
             "rot_damping": 1.0,  # Nm s/rad
             "circle_radius": 0.08,  # m
@@ -90,12 +104,13 @@ DEFAULTS: dict[str, Any] = {
 
 _SIX_KEYS = {
     "robot.q0", "robot.armature", "robot.damping", "robot.frictionloss", "robot.torque_limits",
-    "robot.torque_constants", "sensor.dead_zone",
+    "robot.torque_constants", "sensor.dead_zone", "robot.gear_stiffness", "robot.gear_damping",
 }  # fmt: skip
 _NONNEG = {
     "duration", "servo.dead_time", "servo.accel_limit", "sensor.current_noise", "world.pole_stiffness",
     "world.pole_damping", "robot.payload", "world.hand.stiffness", "world.hand.damping",
     "world.hand.grasp_stiffness", "world.hand.grasp_damping", "world.hand.rot_stiffness", "world.hand.rot_damping",
+    "world.hand.palm_stiffness", "world.hand.palm_damping", "servo.bandwidth_hz", "servo.pd_frequency_hz",
 }  # fmt: skip
 
 
@@ -246,10 +261,16 @@ def _validate(cfg: dict[str, Any]) -> None:
         raise ConfigError(f"servo.dead_time: must be a multiple of the physics step {ts} s, got {dt}")
     if not 0 <= cfg["servo"]["accel_limit"] <= 40:
         raise ConfigError(f"servo.accel_limit: must lie in [0, 40] rad/s^2 (speedJ), got {cfg['servo']['accel_limit']}")
-    for key in ("servo.bandwidth_hz", "servo.damping_ratio", "physics.timestep"):
-        sec, k = key.split(".")
-        if cfg[sec][k] <= 0:
-            raise ConfigError(f"{key}: must be > 0, got {cfg[sec][k]}")
+    for key in ("servo.pd_frequency_hz", "servo.bandwidth_hz", "servo.damping_ratio", "physics.timestep",
+                "world.pole_mass", "world.pole_stiffness", "world.hand.mass"):  # fmt: skip
+        node = cfg
+        for part in key.split("."):
+            node = node[part]
+        if node is not None and node <= 0:
+            raise ConfigError(f"{key}: must be > 0, got {node}")
+    for key in ("armature", "damping", "frictionloss", "gear_stiffness", "gear_damping"):
+        if any(x < 0 for x in cfg["robot"][key]):
+            raise ConfigError(f"robot.{key}: must be >= 0, got {cfg['robot'][key]}")
     if any(x <= 0 for x in cfg["robot"]["torque_constants"]):
         raise ConfigError("robot.torque_constants: must be > 0")
     if any(x <= 0 for x in cfg["robot"]["torque_limits"]):

@@ -30,19 +30,20 @@ class ServoParams:
     Attributes:
         dead_time: delay between the command v and the servo's target velocity v_r, s (paper: about 6 ms).
         accel_limit: speedJ's acceleration argument A*, rad/s^2 (paper: 5).
-        bandwidth_hz: closed-loop bandwidth of each joint's PD position loop, Hz.
+        pd_frequency_hz: natural frequency of each joint's PD position loop, Hz (it sets the gains; it is not
+            the servo's -3 dB bandwidth, which :func:`admitgym.sim.identification.velocity_bandwidth` measures).
         damping_ratio: damping ratio of that loop.
         period: control period T, s.
     """
 
     dead_time: float = 0.006
     accel_limit: float = 5.0
-    bandwidth_hz: float = 25.0
+    pd_frequency_hz: float = 25.0
     damping_ratio: float = 0.7
     period: float = 0.002
 
     def __post_init__(self) -> None:
-        for name in ("dead_time", "accel_limit", "bandwidth_hz", "damping_ratio", "period"):
+        for name in ("dead_time", "accel_limit", "pd_frequency_hz", "damping_ratio", "period"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise ValueError(f"servo.{name} must be a finite number, got {v!r}")
@@ -50,13 +51,21 @@ class ServoParams:
             raise ValueError(f"servo.dead_time must be >= 0 s, got {self.dead_time}")
         if not ACCEL_RANGE[0] <= self.accel_limit <= ACCEL_RANGE[1]:
             raise ValueError(f"servo.accel_limit must lie in {list(ACCEL_RANGE)} rad/s^2, got {self.accel_limit}")
-        if self.bandwidth_hz <= 0 or self.damping_ratio <= 0 or self.period <= 0:
-            raise ValueError("servo.bandwidth_hz, servo.damping_ratio and servo.period must be > 0")
+        if self.pd_frequency_hz <= 0 or self.damping_ratio <= 0 or self.period <= 0:
+            raise ValueError("servo.pd_frequency_hz, servo.damping_ratio and servo.period must be > 0")
 
 
-def pd_gains(inertia: np.ndarray, bandwidth_hz: float, damping_ratio: float) -> tuple[np.ndarray, np.ndarray]:
-    """PD gains kp = I w^2 (Nm/rad), kv = 2 zeta I w (Nm s/rad), w = 2 pi bandwidth, for joint inertias I."""
-    w = 2.0 * math.pi * bandwidth_hz
+def pd_frequency(servo: dict) -> float:
+    """The PD's natural frequency (Hz) of a scenario's ``servo`` block: ``pd_frequency_hz``, or its former
+    name ``bandwidth_hz`` when that is set (kept so that older calibration files and contexts still load)."""
+    legacy = servo.get("bandwidth_hz")
+    return float(servo["pd_frequency_hz"] if legacy is None else legacy)
+
+
+def pd_gains(inertia: np.ndarray, pd_frequency_hz: float, damping_ratio: float) -> tuple[np.ndarray, np.ndarray]:
+    """PD gains kp = I w^2 (Nm/rad), kv = 2 zeta I w (Nm s/rad), w = 2 pi ``pd_frequency_hz``, for joint
+    inertias I (kg m^2)."""
+    w = 2.0 * math.pi * pd_frequency_hz
     inertia = np.asarray(inertia, dtype=float)
     return inertia * w * w, 2.0 * damping_ratio * inertia * w
 

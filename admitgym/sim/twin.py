@@ -2,12 +2,16 @@
 
 ``tick(v, accel)`` is speedJ(v, accel) followed by one waitPeriod: the command goes through the dead time and
 the A* ramp (:mod:`admitgym.sim.servo`), the PD with gravity feed-forward runs inside MuJoCo's substeps
-(a ``general`` actuator per joint, tau = kp (q_r - q) + kv (v_r - qd), plus MuJoCo's gravity compensation routed
-through the actuator, the sum clamped at the torque caps by the joint's ``actuatorfrcrange``), and the readings
-(actual_q, actual_qd, actual_current, target_qd, ...) are those at the end of the tick.
+(a ``general`` actuator per joint, tau = kp (q_r - q_m) + kv (v_r - qd_m) on the motor side q_m (the rotor of
+a two-mass joint, the link of a rigid one), clamped at the torque caps by the joint's ``actuatorfrcrange``,
+plus MuJoCo's gravity compensation on the link), and the readings (actual_q and actual_qd of the link,
+actual_current, target_qd, ...) are those at the end of the tick. Joint friction (Coulomb ``robot.frictionloss``,
+viscous ``robot.damping``) acts where the motor is, so the current carries it; the gear's compliance
+(``robot.gear_stiffness``, ``robot.gear_damping``) sits between the rotor and the link (:mod:`admitgym.sim.model`).
 
-PD gains: kp = I w^2, kv = 2 zeta I w with w = 2 pi ``servo.bandwidth_hz`` and I the diagonal of the joint-space
-inertia (links plus rotor armature) at the initial pose.
+PD gains: kp = I w^2, kv = 2 zeta I w with w = 2 pi ``servo.pd_frequency_hz`` (the PD's natural frequency, not
+the servo's -3 dB bandwidth, which :func:`admitgym.sim.servo.measure_bandwidth` measures) and I the joint's
+inertia (link plus rotor armature, from the joint-space inertia matrix) at the initial pose.
 """
 
 from __future__ import annotations
@@ -21,17 +25,18 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from admitgym.sim.model import load_model
+from admitgym.sim.model import JOINT_NAMES, load_model
 from admitgym.sim.scenario import Scenario, make_scenario
-from admitgym.sim.servo import ACCEL_RANGE, ServoParams, SpeedJServo, pd_gains
+from admitgym.sim.servo import ACCEL_RANGE, ServoParams, SpeedJServo, pd_frequency, pd_gains
 from admitgym.sim.world import Hand, ee_point, place_pole, rotation_vector9
 
 _ZERO3 = (0.0, 0.0, 0.0)
 
 
-@functools.lru_cache(maxsize=8)
-def _base_model(pole: bool, timestep: float) -> mujoco.MjModel:
-    return load_model(pole=pole, timestep=timestep)
+@functools.lru_cache(maxsize=16)
+def _base_model(pole: bool, hand: bool, flexible: tuple[bool, ...], timestep: float) -> mujoco.MjModel:
+    # the structure only: gear stiffness 1 marks a two-mass joint; the twin sets the values
+    return load_model(pole=pole, hand=hand, gear_stiffness=[1.0 if f else 0.0 for f in flexible], timestep=timestep)
 
 
 def _as_scenario(scenario: Scenario | Mapping[str, Any] | None) -> Scenario:
@@ -57,44 +62,84 @@ class Twin:
         r, s, w = cfg["robot"], cfg["servo"], cfg["world"]
         self.period = 0.002
         self.substeps = int(cfg["physics"]["substeps"])
-        m = copy.copy(_base_model(bool(w["pole"]), float(cfg["physics"]["timestep"])))
-        m.dof_armature[:] = r["armature"]
-        m.dof_damping[:] = r["damping"]
-        m.dof_frictionloss[:] = r["frictionloss"]
+        gear_k = np.asarray(r["gear_stiffness"], dtype=float)
+        flexible = tuple(bool(x > 0) for x in gear_k)
+        hand_on = w["hand"]["path"] != "none"
+        m = copy.copy(_base_model(bool(w["pole"]), hand_on, flexible, float(cfg["physics"]["timestep"])))
+        jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
+        if [int(m.jnt_dofadr[j]) for j in jid] != list(range(6)) or [int(m.jnt_qposadr[j]) for j in jid] != list(
+            range(6)
+        ):  # pragma: no cover - guaranteed by the model's body order
+            raise RuntimeError("the link hinges must be the first six degrees of freedom")
+        self.flexible = flexible
+        motor = []  # the motor-side dof of each joint: the rotor of a two-mass joint, the link of a rigid one
+        for i, n in enumerate(JOINT_NAMES):
+            if flexible[i]:
+                j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"rotor_{n}")
+                t = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, f"gear{i}")
+                m.tendon_stiffness[t] = gear_k[i]
+                m.tendon_damping[t] = r["gear_damping"][i]
+            else:
+                j = jid[i]
+            motor.append(j)
+        self._motor_dof = np.array([m.jnt_dofadr[j] for j in motor])
+        self._motor_qpos = np.array([m.jnt_qposadr[j] for j in motor])
+        self._rotor_dof = self._motor_dof[np.asarray(flexible, dtype=bool)]
+        self._flex_idx = np.flatnonzero(flexible)
+        m.dof_armature[self._motor_dof] = r["armature"]
+        m.dof_damping[self._motor_dof] = r["damping"]
+        m.dof_frictionloss[self._motor_dof] = r["frictionloss"]
         tau = np.asarray(r["torque_limits"])
-        m.jnt_actfrcrange[:, 0], m.jnt_actfrcrange[:, 1] = -tau, tau
+        for i in range(6):
+            m.jnt_actfrcrange[motor[i]] = (-tau[i], tau[i])
+            m.jnt_actfrcrange[jid[i]] = (-tau[i], tau[i])
         self.torque_limits = tau
         ee = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "ee")
         m.body_mass[ee] += r["payload"]
         self.model = m
         self.data = mujoco.MjData(m)
-        mujoco.mj_setConst(m, self.data)
         self._scratch = mujoco.MjData(m)
         self.q0 = np.asarray(r["q0"], dtype=float)
         self.torque_constants = np.asarray(r["torque_constants"], dtype=float)
         self.current_noise = float(cfg["sensor"]["current_noise"])
         self.servo_params = ServoParams(
-            dead_time=s["dead_time"], accel_limit=s["accel_limit"], bandwidth_hz=s["bandwidth_hz"],
+            dead_time=s["dead_time"], accel_limit=s["accel_limit"], pd_frequency_hz=pd_frequency(s),
             damping_ratio=s["damping_ratio"], period=self.period,
         )  # fmt: skip
         self.servo = SpeedJServo(self.servo_params, 6, self.substeps)
         self.pole_info = place_pole(m, self.q0, cfg) if w["pole"] else {}
-        # gains from the joint inertia at the initial pose
+        self._hand_body = -1
+        if hand_on:
+            self._hand_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "hand")
+            m.body_mass[self._hand_body] = w["hand"]["mass"]
+            hj = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "hand_x")
+            self._hand_dof = slice(int(m.jnt_dofadr[hj]), int(m.jnt_dofadr[hj]) + 3)
+            self._hand_qpos = slice(int(m.jnt_qposadr[hj]), int(m.jnt_qposadr[hj]) + 3)
+            self._hand_jnt = slice(hj, hj + 3)
+            self._palm = (float(w["hand"]["palm_stiffness"]), float(w["hand"]["palm_damping"]))
+        mujoco.mj_setConst(m, self.data)
+        # gains from the joint inertia at the initial pose (link plus rotor)
         d = self._scratch
-        d.qpos[:] = self.q0
+        self._set_q(d, self.q0)
+        hand_mass = float(m.body_mass[self._hand_body]) if hand_on else 0.0
+        if hand_on:  # the servo's gains do not know whether a person holds the arm
+            m.body_mass[self._hand_body] = 1e-9
         mujoco.mj_forward(m, d)
-        M = np.zeros((6, 6))
+        M = np.zeros((m.nv, m.nv))
         mujoco.mj_fullM(m, d, M)
-        self.joint_inertia = np.diag(M).copy()
-        self.kp, self.kv = pd_gains(self.joint_inertia, s["bandwidth_hz"], s["damping_ratio"])
+        if hand_on:
+            m.body_mass[self._hand_body] = hand_mass
+        diag = np.diag(M)
+        self.joint_inertia = diag[:6] + np.where(flexible, diag[self._motor_dof], 0.0)
+        self.kp, self.kv = pd_gains(self.joint_inertia, pd_frequency(s), s["damping_ratio"])
         m.actuator_gainprm[:, 0] = self.kp
         m.actuator_biasprm[:, 0] = 0.0
         m.actuator_biasprm[:, 1] = -self.kp
         m.actuator_biasprm[:, 2] = -self.kv
         self._kvkp = self.kv / self.kp
-        p0, col = ee_point(m, d, self.q0)
+        p0, col = ee_point(m, d, self._full_q(self.q0))
         self._ee_body = ee
-        self.hand = Hand(w["hand"], p0, col) if w["hand"]["path"] != "none" else None
+        self.hand = Hand(w["hand"], p0, col) if hand_on else None
         self._seed = cfg["seed"] if seed is None else seed
         self.reset()
 
@@ -106,7 +151,7 @@ class Twin:
         if q.shape != (6,) or not np.all(np.isfinite(q)):
             raise ValueError(f"q0 must be 6 finite joint angles (rad), got {q0!r}")
         mujoco.mj_resetData(m, d)
-        d.qpos[:] = q
+        self._set_q(d, q)
         self.servo.reset(q)
         d.ctrl[:] = q
         mujoco.mj_forward(m, d)
@@ -117,7 +162,30 @@ class Twin:
         self._R_prev = d.xmat[self._ee_body].tolist()
         if self.hand is not None:
             self.hand.reset(self._ee_prev)
+            self._hand_prev = self._ee_prev
+            self._attach(False)
         self._read(_ZERO3)
+
+    def _full_q(self, q: np.ndarray) -> np.ndarray:
+        """qpos with the links (and the rotors) at q, everything else at qpos0."""
+        full = self.model.qpos0.copy()
+        full[:6] = q
+        full[self._motor_qpos] = q
+        return full
+
+    def _set_q(self, d: mujoco.MjData, q: np.ndarray) -> None:
+        d.qpos[:] = self._full_q(q)
+
+    def _attach(self, on: bool) -> None:
+        """The palm holds the flange (its spring-damper on) or the hand is off (it follows, with no force)."""
+        m, d = self.model, self.data
+        k, c = self._palm if on else (0.0, 0.0)
+        m.jnt_stiffness[self._hand_jnt] = k
+        m.dof_damping[self._hand_dof] = c
+        if not on:
+            d.qpos[self._hand_qpos] = 0.0
+            d.qvel[self._hand_dof] = 0.0
+        self._hand_on = on
 
     def _read(self, hand_force: np.ndarray) -> None:
         """Latch this tick's noise sample and hand force; the readings are computed when accessed."""
@@ -140,28 +208,37 @@ class Twin:
 
     @property
     def q(self) -> np.ndarray:
-        """actual_q, rad."""
-        return self.data.qpos.copy()
+        """actual_q (the links), rad."""
+        return self.data.qpos[:6].copy()
 
     @property
     def qd(self) -> np.ndarray:
-        """actual_qd, rad/s."""
-        return self.data.qvel.copy()
+        """actual_qd (the links), rad/s."""
+        return self.data.qvel[:6].copy()
+
+    @property
+    def motor_q(self) -> np.ndarray:
+        """Motor-side joint angle (the rotor of a two-mass joint, else the link), rad."""
+        return self.data.qpos[self._motor_qpos].copy()
 
     @property
     def motor_torque(self) -> np.ndarray:
         """Motor torque (PD + gravity feed-forward, after the caps), Nm."""
-        return self.data.qfrc_actuator.copy()
+        f = self.data.qfrc_actuator
+        tau = f[:6].copy()
+        if self._flex_idx.size:
+            tau[self._flex_idx] += f[self._rotor_dof]
+        return tau
 
     @property
     def gravity(self) -> np.ndarray:
         """f_g at actual_q (MuJoCo's gravity compensation of the last physics step), Nm."""
-        return self.data.qfrc_gravcomp.copy()
+        return self.data.qfrc_gravcomp[:6].copy()
 
     @property
     def current(self) -> np.ndarray:
         """actual_current: motor torque / torque constant plus white noise of std ``sensor.current_noise``, A."""
-        c = self.data.qfrc_actuator / self.torque_constants
+        c = self.motor_torque / self.torque_constants
         if self.current_noise > 0:
             c = c + self._noise[self._noise_i]
         return c
@@ -188,8 +265,8 @@ class Twin:
 
     @property
     def saturated(self) -> np.ndarray:
-        """Per joint: the motor torque sits at its cap."""
-        return np.abs(self.data.qfrc_actuator) >= self.torque_limits * (1.0 - 1e-9)
+        """Per joint: the servo's torque sits at its cap."""
+        return np.abs(self.data.actuator_force) >= self.torque_limits * (1.0 - 1e-9)
 
     # ------------------------------------------------------------------ one control period
     def tick(self, v_cmd: np.ndarray, accel: float | None = None) -> None:
@@ -204,17 +281,23 @@ class Twin:
         hf = _ZERO3
         if self.hand is not None:
             hand, T = self.hand, self.period
-            p = d.site_xpos[0].tolist()
-            e = self._ee_prev
-            hf = hand.force(d.time, p, ((p[0] - e[0]) / T, (p[1] - e[1]) / T, (p[2] - e[2]) / T))
-            xfrc = d.xfrc_applied[self._ee_body]
-            xfrc[:3] = hf
+            hb = self._hand_body
+            p = d.xpos[hb].tolist()
+            e = self._hand_prev
+            fa = hand.force(d.time, p, ((p[0] - e[0]) / T, (p[1] - e[1]) / T, (p[2] - e[2]) / T))
+            if hand.attached != self._hand_on:
+                self._attach(hand.attached)
+                p = d.xpos[hb].tolist() if hand.attached else p
+            d.xfrc_applied[hb, :3] = fa
+            if self._hand_on:
+                hf = self._palm_force()
             if hand.grips:
+                xfrc = d.xfrc_applied[self._ee_body]
                 R = d.xmat[self._ee_body].tolist()
                 w = rotation_vector9(self._R_prev, R)
                 xfrc[3:] = hand.torque(R, (w[0] / T, w[1] / T, w[2] / T))
                 self._R_prev = R
-            self._ee_prev = p
+            self._hand_prev = p
         rem = servo.delay_substeps
         if rem:
             mujoco.mj_step(m, d, rem)
@@ -222,19 +305,31 @@ class Twin:
         np.multiply(self._kvkp, servo.v_r, out=d.ctrl)
         d.ctrl += servo.q_r
         mujoco.mj_step(m, d, self.substeps - rem)
+        if self.hand is not None and not self._hand_on:
+            d.qpos[self._hand_qpos] = 0.0  # detached: the hand follows the flange
+            d.qvel[self._hand_dof] = 0.0
+            mujoco.mj_kinematics(m, d)
         if self.current_noise > 0:
             self._read(hf)
         else:
             self._hand_force = hf
 
     # ------------------------------------------------------------------ helpers
+    def _palm_force(self) -> tuple[float, float, float]:
+        """The palm's force on the flange (N, world frame): k x + c xd of the hand's slides, rotated to world."""
+        d = self.data
+        k, c = self._palm
+        x, xd = d.qpos[self._hand_qpos], d.qvel[self._hand_dof]
+        f = d.xmat[self._ee_body].reshape(3, 3) @ (k * x + c * xd)
+        return (float(f[0]), float(f[1]), float(f[2]))
+
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """f_g(q): the joint torques (Nm) that hold the arm still against gravity at q."""
         m, d = self.model, self._scratch
-        d.qpos[:] = q
+        d.qpos[:] = self._full_q(q)
         d.qvel[:] = 0
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
         mujoco.mj_comVel(m, d)
         mujoco.mj_rne(m, d, 0, d.qfrc_bias)
-        return d.qfrc_bias.copy()
+        return d.qfrc_bias[:6].copy()

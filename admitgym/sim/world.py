@@ -1,24 +1,34 @@
 """The world around the arm: the aluminium pole fixed to the base, and the hand.
 
-Pole. A vertical capsule (``pole_radius``) placed so that the end-effector sphere touches it when joint 0 is at
-``contact_angle`` (the other joints at q0), on the side the arm moves towards. Its contact stiffness
-(N/m) and damping (N s/m) are set through MuJoCo's direct solref form. MuJoCo's soft contact scales the
-direct-form numbers by the regularisation of the solver, so the physical static stiffness is
-ratio * (-solref[0]) (slightly penetration-dependent); :func:`place_pole` measures that ratio at the contact
-pose, at the penetration of a 20 N push (the stiffness set is the secant stiffness there), with a two-point static
-solve (two ``mj_forward`` calls: the contact force is affine in the load, equilibrium is force = load) and
-sets solref = (-k / ratio, -c / ratio). The damping is assumed to scale by the same ratio.
+Pole. The paper's pole is an aluminium rod clamped to the robot's base. What the end effector feels is the
+rod's first bending mode at the contact height h: a cantilever of static stiffness 3 E I / h^3 with a modal
+mass of 33/140 of the rod's mass above the clamp (Rayleigh) and a structural damping ratio of a few percent
+(I = pi r^4 / 4; E = 69 GPa, density 2700 kg/m^3 for aluminium). The twin models that mode explicitly: a body
+of mass ``world.pole_mass`` on a slide joint along the contact normal, with MuJoCo joint stiffness
+``world.pole_stiffness`` (N/m) and damping ``world.pole_damping`` (N s/m), touched through a stiff contact
+(solref time constant 2 ms, impedance 0.99: a near-rigid sphere-on-rod contact, whose Hertz stiffness is
+of order 1e7 N/m, two orders above the rod's). The impedance the end effector feels is then
+k + i w c - w^2 m (tested from 1 to 20 Hz). :func:`pole_mode` gives the cantilever figures for a rod.
 
-Hand. A spring-damper between a scripted anchor and the end-effector sphere, applied as a Cartesian force
-(``xfrc_applied``) once per 2 ms tick (zero-order hold over the physics substeps; a hand's bandwidth is far
-below 250 Hz). Paths: ``push_hold_release`` (Experiment I: the anchor moves along the +q0 tangent at
-``push_speed`` from ``t_attach`` to ``t_push_end`` (period A); then the hand grasps the end effector where it
-is, the anchor offset so that the hand force is continuous, with the grasp stiffness and damping until
-``t_hold_end`` (period B); then it lets go) and ``circle`` (Experiment III: the anchor runs a horizontal circle
-of ``circle_radius`` through the initial end-effector position, one lap per ``circle_period``, from
+Hand. The person's hand and forearm: a point mass ``hand.mass`` held to the flange by the palm (a
+spring-damper ``palm_stiffness``, ``palm_damping`` on three slide joints of the model, so MuJoCo integrates
+it implicitly) and driven by the arm's own impedance, a spring-damper between the hand and a scripted
+anchor (the person's intended hand position, an equilibrium point), applied as a Cartesian force on the
+hand mass once per 2 ms tick (zero-order hold; the arm's impedance is below 10 Hz). Published ranges for the
+human arm's end-point impedance in posture: mass of the order of 1-3 kg, stiffness hundreds of N/m relaxed to
+a few thousand with co-contraction, damping of the order of 10-50 N s/m (Mussa-Ivaldi, Hogan and Bizzi 1985,
+J. Neurosci. 5(10); Dolan, Friedman and Mussa-Ivaldi 1993, IEEE Trans. SMC 23(3); Tsuji, Morasso, Goto and
+Ito 1995, Biol. Cybern. 72). The palm's tissue stiffness and damping are guesses with wide ranges
+(configs/twin/ensemble.yaml). Paths: ``push_hold_release`` (Experiment I: the anchor moves along the +q0
+tangent at ``push_speed`` from ``t_attach`` to ``t_push_end`` (period A) with the arm impedance
+``stiffness``, ``damping``; then the person grasps and holds the end effector where it is (period B) with the
+co-contracted arm impedance ``grasp_stiffness``, ``grasp_damping``, the anchor offset so that the force is
+continuous, until ``t_hold_end``; then lets go) and ``circle`` (Experiment III: the anchor runs a horizontal
+circle of ``circle_radius`` through the initial end-effector position, one lap per ``circle_period``, from
 ``t_attach`` on). While attached, the grip also holds the end effector's orientation with a rotational
 spring-damper (``rot_stiffness`` Nm/rad, ``rot_damping`` Nm s/rad), as a hand that grips the flange does: a
-point force alone folds the light wrist joints of a joint-space admittance.
+point force alone folds the light wrist joints of a joint-space admittance. Detached, the hand mass follows
+the flange and exerts no force.
 """
 
 from __future__ import annotations
@@ -31,13 +41,26 @@ import numpy as np
 
 from admitgym.sim.model import EE_RADIUS
 
-#: solimp of the pole contact (dmin = dmax: constant impedance, so the stiffness is linear).
-POLE_SOLIMP = (0.99, 0.99, 0.001, 0.5, 2.0)
+#: Aluminium: Young's modulus (Pa) and density (kg/m^3).
+ALUMINIUM_E = 69.0e9
+ALUMINIUM_RHO = 2700.0
+
+
+def pole_mode(radius: float, height: float, E: float = ALUMINIUM_E, rho: float = ALUMINIUM_RHO) -> dict[str, float]:
+    """First bending mode at the tip of a clamped solid rod of ``radius`` (m) touched at ``height`` (m) above
+    the clamp: static stiffness 3 E I / h^3 (N/m), Rayleigh modal mass 33/140 rho A h (kg), frequency (Hz)."""
+    inertia = math.pi * radius**4 / 4.0
+    k = 3.0 * E * inertia / height**3
+    m = 33.0 / 140.0 * rho * math.pi * radius**2 * height
+    return {"stiffness": k, "modal_mass": m, "frequency_hz": math.sqrt(k / m) / (2.0 * math.pi)}
 
 
 def ee_point(m: mujoco.MjModel, d: mujoco.MjData, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """End-effector sphere centre and the Jacobian column of joint 0 (m/rad) at q (uses d as scratch)."""
-    d.qpos[:] = q
+    """End-effector sphere centre and the Jacobian column of joint 0 (m/rad) at the link angles q (the first
+    entries of qpos; the rest at qpos0; uses d as scratch)."""
+    q = np.asarray(q, dtype=float)
+    d.qpos[:] = m.qpos0
+    d.qpos[: len(q)] = q
     d.qvel[:] = 0
     mujoco.mj_kinematics(m, d)
     mujoco.mj_comPos(m, d)
@@ -47,8 +70,12 @@ def ee_point(m: mujoco.MjModel, d: mujoco.MjData, q: np.ndarray) -> tuple[np.nda
 
 
 def place_pole(m: mujoco.MjModel, q0: np.ndarray, cfg: dict[str, Any]) -> dict[str, float]:
-    """Move the pole geom of ``m`` and set its solref from ``cfg['world']``; returns what was set."""
+    """Move the pole body of ``m`` to touch the end effector at ``world.contact_angle`` and set its bending
+    mode (slide along the contact normal; stiffness, damping, modal mass) from ``cfg['world']``.
+    Returns the pole's position, the contact height and the mode's frequency."""
     w = cfg["world"]
+    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "pole")
+    jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "pole_bend")
     gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "pole")
     d = mujoco.MjData(m)
     qc = np.array(q0, dtype=float)
@@ -59,43 +86,23 @@ def place_pole(m: mujoco.MjModel, q0: np.ndarray, cfg: dict[str, Any]) -> dict[s
     radius = w["pole_radius"]
     centre = p + side * tangent * (EE_RADIUS + radius)
     half = 0.3
-    m.geom_pos[gid] = (centre[0], centre[1], half)
+    m.body_pos[bid] = (centre[0], centre[1], 0.0)
+    m.geom_pos[gid] = (0.0, 0.0, half)
     m.geom_size[gid, :2] = (radius, half)
-    m.geom_solimp[gid] = POLE_SOLIMP
-    m.geom_solref[gid] = (-1.0e4, -1.0)
-    # two-point static solve at the penetration of a 20 N push (the contact scenario's ~6 Nm at ~0.3 m):
-    # MuJoCo's soft contact is not quite linear in the penetration, so calibrate where the scenario works
-    r0 = float(np.clip(20.0 / max(w["pole_stiffness"], 1.0), 1e-5, 2e-3))
-    qp = qc.copy()
-    qp[0] += side * r0 / np.linalg.norm(col)
-    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "ee")
-    forces = []
-    for load in (0.0, 10.0):
-        d.qpos[:] = qp
-        d.qvel[:] = 0
-        d.ctrl[:] = 0
-        saved = m.actuator_gainprm[:, 0].copy(), m.actuator_biasprm[:, :3].copy()
-        m.actuator_gainprm[:, 0] = 0
-        m.actuator_biasprm[:, :3] = 0
-        d.xfrc_applied[:] = 0
-        d.xfrc_applied[bid, :3] = side * tangent * load
-        mujoco.mj_forward(m, d)
-        m.actuator_gainprm[:, 0], m.actuator_biasprm[:, :3] = saved
-        f6 = np.zeros(6)
-        fn = 0.0
-        for i in range(d.ncon):
-            mujoco.mj_contactForce(m, d, i, f6)
-            fn += f6[0]
-        forces.append(fn)
-    slope = (forces[1] - forces[0]) / 10.0
-    if d.ncon == 0 or not 0 <= slope < 1 or forces[0] <= 0:
-        raise RuntimeError("pole calibration failed: the end effector does not touch the pole at contact_angle")
-    load = forces[0] / (1.0 - slope)
-    ratio = load / r0 / 1.0e4
-    if not math.isfinite(ratio) or ratio <= 0:
-        raise RuntimeError("pole calibration failed")
-    m.geom_solref[gid] = (-w["pole_stiffness"] / ratio, -w["pole_damping"] / ratio)
-    return {"pole_x": float(centre[0]), "pole_y": float(centre[1]), "solref_ratio": float(ratio)}
+    m.jnt_axis[jid] = side * tangent  # the mode's displacement: along the push
+    k, c, mass = float(w["pole_stiffness"]), float(w["pole_damping"]), float(w["pole_mass"])
+    if k <= 0 or mass <= 0:
+        raise ValueError(f"world.pole_stiffness and world.pole_mass must be > 0, got {k} and {mass}")
+    m.jnt_stiffness[jid] = k
+    m.dof_damping[m.jnt_dofadr[jid]] = c
+    m.body_mass[bid] = mass
+    return {
+        "pole_x": float(centre[0]),
+        "pole_y": float(centre[1]),
+        "contact_height": float(p[2]),
+        "mode_hz": math.sqrt(k / mass) / (2.0 * math.pi),
+        "damping_ratio": c / (2.0 * math.sqrt(k * mass)),
+    }
 
 
 def rotation_vector9(Ra: list[float], Rb: list[float]) -> tuple[float, float, float]:
@@ -119,8 +126,9 @@ def rotation_vector(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
 
 
 class Hand:
-    """The scripted hand of ``cfg['world']['hand']``: call :meth:`force` (and :meth:`torque`) once per tick.
+    """The scripted person of ``cfg['world']['hand']``: call :meth:`force` (and :meth:`torque`) once per tick.
 
+    :meth:`force` gives the arm's force on the hand mass; ``attached`` says whether the palm holds the flange.
     Computed in Python floats (3-vectors are too small for numpy to pay off at 500 Hz)."""
 
     def __init__(self, h: dict[str, Any], p0: np.ndarray, tangent: np.ndarray) -> None:
@@ -154,7 +162,7 @@ class Hand:
     def force(
         self, t: float, p: tuple[float, float, float], v: tuple[float, float, float]
     ) -> tuple[float, float, float]:
-        """The hand's force on the end effector (N, world frame) at time t, sphere centre p, velocity v."""
+        """The arm's force on the hand mass (N, world frame) at time t, hand position p and velocity v."""
         h = self.h
         zero = (0.0, 0.0, 0.0)
         if self.path == "none" or t < h["t_attach"]:
@@ -171,7 +179,7 @@ class Hand:
                 va = (tx * u, ty * u, tz * u)
                 k, c = h["stiffness"], h["damping"]
             elif t < h["t_hold_end"]:
-                if self._grasp is None:  # grasp where the end effector is, with the push force continuous
+                if self._grasp is None:  # hold where the hand is, with the arm's force continuous
                     kg = h["grasp_stiffness"]
                     fx, fy, fz = self._last if kg > 0 else zero
                     kg = kg if kg > 0 else 1.0
