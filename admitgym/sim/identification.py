@@ -64,8 +64,13 @@ def interface_impedance(
     sc = sc.with_overrides({"sensor.current_noise": 0.0})
     if where == "hand":
         sc = sc.with_overrides(
-            {"world.hand.path": "push_hold_release", "world.hand.t_attach": 0.0, "world.hand.t_push_end": 0.002,
-             "world.hand.t_hold_end": 1e9, "world.pole": False}  # fmt: skip
+            {
+                "world.hand.path": "push_hold_release",
+                "world.hand.t_attach": 0.0,
+                "world.hand.t_push_end": 0.002,
+                "world.hand.t_hold_end": 1e9,
+                "world.pole": False,
+            }  # fmt: skip
         )
     elif where != "pole":
         raise ValueError(f"where must be 'pole' or 'hand', got {where!r}")

@@ -138,7 +138,7 @@ def run_scenario(
     d = twin.data
     servo = twin.servo
     c = twin.current
-    qpos, qvel, grav, act = d.qpos[:6], d.qvel[:6], d.qfrc_gravcomp[:6], d.actuator_force
+    qpos, qvel, grav = d.qpos[:6], d.qvel[:6], d.qfrc_gravcomp[:6]
     cap = twin.torque_limits * (1.0 - 1e-9)
     for k in range(n):
         x = (grav - kt * c)[joints]
@@ -153,7 +153,7 @@ def run_scenario(
         q_meas[k] = qpos
         qd_meas[k] = qvel
         tqd[k] = servo.v_r
-        sat[k] = np.abs(act) >= cap
+        sat[k] = np.abs(d.qfrc_actuator[twin._motor_dof]) >= cap
         ncon[k] = d.ncon
         ee[k] = d.site_xpos[0]
         if hand is not None:

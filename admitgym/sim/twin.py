@@ -2,8 +2,10 @@
 
 ``tick(v, accel)`` is speedJ(v, accel) followed by one waitPeriod: the command goes through the dead time and
 the A* ramp (:mod:`admitgym.sim.servo`), the PD with gravity feed-forward runs inside MuJoCo's substeps
-(a ``general`` actuator per joint, tau = kp (q_r - q_m) + kv (v_r - qd_m) on the motor side q_m (the rotor of
-a two-mass joint, the link of a rigid one), clamped at the torque caps by the joint's ``actuatorfrcrange``,
+(tau = kp (q_r - q_m) + kv (v_r - qd_m) on the motor side q_m (the rotor of a two-mass joint, the link of a
+rigid one), clamped at the torque caps by the joint's ``actuatorfrcrange``; q_r integrates v_r continuously
+in MuJoCo's integrator actuator, so the target does not jump by v_r T at each tick (a staircase target would
+put a torque ripple of kp v_r T / 2, about 5 Nm at 0.3 rad/s, into the sampled current),
 plus MuJoCo's gravity compensation on the link), and the readings (actual_q and actual_qd of the link,
 actual_current, target_qd, ...) are those at the end of the tick. Joint friction (Coulomb ``robot.frictionloss``,
 viscous ``robot.damping``) acts where the motor is, so the current carries it; the gear's compliance
@@ -132,11 +134,11 @@ class Twin:
         diag = np.diag(M)
         self.joint_inertia = diag[:6] + np.where(flexible, diag[self._motor_dof], 0.0)
         self.kp, self.kv = pd_gains(self.joint_inertia, pd_frequency(s), s["damping_ratio"])
-        m.actuator_gainprm[:, 0] = self.kp
-        m.actuator_biasprm[:, 0] = 0.0
-        m.actuator_biasprm[:, 1] = -self.kp
-        m.actuator_biasprm[:, 2] = -self.kv
-        self._kvkp = self.kv / self.kp
+        m.actuator_gainprm[:6, 0] = self.kp
+        m.actuator_biasprm[:6, 0] = 0.0
+        m.actuator_biasprm[:6, 1] = -self.kp
+        m.actuator_biasprm[:6, 2] = -self.kv
+        m.actuator_gainprm[6:, 0] = self.kv
         p0, col = ee_point(m, d, self._full_q(self.q0))
         self._ee_body = ee
         self.hand = Hand(w["hand"], p0, col) if hand_on else None
@@ -153,7 +155,8 @@ class Twin:
         mujoco.mj_resetData(m, d)
         self._set_q(d, q)
         self.servo.reset(q)
-        d.ctrl[:] = q
+        d.ctrl[:] = 0.0
+        d.act[:] = q
         mujoco.mj_forward(m, d)
         self._rng = np.random.default_rng(self._seed if seed is None else seed)
         self._noise = np.zeros((1, 6))
@@ -250,8 +253,8 @@ class Twin:
 
     @property
     def target_q(self) -> np.ndarray:
-        """The servo's target position q_r, rad."""
-        return self.servo.q_r.copy()
+        """The servo's target position q_r (the integrator actuators' state), rad."""
+        return self.data.act[:6].copy()
 
     @property
     def in_contact(self) -> bool:
@@ -266,7 +269,7 @@ class Twin:
     @property
     def saturated(self) -> np.ndarray:
         """Per joint: the servo's torque sits at its cap."""
-        return np.abs(self.data.actuator_force) >= self.torque_limits * (1.0 - 1e-9)
+        return np.abs(self.data.qfrc_actuator[self._motor_dof]) >= self.torque_limits * (1.0 - 1e-9)
 
     # ------------------------------------------------------------------ one control period
     def tick(self, v_cmd: np.ndarray, accel: float | None = None) -> None:
@@ -302,8 +305,8 @@ class Twin:
         if rem:
             mujoco.mj_step(m, d, rem)
         servo.update(servo.push(v), a)
-        np.multiply(self._kvkp, servo.v_r, out=d.ctrl)
-        d.ctrl += servo.q_r
+        d.ctrl[:6] = servo.v_r
+        d.ctrl[6:] = servo.v_r
         mujoco.mj_step(m, d, self.substeps - rem)
         if self.hand is not None and not self._hand_on:
             d.qpos[self._hand_qpos] = 0.0  # detached: the hand follows the flange
