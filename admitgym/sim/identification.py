@@ -70,7 +70,7 @@ def interface_impedance(
                 "world.hand.t_push_end": 0.002,
                 "world.hand.t_hold_end": 1e9,
                 "world.pole": False,
-            }  # fmt: skip
+            }
         )
     elif where != "pole":
         raise ValueError(f"where must be 'pole' or 'hand', got {where!r}")
