@@ -215,19 +215,14 @@ def build_mjcf(**overrides: Any) -> str:
     # the servo per joint: an integrator actuator whose activation is the target position q_r (integrating the
     # target velocity v_r continuously, physics step by physics step) with the PD law as its gain and bias,
     # and a velocity feed-forward kv v_r; the twin sets both controls to v_r and the gains from the inertia
-    actuators = (
-        "\n".join(
-            f'    <general name="servo{i}" joint="{"rotor_" if gear_k[i] > 0 else ""}{JOINT_NAMES[i]}" dyntype="integrator" '
-            f'gaintype="fixed" gainprm="1" biastype="affine" biasprm="0 -1 -0.1"/>'
-            for i in range(6)
-        )
-        + "\n"
-        + "\n".join(
-            f'    <general name="servo_ff{i}" joint="{"rotor_" if gear_k[i] > 0 else ""}{JOINT_NAMES[i]}" gaintype="fixed" '
-            f'gainprm="0.1"/>'
-            for i in range(6)
-        )
-    )
+    driven = [("rotor_" if gear_k[i] > 0 else "") + JOINT_NAMES[i] for i in range(6)]
+    servo = [
+        f'    <general name="servo{i}" joint="{driven[i]}" dyntype="integrator" gaintype="fixed" gainprm="1" '
+        f'biastype="affine" biasprm="0 -1 -0.1"/>'
+        for i in range(6)
+    ]
+    feed = [f'    <general name="servo_ff{i}" joint="{driven[i]}" gaintype="fixed" gainprm="0.1"/>' for i in range(6)]
+    actuators = "\n".join(servo + feed)
     tendon = f"  <tendon>\n{chr(10).join(tendons)}\n  </tendon>\n" if tendons else ""
     grav = "0 0 -9.81" if o["gravity"] else "0 0 0"
     return f"""<mujoco model="ur3e_twin">
