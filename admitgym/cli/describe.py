@@ -101,4 +101,11 @@ def run(args: argparse.Namespace) -> int:
             f"  limit cycle: {'stable' if lc.stable else 'unstable'}, {lc.frequency_hz:.3g} Hz, "
             f"force amplitude {lc.amplitude:.3g} Nm, command amplitude {lc.position_amplitude:.3g} rad"
         )
+    if hb.limit_cycles:
+        print(
+            "  note: the plant here is a dead time times a first-order servo with no torque caps, dead zone or\n"
+            "  contact loss, so a limit cycle's frequency and stability are the analysis of eq. (37); its amplitude\n"
+            "  is not a physical prediction for the arm (a real joint saturates at its torque cap, 56 Nm on joint 0,\n"
+            "  and leaves the contact first). The twin's contact rollouts (admitgym reproduce) show the physical one."
+        )
     return 0
