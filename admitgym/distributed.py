@@ -9,22 +9,25 @@ and :func:`require_ray` turns its absence into a one-line :class:`~admitgym.erro
 
 On a cluster (``session(address="auto")`` or ``"HOST:PORT"``) every node needs admitgym installed; trials return
 their files to the driver, so the nodes need no shared file system.
+
+This module knows nothing of what a trial does: the caller (:func:`agents.sweep.run_sweep`) passes its trial
+function, which Ray pickles by reference, so a worker imports it as the driver did. Workers find ``agents``
+and ``admitgym`` because both are installed packages (``pip install -e .`` or a wheel), and a local
+instance's workers also inherit the driver's environment (``PYTHONPATH``) and its working directory on their
+path (Ray's own ``py_driver_sys_path``); nothing here edits ``sys.path``.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
-import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
-from pathlib import Path
 from typing import Any
 
 from admitgym.errors import AdmitgymError
 
 INSTALL_HINT = "pip install 'admitgym[ray]'  (or: pip install 'ray[default]>=2.9')"
-_ROOT = str(Path(__file__).resolve().parents[1])
 
 
 def require_ray():
@@ -34,12 +37,6 @@ def require_ray():
     except ImportError:
         raise AdmitgymError(f"Ray is not installed; install the optional extra: {INSTALL_HINT}") from None
     return ray
-
-
-def _ensure_path() -> None:
-    """Workers import ``agents`` from the source tree (it is not always installed as a package)."""
-    if _ROOT not in sys.path:
-        sys.path.insert(0, _ROOT)
 
 
 @contextlib.contextmanager
@@ -92,15 +89,7 @@ def check_reachable(address: str, timeout_s: float = 5.0) -> None:
 
 
 # -- remote functions ---------------------------------------------------------------------------------
-def _trial(spec: dict[str, Any], attempt: int) -> dict[str, Any]:
-    _ensure_path()
-    from agents.sweep import run_trial
-
-    return run_trial(spec, attempt)
-
-
 def _apply(fn: Callable[[Any], Any], job: Any) -> Any:
-    _ensure_path()
     return fn(job)
 
 
@@ -144,8 +133,11 @@ def run_trials(
     max_retries: int,
     on_result: Callable[[dict[str, Any], dict[str, Any], int], None],
     on_failure: Callable[[dict[str, Any], str, int, bool], bool],
+    *,
+    trial_fn: Callable[[dict[str, Any], int], dict[str, Any]],
 ) -> None:
-    """Run every trial spec as a Ray task (``num_cpus`` each, or the spec's own) in the current Ray session.
+    """Run ``trial_fn(spec, attempt)`` for every trial spec as a Ray task (``num_cpus`` each, or the spec's
+    own) in the current Ray session.
 
     Ray's own retries are off, so every failure is seen here: a task that raises, or whose worker dies, is
     reported through ``on_failure(spec, reason, attempt, final)`` and resubmitted until it has had
@@ -154,7 +146,7 @@ def run_trials(
     soon as it completes.
     """
     ray = require_ray()
-    task = ray.remote(_trial)
+    task = ray.remote(trial_fn)
 
     def submit(spec: dict[str, Any], attempt: int) -> None:
         cpus = float(num_cpus if num_cpus is not None else spec.get("num_cpus", 1))

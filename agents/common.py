@@ -28,11 +28,11 @@ from typing import Any
 import numpy as np
 
 from admitgym.errors import ConfigError
+from admitgym.paths import config_dir, resolve_config
 from admitgym.yamlfile import read_yaml
 
 METHODS = ("random", "cmaes", "ppo", "sac")
-ROOT = Path(__file__).resolve().parents[1]
-TRAIN_CONFIG_DIR = ROOT / "configs" / "train"
+TRAIN_CONFIG_DIR = config_dir("train")
 
 HISTORY_COLUMNS = (
     "episode", "reward", "vibration_ratio", "responsiveness_ratio", "contact_losses", "violations",
@@ -195,11 +195,7 @@ def load_config(path: str | Path | Mapping[str, Any] | None, calibration: str | 
         return validate_config(cfg)
     if path is None or isinstance(path, Mapping):
         return validate_config(path)
-    p = Path(path)
-    if not p.exists() and not p.suffix and (TRAIN_CONFIG_DIR / f"{p}.yaml").exists():
-        p = TRAIN_CONFIG_DIR / f"{p}.yaml"  # a bare name: quick, full
-    elif not p.exists() and not p.is_absolute() and (ROOT / p).exists():
-        p = ROOT / p  # configs/train/... from outside the checkout
+    p = resolve_config(path, "train")  # a path, a bare name (quick, full), or configs/train/... from anywhere
     data = read_yaml(p, "training config")
     try:
         return validate_config(data)
@@ -221,7 +217,6 @@ def env_kwargs(cfg: Mapping[str, Any]) -> dict[str, Any]:
 
 def make_env(cfg: Mapping[str, Any]):
     """A LimiterTuningEnv for the config (not seeded: call reset(seed=...))."""
-    import admitgym  # noqa: F401  (registers the environment)
     from admitgym.envs.limiter_tuning import LimiterTuningEnv
 
     return LimiterTuningEnv(**env_kwargs(cfg))

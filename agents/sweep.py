@@ -53,10 +53,10 @@ import numpy as np
 import yaml
 
 from admitgym.errors import ConfigError
+from admitgym.paths import config_dir, resolve_config
 from admitgym.yamlfile import read_yaml
 
-ROOT = Path(__file__).resolve().parents[1]
-SWEEP_CONFIG_DIR = ROOT / "configs" / "sweep"
+SWEEP_CONFIG_DIR = config_dir("sweep")
 CONTEXT_KEYS = ("dead_time", "bandwidth_hz", "stiffness_class", "payload")
 RESULTS = "results.csv"
 
@@ -113,9 +113,7 @@ def load_sweep_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
     if isinstance(path, Mapping):
         data = dict(path)
     else:
-        p = Path(path)
-        if not p.exists() and not p.suffix and (SWEEP_CONFIG_DIR / f"{p}.yaml").exists():
-            p = SWEEP_CONFIG_DIR / f"{p}.yaml"
+        p = resolve_config(path, "sweep")  # a path, a bare name (tiny, map), or configs/sweep/... from anywhere
         data = read_yaml(p, "sweep config")
         where = str(p)
         if not isinstance(data, Mapping):
@@ -601,6 +599,7 @@ def run_sweep(
                     int(sweep["failures"]["max_retries"]),
                     on_result,
                     on_failure,
+                    trial_fn=run_trial,
                 )
     finally:
         table.close()

@@ -46,7 +46,7 @@ def measure(workers: int, trials: int, episodes: int) -> tuple[float, float]:
     import ray
 
     from admitgym import distributed
-    from agents.sweep import expand, load_sweep_config
+    from agents.sweep import expand, load_sweep_config, run_trial
 
     specs = expand(load_sweep_config(sweep_config(trials, episodes)))
     with distributed.session(num_cpus=workers):
@@ -55,7 +55,12 @@ def measure(workers: int, trials: int, episodes: int) -> tuple[float, float]:
         done = []
         t0 = time.perf_counter()
         distributed.run_trials(
-            specs, 1, 0, lambda s, r, a: done.append(s["trial_id"]), lambda s, why, a, f: print(why) or True
+            specs,
+            1,
+            0,
+            lambda s, r, a: done.append(s["trial_id"]),
+            lambda s, why, a, f: print(why) or True,
+            trial_fn=run_trial,
         )
         wall = time.perf_counter() - t0
     assert len(done) == trials, f"{len(done)} of {trials} trials finished"

@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import admitgym  # noqa: F401  (registers the environment)
+import admitgym.envs  # noqa: F401  (registers the environment)
 from admitgym.control import LimiterParams
 from admitgym.envs.action import ActionMap
 from admitgym.envs.context import Context

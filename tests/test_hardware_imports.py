@@ -1,8 +1,8 @@
 """The hardware runner deploys with numpy, a YAML reader and ur_rtde alone.
 
-``import admitgym`` registers the Gymnasium environment when Gymnasium is installed (and skips it otherwise),
-so the check runs with mujoco, torch, stable-baselines3 and gymnasium made unimportable: the runner's whole
-import path must still work, and none of them may be loaded.
+The check runs with mujoco, torch, stable-baselines3 and gymnasium made unimportable: the runner's whole import
+path must still work, and none of them may be loaded. (tests/test_layers.py checks the same with all of them
+installed, and the import graph against the layers.)
 """
 
 import subprocess
@@ -47,6 +47,6 @@ def test_hardware_sources_import_the_twin_only_in_twin_physics():
     for path in root.rglob("*.py"):
         text = path.read_text()
         for mod in ("mujoco", "torch", "stable_baselines3", "gymnasium"):
-            assert f"import {mod}" not in text, f"{path.name} imports {mod}"
+            assert f"import {mod}" not in text and f"from {mod}" not in text, f"{path.name} imports {mod}"
         if path.name != "twin_physics.py":
             assert "admitgym.sim" not in text, f"{path.name} imports the twin"

@@ -26,7 +26,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from admitgym.cli import main as cli
-    from admitgym.envs.context import CONFIG_DIR
+    from admitgym.paths import CONFIG_DIR
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -14,11 +14,10 @@ from typing import Any
 
 import numpy as np
 
-import admitgym
 from admitgym.errors import ConfigError
+from admitgym.paths import CONFIG_DIR
 from admitgym.yamlfile import read_yaml
 
-CONFIG_DIR = Path(admitgym.__file__).resolve().parents[1] / "configs"
 DEFAULT_CONFIG = CONFIG_DIR / "envs" / "limiter_tuning.yaml"
 SCENARIOS = ("contact", "hand", "circle")
 STIFFNESS_CLASSES = ("soft", "medium", "stiff")

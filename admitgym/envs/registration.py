@@ -1,4 +1,4 @@
-"""Registers the environments with Gymnasium (``import admitgym`` calls :func:`register_envs`)."""
+"""Registers the environments with Gymnasium (``import admitgym.envs`` calls :func:`register_envs`)."""
 
 from __future__ import annotations
 

@@ -16,14 +16,14 @@ from typing import Any
 
 import yaml
 
-import admitgym
 from admitgym.errors import ConfigError
+from admitgym.paths import config_dir
 from admitgym.sim.force import PAPER_TORQUE_CONSTANTS
 from admitgym.sim.model import ARMATURE, TORQUE_LIMITS
 from admitgym.yamlfile import read_yaml
 
 #: Where the shipped scenarios live.
-SCENARIO_DIR = Path(admitgym.__file__).resolve().parents[1] / "configs" / "scenarios"
+SCENARIO_DIR = config_dir("scenarios")
 NAMES = ("contact", "hand", "circle")
 
 _SIX = "six"  # marker: a list of six floats (a scalar is broadcast)
