@@ -13,15 +13,20 @@ e_{k-2}; (28m) is applied as a_k = a_{k-1} + T j_k, v_k = v_{k-1} + T a_k, q_k =
 (28m) rearranged (3 q_{k-1} - 3 q_{k-2} + q_{k-3} = q_{k-1} + T v_{k-1} + T^2 a_{k-1}). It makes the
 reported v_k, a_k, j_k the exact quantities the bounds were applied to, so the limits hold to rounding.
 
-Two forms give bit-identical numbers: :class:`AdmittanceController` (one robot, a per-joint loop over Python
-floats: a few microseconds for six joints, where numpy's per-call overhead would dominate) and
+Two forms give bit-identical numbers: :class:`AdmittanceController` (one robot, Python floats: a few
+microseconds for six joints, where numpy's per-call overhead would dominate) and
 :class:`BatchAdmittanceController` (arrays of shape (batch, n_joints), numpy).
+
+The single form's step is the per-joint body :data:`_JOINT_STEP` written out once per joint (the source is
+generated once per (variant, n_joints) and cached; each controller binds its own coefficients as closure
+variables), with the state one flat tuple of floats: no loop, no per-joint lists, one tuple built per step.
+That halves the time of a plain per-joint loop over floats (``benchmarks/bench_controller.py``).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -34,6 +39,91 @@ VARIANTS: tuple[str, ...] = ("cP", "cN", "linear")
 _COEFF_NAMES = (
     "C1", "C2", "C3", "Vd", "nVd", "kv", "ka", "Ad", "nAd", "hk", "jsk", "J", "nJ", "Jy", "nJy",
 )  # fmt: skip
+
+
+_F64 = np.dtype(np.float64)
+
+#: One joint i of eq. (28) on Python floats: inputs f{i}, p{i} (f_k, p_d,k); state q{i}, e{i}, d{i}, v{i}, a{i}
+#: (q_{k-1}, e_{k-1}, e_{k-2}, v_{k-1}, a_{k-1}); the joint's coefficients C1_{i}, ... (see coefficients());
+#: outputs Q{i}, V{i}, A{i}, J{i} (q_k, v_k, a_k, j_k). ``check`` sums the unlimited jerks (non-finite input).
+_JOINT_STEP = """\
+        # joint {i}; (28a, 28b): the unlimited jerk j*_k
+        j = (p{i} - q{i}) * iT3 + C1_{i} * e{i} - C2_{i} * d{i} + C3_{i} * f{i} - v{i} * iT2 - a{i} * iT
+        check += j
+"""
+_JOINT_LIMITS = """\
+        w = v{i} * kv_{i} + a{i} * ka_{i}  # (28e, 28f): V̄_b = -Vd - w, V̄_t = Vd - w
+        aa = a{i} * iT  # (28g, 28h): Ā_b = -Ad - aa, Ā_t = Ad - aa
+"""
+_JOINT_CP = """\
+        jr = a{i} * hk_{i}  # (28i, 28j): J̄_b = proj_[-J, -Jy](-jr - jsk), J̄_t = proj_[Jy, J](jsk - jr)
+        jb = -jr - jsk_{i}
+        jb = nJ_{i} if nJ_{i} > jb else jb
+        jb = nJy_{i} if nJy_{i} < jb else jb
+        jt = jsk_{i} - jr
+        jt = Jy_{i} if Jy_{i} > jt else jt
+        jt = J_{i} if J_{i} < jt else jt
+"""
+_JOINT_CN = """\
+        jb, jt = nJ_{i}, J_{i}  # cN: J̄_b = -J, J̄_t = J
+"""
+_JOINT_PROJECT = """\
+        lo = nVd_{i} - w  # (28k): lo = max(V̄_b, Ā_b, J̄_b), hi = min(V̄_t, Ā_t, J̄_t)
+        x = nAd_{i} - aa
+        lo = x if x > lo else lo
+        lo = jb if jb > lo else lo
+        hi = Vd_{i} - w
+        x = Ad_{i} - aa
+        hi = x if x < hi else hi
+        hi = jt if jt < hi else hi
+        j = hi if hi < j else j  # (28l): j_k = proj_[lo, hi](j*_k)
+        j = lo if lo > j else j
+"""
+_JOINT_INTEGRATE = """\
+        A{i} = a{i} + j * T  # (28m), rearranged
+        V{i} = v{i} + A{i} * T
+        Q{i} = q{i} + V{i} * T
+        J{i} = j
+"""
+
+_STEP_FACTORIES: dict[tuple[str, int], Callable[..., Callable]] = {}
+
+
+def _step_factory(variant: str, n: int) -> Callable[..., Callable]:
+    """``make(T, iT, iT2, iT3, coef) -> step(fl, pl, state)`` for ``n`` joints, compiled once and cached.
+
+    ``coef`` is one tuple of :data:`_COEFF_NAMES` per joint; ``state`` and the returned new state are flat
+    tuples (q_k, e_k, e_{k-1}, v_k, a_k, j_k, each n long); ``step`` returns None if an input is not finite.
+    """
+    key = (variant, n)
+    if key not in _STEP_FACTORIES:
+        body = _JOINT_STEP
+        if variant != "linear":
+            body += _JOINT_LIMITS + (_JOINT_CP if variant == "cP" else _JOINT_CN) + _JOINT_PROJECT
+        body += _JOINT_INTEGRATE
+
+        def names(*prefixes: str) -> str:
+            return ", ".join(f"{p}{i}" for p in prefixes for i in range(n)) + ","
+
+        coef = ", ".join("(" + ", ".join(f"{c}_{i}" for c in _COEFF_NAMES) + ",)" for i in range(n))
+        src = [
+            "def make(T, iT, iT2, iT3, coef):",
+            f"    ({coef},) = coef",
+            "    def step(fl, pl, state):",
+            f"        {names('f')} = fl",
+            f"        {names('p')} = pl",
+            f"        {names('q', 'e', 'd', 'v', 'a', '_')} = state",
+            "        check = 0.0",
+            *(body.format(i=i) for i in range(n)),
+            "        if not isfinite(check):",
+            "            return None",
+            f"        return ({names('Q')} {', '.join(f'Q{i} - p{i}' for i in range(n))}, {names('e', 'V', 'A', 'J')})",
+            "    return step",
+        ]
+        namespace: dict[str, Any] = {"isfinite": math.isfinite}
+        exec(compile("\n".join(src), f"<eq. (28), {variant}, {n} joints>", "exec"), namespace)
+        _STEP_FACTORIES[key] = namespace["make"]
+    return _STEP_FACTORIES[key]
 
 
 def _check_variant(variant: str) -> str:
@@ -108,6 +198,9 @@ class AdmittanceController:
         self.T = c["T"]
         self._iT, self._iT2, self._iT3 = c["iT"], c["iT2"], c["iT3"]
         self._coef = [tuple(float(c[name][i]) for name in _COEFF_NAMES) for i in range(self.n_joints)]
+        make = _step_factory(self.variant, self.n_joints)
+        self._step = make(self.T, self._iT, self._iT2, self._iT3, self._coef)
+        self._shape = (self.n_joints,)
         self.reset(np.zeros(self.n_joints), np.zeros(self.n_joints))
 
     def reset(self, q0: Any, pd0: Any) -> None:
@@ -118,83 +211,51 @@ class AdmittanceController:
             raise ValueError(f"q0 and pd0 must be finite, got q0={q}, pd0={pd}")
         n = self.n_joints
         e = [qi - pi for qi, pi in zip(q, pd)]
-        self._state = (q, e, list(e), [0.0] * n, [0.0] * n, [0.0] * n)
+        # flat: q_k, e_k, e_{k-1}, v_k, a_k, j_k (n each)
+        self._state = (*q, *e, *e, *([0.0] * (3 * n)))
 
     def step(self, f: Any, pd: Any) -> np.ndarray:
         """One step of eq. (28): force ``f`` (Nm) and desired position ``pd`` (rad) in, q_k (rad) out.
 
         A NaN or infinite input raises ``ValueError`` and leaves the state as it was.
         """
-        n = self.n_joints
-        fl = _as_joint_vector(f, n, "f")
-        pl = _as_joint_vector(pd, n, "pd")
-        q1s, e1s, e2s, v1s, a1s, _ = self._state
-        iT, iT2, iT3, T = self._iT, self._iT2, self._iT3, self.T
-        cP = self.variant == "cP"
-        limited = self.variant != "linear"
-        qs, es, vs, as_, js_ = [], [], [], [], []
-        check = 0.0
-        for i in range(n):
-            C1, C2, C3, Vd, nVd, kv, ka, Ad, nAd, hk, jsk, J, nJ, Jy, nJy = self._coef[i]
-            q1, v1, a1, pdi = q1s[i], v1s[i], a1s[i], pl[i]
-            # (28a, 28b): the unlimited jerk j*_k
-            j = (pdi - q1) * iT3 + C1 * e1s[i] - C2 * e2s[i] + C3 * fl[i] - v1 * iT2 - a1 * iT
-            check += j
-            if limited:
-                w = v1 * kv + a1 * ka  # (28e, 28f)
-                aa = a1 * iT  # (28g, 28h)
-                if cP:  # (28i, 28j): proj onto [-J, -Jy] and [Jy, J]
-                    jr = a1 * hk
-                    jb = -jr - jsk
-                    jb = nJ if nJ > jb else jb
-                    jb = nJy if nJy < jb else jb
-                    jt = jsk - jr
-                    jt = Jy if Jy > jt else jt
-                    jt = J if J < jt else jt
-                else:
-                    jb, jt = nJ, J
-                lo = nVd - w  # (28k)
-                x = nAd - aa
-                lo = x if x > lo else lo
-                lo = jb if jb > lo else lo
-                hi = Vd - w
-                x = Ad - aa
-                hi = x if x < hi else hi
-                hi = jt if jt < hi else hi
-                j = hi if hi < j else j  # (28l)
-                j = lo if lo > j else j
-            a = a1 + j * T  # (28m), rearranged
-            v = v1 + a * T
-            q = q1 + v * T
-            qs.append(q)
-            es.append(q - pdi)
-            vs.append(v)
-            as_.append(a)
-            js_.append(j)
-        if not math.isfinite(check):
+        shape = self._shape
+        if type(f) is np.ndarray and f.dtype is _F64 and f.shape == shape:
+            fl = f.tolist()
+        else:
+            fl = _as_joint_vector(f, self.n_joints, "f")
+        if type(pd) is np.ndarray and pd.dtype is _F64 and pd.shape == shape:
+            pl = pd.tolist()
+        else:
+            pl = _as_joint_vector(pd, self.n_joints, "pd")
+        state = self._step(fl, pl, self._state)
+        if state is None:
             raise ValueError(f"non-finite input: f={fl}, pd={pl} (state unchanged)")
-        self._state = (qs, es, e1s, vs, as_, js_)
-        return np.array(qs)
+        self._state = state
+        return np.array(state[: self.n_joints])
 
     @property
     def position(self) -> np.ndarray:
         """q_k, the last position command (rad)."""
-        return np.array(self._state[0])
+        return np.array(self._state[: self.n_joints])
 
     @property
     def velocity(self) -> np.ndarray:
         """v_k = (q_k - q_{k-1}) / T (rad/s): the speedJ command."""
-        return np.array(self._state[3])
+        n = self.n_joints
+        return np.array(self._state[3 * n : 4 * n])
 
     @property
     def acceleration(self) -> np.ndarray:
         """a_k (rad/s^2)."""
-        return np.array(self._state[4])
+        n = self.n_joints
+        return np.array(self._state[4 * n : 5 * n])
 
     @property
     def jerk(self) -> np.ndarray:
         """j_k (rad/s^3)."""
-        return np.array(self._state[5])
+        n = self.n_joints
+        return np.array(self._state[5 * n :])
 
 
 class BatchAdmittanceController:
