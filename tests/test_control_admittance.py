@@ -220,3 +220,16 @@ def test_shape_and_variant_errors():
         c.step([1.0, 2.0, 3.0], [0.0, 0.0])
     with pytest.raises(ValueError, match="3 joints"):
         AdmittanceController(P0.replace(J=(300.0, 300.0, 300.0)), "cP", 2)
+
+
+def test_single_form_pickles_and_copies_with_its_state():
+    import copy
+    import pickle
+
+    c = AdmittanceController(LimiterParams.paper(), "cP", 2)
+    for _ in range(5):
+        c.step([30.0, -5.0], [0.0, 0.1])
+    a, b = pickle.loads(pickle.dumps(c)), copy.deepcopy(c)
+    assert np.array_equal(a.velocity, c.velocity) and np.array_equal(b.velocity, c.velocity)
+    q = c.step([10.0, 2.0], [0.0, 0.1])
+    assert np.array_equal(a.step([10.0, 2.0], [0.0, 0.1]), q) and np.array_equal(b.step([10.0, 2.0], [0.0, 0.1]), q)

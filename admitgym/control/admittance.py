@@ -203,6 +203,15 @@ class AdmittanceController:
         self._shape = (self.n_joints,)
         self.reset(np.zeros(self.n_joints), np.zeros(self.n_joints))
 
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        del state["_step"]  # a compiled closure: rebuilt from the coefficients on unpickling
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._step = _step_factory(self.variant, self.n_joints)(self.T, self._iT, self._iT2, self._iT3, self._coef)
+
     def reset(self, q0: Any, pd0: Any) -> None:
         """Start at rest at position ``q0`` (rad) with desired position ``pd0`` (rad), both (n_joints,)."""
         q = _as_joint_vector(q0, self.n_joints, "q0")
