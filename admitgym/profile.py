@@ -47,14 +47,38 @@ import yaml
 from admitgym.control.admittance import VARIANTS
 from admitgym.control.params import SYMBOLS, UNITS, LimiterParams
 from admitgym.errors import ProfileError
-from admitgym.yamlfile import read_yaml
+from admitgym.yamlfile import read_strict_yaml
 
 SCHEMA_VERSION = 1
 ROBOT_JOINTS = 6
+#: The controller cycle every profile is made for: RTDE's 2 ms (500 Hz) on e-Series, s.
+CYCLE_S = 0.002
 #: Torque constants of the paper's UR3e, eq. (38), Nm/A.
 PAPER_TORQUE_CONSTANTS = (18.0, 18.0, 9.5, 4.0, 4.0, 4.0)
 #: Position limits of the UR3e, rad (UR3E.md).
 UR3E_JOINT_LIMITS = tuple((-2 * math.pi, 2 * math.pi) for _ in range(ROBOT_JOINTS))
+#: Joint speed limits of the UR3e, rad/s (UR3E.md): pi for base, shoulder, elbow; 2 pi for the wrists.
+UR3E_SPEED_LIMITS = (math.pi, math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi)
+#: Joint torque limits of the UR3e, Nm (UR3E.md, UR's "max joint torques"): the largest a motor can give.
+UR3E_TORQUE_LIMITS = (56.0, 56.0, 28.0, 12.0, 12.0, 12.0)
+#: Acceleration bound, rad/s^2, for the limiter's A and speedJ's A*. UR publishes no joint acceleration limit
+#: for the UR3e (UR3E.md); 40 rad/s^2 is the largest acceleration ur_rtde's speedJ accepts (UR3E.md, ur_rtde).
+ACCEL_MAX = 40.0
+#: Jerk bound for J and Jy, rad/s^3: ACCEL_MAX reached within one 2 ms cycle; a larger jerk limit is a step.
+JERK_MAX = ACCEL_MAX / CYCLE_S
+#: Bound for the intercept Js, rad/s^3 (only its projection onto [Jy, J] acts; the tuners keep Js/J <= 20).
+JS_MAX = 20 * JERK_MAX
+#: Plausible torque constants (after the gears), Nm/A: half to twice the paper's figure for each joint size.
+TORQUE_CONSTANT_RANGES = tuple((0.5 * k, 2.0 * k) for k in PAPER_TORQUE_CONSTANTS)
+#: safety.tracking_error: the largest |q_k - q| allowed, rad (range and default).
+TRACKING_ERROR_RANGE, TRACKING_ERROR_DEFAULT = (0.0, 0.5), 0.1
+#: safety.excursion: half-width of the box around the start q that the run may not leave, rad.
+EXCURSION_RANGE, EXCURSION_DEFAULT = (0.0, math.pi), 0.5
+#: safety.max_force_bias: the largest mean force estimate with the arm still at start, Nm.
+FORCE_BIAS_RANGE, FORCE_BIAS_DEFAULT = (0.0, 20.0), 10.0
+#: The largest profile file read, bytes.
+MAX_FILE_BYTES = 64 * 1024
+_SAFETY_KEYS = {"max_overruns", "joint_limits", "tracking_error", "excursion", "max_force_bias"}
 _TOP_KEYS = {
     "schema_version", "robot", "variant", "T", "joints", "limiter", "dead_zone", "torque_constants",
     "speedj_acceleration", "safety", "units", "provenance", "evaluation", "description",
@@ -73,6 +97,9 @@ class Profile:
     speedj_acceleration: float = 5.0
     max_overruns: int = 10
     joint_limits: tuple[tuple[float, float], ...] = UR3E_JOINT_LIMITS
+    tracking_error: float = TRACKING_ERROR_DEFAULT
+    excursion: float = EXCURSION_DEFAULT
+    max_force_bias: float = FORCE_BIAS_DEFAULT
     robot: str = "ur3e"
     provenance: dict[str, Any] = field(default_factory=dict)
     evaluation: dict[str, Any] = field(default_factory=dict)
@@ -115,10 +142,14 @@ class Profile:
                 "safety": {
                     "max_overruns": int(self.max_overruns),
                     "joint_limits": [[float(lo), float(hi)] for lo, hi in self.joint_limits],
+                    "tracking_error": float(self.tracking_error),
+                    "excursion": float(self.excursion),
+                    "max_force_bias": float(self.max_force_bias),
                 },
                 "units": {**{s: UNITS[s] for s in (*SYMBOLS, "T")}, "dead_zone": "Nm",
                           "torque_constants": "Nm/A", "speedj_acceleration": "rad/s^2",
-                          "joint_limits": "rad"},
+                          "joint_limits": "rad", "tracking_error": "rad", "excursion": "rad",
+                          "max_force_bias": "Nm"},
                 "provenance": dict(self.provenance),
                 "evaluation": dict(self.evaluation),
             }
@@ -132,12 +163,14 @@ def _check_profile(p: Profile) -> None:
     if not p.joints or len(set(p.joints)) != len(p.joints):
         raise ProfileError(f"joints: must be a non-empty list of distinct joint indices, got {list(p.joints)}")
     for j in p.joints:
-        if not isinstance(j, int) or not 0 <= j < ROBOT_JOINTS:
+        if isinstance(j, bool) or not isinstance(j, int) or not 0 <= j < ROBOT_JOINTS:
             raise ProfileError(f"joints: index {j!r} is not a UR3e joint (0..{ROBOT_JOINTS - 1})")
     n = len(p.joints)
     pn = p.params.n_joints
     if pn is not None and pn != n:
         raise ProfileError(f"limiter: parameters given for {pn} joints, but joints lists {n}")
+    if p.params.T != CYCLE_S:
+        raise ProfileError(f"T: must be the UR3e's RTDE cycle {CYCLE_S} s, got {p.params.T!r}")
     if len(p.dead_zone) != n:
         raise ProfileError(f"dead_zone: needs {n} values (one per controlled joint), got {len(p.dead_zone)}")
     for x in p.dead_zone:
@@ -147,19 +180,55 @@ def _check_profile(p: Profile) -> None:
         raise ProfileError(
             f"torque_constants: needs {ROBOT_JOINTS} values (Nm/A, one per robot joint), got {len(p.torque_constants)}"
         )
-    for x in p.torque_constants:
-        if not (math.isfinite(x) and x > 0):
-            raise ProfileError(f"torque_constants: values must be positive (Nm/A), got {list(p.torque_constants)}")
+    for j, (x, (lo, hi)) in enumerate(zip(p.torque_constants, TORQUE_CONSTANT_RANGES)):
+        if not (math.isfinite(x) and lo <= x <= hi):
+            raise ProfileError(
+                f"torque_constants: joint {j} value {x!r} Nm/A is outside the plausible range [{lo:g}, {hi:g}]"
+            )
     a = p.speedj_acceleration
-    if not (math.isfinite(a) and 0 < a <= 40):
-        raise ProfileError(f"speedj_acceleration: must lie in (0, 40] rad/s^2 (speedJ's range), got {a!r}")
-    if not (isinstance(p.max_overruns, int) and p.max_overruns >= 1):
+    if not (math.isfinite(a) and 0 < a <= ACCEL_MAX):
+        raise ProfileError(f"speedj_acceleration: must lie in (0, {ACCEL_MAX:g}] rad/s^2 (speedJ's range), got {a!r}")
+    if isinstance(p.max_overruns, bool) or not (isinstance(p.max_overruns, int) and p.max_overruns >= 1):
         raise ProfileError(f"safety.max_overruns: must be a positive integer, got {p.max_overruns!r}")
     if len(p.joint_limits) != ROBOT_JOINTS:
         raise ProfileError(f"safety.joint_limits: needs {ROBOT_JOINTS} [lo, hi] pairs, got {len(p.joint_limits)}")
     for i, (lo, hi) in enumerate(p.joint_limits):
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ProfileError(f"safety.joint_limits: joint {i} needs finite lo < hi (rad), got [{lo}, {hi}]")
+        ulo, uhi = UR3E_JOINT_LIMITS[i]
+        if lo < ulo or hi > uhi:
+            raise ProfileError(
+                f"safety.joint_limits: joint {i} [{lo}, {hi}] rad leaves the UR3e's range [{ulo:.4f}, {uhi:.4f}]"
+            )
+    for name, value, (lo, hi) in (
+        ("tracking_error", p.tracking_error, TRACKING_ERROR_RANGE),
+        ("excursion", p.excursion, EXCURSION_RANGE),
+        ("max_force_bias", p.max_force_bias, FORCE_BIAS_RANGE),
+    ):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (lo < value <= hi):
+            raise ProfileError(f"safety.{name}: must lie in ({lo:g}, {hi:g}], got {value!r}")
+    check_joints_limits(p, p.joints)
+
+
+def check_joints_limits(p: Profile, joints: tuple[int, ...] | list[int]) -> None:
+    """The UR3e's limits for ``p`` driving the robot ``joints`` (one per controlled joint, in order): V within
+    the joint speed limit, A within :data:`ACCEL_MAX`, J and Jy within :data:`JERK_MAX`, Js within
+    :data:`JS_MAX`, the dead zone within the joint torque limit. ProfileError names the field and the value."""
+    arr = p.params.arrays(len(joints))
+    for i, j in enumerate(joints):
+        checks = (
+            ("limiter.V", float(arr["V"][i]), UR3E_SPEED_LIMITS[j], "rad/s", "joint speed limit"),
+            ("limiter.A", float(arr["A"][i]), ACCEL_MAX, "rad/s^2", "acceleration bound"),
+            ("limiter.J", float(arr["J"][i]), JERK_MAX, "rad/s^3", "jerk bound"),
+            ("limiter.Jy", float(arr["Jy"][i]), JERK_MAX, "rad/s^3", "jerk bound"),
+            ("limiter.Js", float(arr["Js"][i]), JS_MAX, "rad/s^3", "intercept bound"),
+            ("dead_zone", float(p.dead_zone[i]), UR3E_TORQUE_LIMITS[j], "Nm", "joint torque limit"),
+        )
+        for name, value, bound, unit, what in checks:
+            if not value <= bound:
+                raise ProfileError(
+                    f"{name}: {value!r} {unit} for robot joint {j} exceeds the UR3e's {what} {bound:.6g} {unit}"
+                )
 
 
 def _floats(value: Any, name: str) -> tuple[float, ...]:
@@ -190,7 +259,7 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
         raise ProfileError(f"{unknown[0]}: unknown field (known: {sorted(_TOP_KEYS)})")
-    for key in ("schema_version", "limiter", "joints", "T"):
+    for key in ("schema_version", "limiter", "joints", "T", "dead_zone", "torque_constants", "speedj_acceleration"):
         if key not in data:
             raise ProfileError(f"{key}: missing")
     version = data["schema_version"]
@@ -234,7 +303,7 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
     safety = data.get("safety", {}) or {}
     if not isinstance(safety, Mapping):
         raise ProfileError(f"safety: must be a mapping, got {safety!r}")
-    unknown_safety = sorted(set(safety) - {"max_overruns", "joint_limits"})
+    unknown_safety = sorted(set(safety) - _SAFETY_KEYS)
     if unknown_safety:
         raise ProfileError(f"safety.{unknown_safety[0]}: unknown field")
     limits = safety.get("joint_limits", [list(x) for x in UR3E_JOINT_LIMITS])
@@ -243,7 +312,16 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
     max_overruns = safety.get("max_overruns", 10)
     if isinstance(max_overruns, bool) or not isinstance(max_overruns, int):
         raise ProfileError(f"safety.max_overruns: must be a positive integer, got {max_overruns!r}")
-    dead_zone = _floats(data.get("dead_zone", [0.0] * n), "dead_zone")
+    dead_zone = _floats(data["dead_zone"], "dead_zone")
+    if not isinstance(data["dead_zone"], list):
+        raise ProfileError(f"dead_zone: must be a list of {n} value(s) (Nm, one per controlled joint)")
+    if not isinstance(data["torque_constants"], list):
+        raise ProfileError(f"torque_constants: must be a list of {ROBOT_JOINTS} values (Nm/A, one per robot joint)")
+    extra = {
+        key: _number(safety[key], f"safety.{key}")
+        for key in ("tracking_error", "excursion", "max_force_bias")
+        if key in safety
+    }
     for key in ("provenance", "evaluation"):
         if not isinstance(data.get(key, {}) or {}, Mapping):
             raise ProfileError(f"{key}: must be a mapping")
@@ -252,12 +330,13 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
         joints=tuple(joints),
         variant=str(data.get("variant", "cP")),
         dead_zone=dead_zone,
-        torque_constants=_floats(data.get("torque_constants", list(PAPER_TORQUE_CONSTANTS)), "torque_constants"),
-        speedj_acceleration=_number(data.get("speedj_acceleration", 5.0), "speedj_acceleration"),
+        torque_constants=_floats(data["torque_constants"], "torque_constants"),
+        speedj_acceleration=_number(data["speedj_acceleration"], "speedj_acceleration"),
         max_overruns=max_overruns,
         joint_limits=tuple((_number(lo, "safety.joint_limits"), _number(hi, "safety.joint_limits"))
                            for lo, hi in limits),
         robot=robot,
+        **extra,
         provenance=dict(data.get("provenance", {}) or {}),
         evaluation=dict(data.get("evaluation", {}) or {}),
         description=str(data.get("description", "")),
@@ -267,7 +346,7 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
 def load(path: str | os.PathLike[str]) -> Profile:
     """Read and validate a profile file; a bad file raises ``ProfileError`` naming the field and the problem."""
     path = Path(path)
-    data = read_yaml(path, "profile file", error=ProfileError)
+    data = read_strict_yaml(path, "profile file", error=ProfileError, max_bytes=MAX_FILE_BYTES)
     try:
         return from_dict(data, source=str(path))
     except ProfileError as exc:
@@ -280,7 +359,15 @@ def dumps(profile: Profile) -> str:
         "# admitgym limiter profile: eq. (28) parameters per controlled joint, for `admitgym run`.\n"
         "# Units are listed under `units`. Validate with `admitgym evaluate --profile THIS_FILE`.\n"
     )
-    return header + yaml.safe_dump(profile.to_dict(), sort_keys=False, default_flow_style=None, width=100)
+    body = yaml.dump(profile.to_dict(), Dumper=_NoAliasDumper, sort_keys=False, default_flow_style=None, width=100)
+    return header + body
+
+
+class _NoAliasDumper(yaml.SafeDumper):
+    """SafeDumper that writes a repeated object out again: the loader refuses anchors and aliases."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
 
 
 def save(profile: Profile, path: str | os.PathLike[str]) -> Path:

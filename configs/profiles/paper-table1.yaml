@@ -29,7 +29,11 @@ safety:
   - [-6.283185307179586, 6.283185307179586]
   - [-6.283185307179586, 6.283185307179586]
   - [-6.283185307179586, 6.283185307179586]
+  tracking_error: 0.1
+  excursion: 0.5
+  max_force_bias: 10.0
 units: {M: kg m^2, B: Nm s/rad, K: Nm/rad, V: rad/s, A: rad/s^2, J: rad/s^3, P: s, H: 1/s, Js: rad/s^3,
-  Jy: rad/s^3, T: s, dead_zone: Nm, torque_constants: Nm/A, speedj_acceleration: rad/s^2, joint_limits: rad}
+  Jy: rad/s^3, T: s, dead_zone: Nm, torque_constants: Nm/A, speedj_acceleration: rad/s^2, joint_limits: rad,
+  tracking_error: rad, excursion: rad, max_force_bias: Nm}
 provenance: {source: paper Table 1 and section 4.3 (Experiment II)}
 evaluation: {}

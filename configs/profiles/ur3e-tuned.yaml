@@ -29,8 +29,12 @@ safety:
   - [-6.283185307179586, 6.283185307179586]
   - [-6.283185307179586, 6.283185307179586]
   - [-6.283185307179586, 6.283185307179586]
+  tracking_error: 0.1
+  excursion: 0.5
+  max_force_bias: 10.0
 units: {M: kg m^2, B: Nm s/rad, K: Nm/rad, V: rad/s, A: rad/s^2, J: rad/s^3, P: s, H: 1/s, Js: rad/s^3,
-  Jy: rad/s^3, T: s, dead_zone: Nm, torque_constants: Nm/A, speedj_acceleration: rad/s^2, joint_limits: rad}
+  Jy: rad/s^3, T: s, dead_zone: Nm, torque_constants: Nm/A, speedj_acceleration: rad/s^2, joint_limits: rad,
+  tracking_error: rad, excursion: rad, max_force_bias: Nm}
 provenance:
   code_version: 0.1.0+gb2f556ddf411
   method: random
@@ -44,7 +48,7 @@ provenance:
     env:
       config: null
       context_set: train
-      scenarios: &id001 [contact]
+      scenarios: [contact]
       weights: {vibration: 1.0, responsiveness: 1.0, contact_loss: 1.0, violation: 1.0}
       episode_overrides:
         contact: {duration: 3.0}
@@ -75,7 +79,7 @@ provenance:
     cmaes: {sigma0: 0.3, popsize: 8, repeats: 1, x0: table1, maxstd: 0.5}
   config_hash: 329c4095499082edf52b38ed81a90a57707054aa7e6fb6ae5a0b96fe81f26973
   scenario_set:
-    scenarios: *id001
+    scenarios: [contact]
     context_set: train
   seed: 0
   context: null
