@@ -14,8 +14,10 @@ default flags (speedJ, speedStop, stopScript, setWatchdog and the getters).
 Physics 'kinematic' integrates the ramped speedJ velocity after a dead time (keys: servo.dead_time,
 servo.bandwidth_hz, robot.q0, robot.torque_constants, current.noise, seed); 'twin' drives the MuJoCo twin
 (with --scenario contact, the pole of Experiment II). Faults KIND@SECONDS (seconds after the control script
-starts): protective_stop, emergency_stop, drop, freeze (freeze@0: accepts and never answers), latency
-(fault.latency seconds, default 0.01). Prints READY once listening; stops after --duration seconds.
+starts): protective_stop, emergency_stop, safeguard_stop, reduced, speed_scaling (fault.speed_scaling,
+default 0.5), pause, drop (the program runs on until the watchdog), freeze (the stream stops, the last
+speedj runs on until the watchdog; freeze@0: accepts and never answers), latency (fault.latency seconds,
+default 0.01). Prints READY once listening; stops after --duration seconds.
 """
 
 
@@ -61,8 +63,12 @@ def run(args: argparse.Namespace) -> int:
     faults = [parse_fault(f) for f in args.fault]
     settings = parse_settings(args.settings)
     latency = float(settings.pop("fault.latency", 0.01))
+    scaling = float(settings.pop("fault.speed_scaling", 0.5))
+    if not 0 < scaling <= 1:
+        raise ConfigError(f"--set fault.speed_scaling={scaling}: must lie in (0, 1]")
     physics = make_physics(args.physics, args.scenario, settings)
-    emu = Emulator(host, physics, faults, duration_s=args.duration, event_log=args.events, latency_s=latency)
+    emu = Emulator(host, physics, faults, duration_s=args.duration, event_log=args.events, latency_s=latency,
+                   speed_scaling=scaling)  # fmt: skip
     emu.start()
 
     def _stop(signum, frame):

@@ -27,13 +27,16 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import json
     import os
     import sys
     import tempfile
+    from dataclasses import replace
 
     from admitgym.errors import AdmitgymError, ConfigError
-    from admitgym.hardware.identify import calibration_yaml, identify
-    from admitgym.hardware.robot import URRobot
+    from admitgym.hardware.gate import RunSettings, check_run
+    from admitgym.hardware.identify import calibration_yaml, command_profile
+    from admitgym.profile import paper_profile
 
     if not 0 <= args.joint <= 5:
         raise ConfigError(f"--joint {args.joint}: robot joints are 0..5")
@@ -41,13 +44,29 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--accel must lie in (0, 40] rad/s^2 (speedJ's range)")
     if not 0 < abs(args.step) <= 0.5 or not 0 < abs(args.sine_amp) <= 0.5 or not 0 < args.sine_hz <= 10:
         raise ConfigError("--step and --sine-amp in (0, 0.5] rad/s, --sine-hz in (0, 10]")
-    robot = URRobot(args.robot, deadline_s=args.connect_timeout + 5.0, probe_timeout_s=args.connect_timeout)
+    from admitgym.hardware.supervise import supervise
+
+    cmds = command_profile(args.step, args.sine_amp, args.sine_hz)
+    # the same machinery as `admitgym run`: gate, child process, handlers, watchdog, checks, the stop
+    prof = paper_profile(joints=(args.joint,), dead_zone=(6.0,))
+    prof = replace(prof, speedj_acceleration=float(args.accel))
+    settings = RunSettings()
+    check_run(prof, [args.joint], settings)
+    fd, result_path = tempfile.mkstemp(prefix="admitgym-identify-", suffix=".json")
+    os.close(fd)
     try:
-        result = identify(robot, args.joint, args.accel, args.step, args.sine_amp, args.sine_hz)
-    except RuntimeError as exc:
-        raise AdmitgymError(f"identification failed: {exc}") from None
+        status = supervise(lambda report: _child(args, prof, cmds, settings, report, result_path), args.robot)
+        with open(result_path, encoding="utf-8") as fh:
+            text = fh.read()
     finally:
-        robot.stop()
+        os.unlink(result_path)
+    if status != 0:
+        return status
+    if not text:
+        raise AdmitgymError("identification failed: no result")
+    result = json.loads(text)
+    if "error" in result:
+        raise AdmitgymError(f"identification failed: {result['error']}")
     text = calibration_yaml(result, args.joint, args.robot)
     print(f"dead time {result['dead_time'] * 1e3:.2f} ms ({result['dead_time_cycles']:.2f} cycles), "
           f"servo bandwidth {result['bandwidth_hz']:.1f} Hz", file=sys.stderr)  # fmt: skip
@@ -59,4 +78,49 @@ def run(args: argparse.Namespace) -> int:
         os.replace(tmp, args.out)
     else:
         print(text, end="")
+    return 0
+
+
+def _child(args, prof, cmds, settings, report, result_path: str) -> int:
+    """The ur_rtde side (a child process): the open-loop experiment through the runner, the estimates saved."""
+    import json
+    import sys
+
+    from admitgym.errors import AdmitgymError
+    from admitgym.hardware.identify import Record, estimate
+    from admitgym.hardware.robot import URRobot
+    from admitgym.hardware.runner import HoldReference, Interrupts, Runner
+
+    interrupts = Interrupts().install()
+    try:
+        robot = URRobot(args.robot, deadline_s=args.connect_timeout + 5.0, probe_timeout_s=args.connect_timeout)
+    except AdmitgymError as exc:
+        print(f"admitgym identify: error: {exc}", file=sys.stderr, flush=True)
+        return 2
+    robot.report = report
+    rec = Record()
+
+    def record(t: float, cmd: float, target: float, actual: float) -> None:
+        rec.t.append(t)
+        rec.cmd.append(cmd)
+        rec.target.append(target)
+        rec.actual.append(actual)
+
+    def on_fault(reason: str, message: str) -> None:
+        report(f"fault {reason}")
+        print(f"admitgym identify: {reason.replace('_', ' ')}: {message}; stopping the arm", file=sys.stderr,
+              flush=True)  # fmt: skip
+
+    runner = Runner(prof, robot, HoldReference(), joints=[args.joint], watchdog_hz=settings.watchdog_hz,
+                    stall_s=settings.stall_s, on_fault=on_fault, interrupts=interrupts, open_loop=cmds,
+                    record=record, max_overruns=200)  # fmt: skip
+    res = runner.run()
+    if res.reason != "completed":
+        return res.exit_status
+    try:
+        out = estimate(rec, args.accel)
+    except RuntimeError as exc:
+        out = {"error": str(exc)}
+    with open(result_path, "w", encoding="utf-8") as fh:
+        json.dump(out, fh)
     return 0

@@ -9,14 +9,15 @@ HELP = "run a limiter profile on a UR3e (or the emulator) through ur_rtde at 500
 DESCRIPTION = """\
 Run the admittance controller of eq. (28) with a limiter profile on a UR3e through ur_rtde: every 2 ms read
 the joint angles and currents, estimate the external torque (eq. 38: torque constants, dead zone, a gravity
-model of the UR3e), step the controller and send speedJ (clipped to the profile's V) for the controlled joints,
-zero for the others. The robot's watchdog stops the arm if this computer stops sending.
+model of the UR3e, the bias measured at rest at start removed), step the controller and send speedJ (clipped
+to the profile's V) for the controlled joints, zero for the others. The robot's watchdog stops the arm if
+this computer stops sending.
 
-Fail-safe: the profile is validated before anything connects; the RTDE port must answer a protocol request
-within --connect-timeout; a non-finite reading, a protective or emergency stop, a lost or stalled connection,
-repeated cycle overruns, a joint limit, SIGINT or SIGTERM each end the run with speedStop, stopScript,
-disconnect and the log flushed, a one-line message and a non-zero exit status (see docs/hardware.md).
-Needs numpy, PyYAML and ur_rtde only.
+Before connecting, one gate refuses (exit 2, naming the field and the value) a profile or options outside
+the UR3e's limits (see docs/hardware.md). Every way out stops the arm: a fault, SIGINT, SIGTERM, SIGHUP,
+SIGQUIT or an error anywhere end the run with speedStop and stopScript (over fresh sockets if the stream is
+dead), the log flushed, a one-line message and a non-zero exit status. The ur_rtde client runs in a child
+process: if it crashes, this process stops the arm itself. Needs numpy, PyYAML and ur_rtde only.
 """
 
 
@@ -28,25 +29,35 @@ def configure(parser: argparse.ArgumentParser) -> None:
     ref = parser.add_mutually_exclusive_group()
     ref.add_argument("--hold", action="store_true", help="hold the start position as p_d (the default)")
     ref.add_argument("--pd", metavar="FILE", help="p_d from a CSV: time, one column (rad) per controlled joint")
+    parser.add_argument("--pd-tolerance", type=float, default=0.01, metavar="RAD",
+                        help="largest distance of the --pd file's first sample from the measured start "
+                             "(default 0.01, at most 0.05)")  # fmt: skip
     parser.add_argument("--log", metavar="PATH", help="CSV log, one row per cycle, flushed as it goes")
     parser.add_argument("--max-overruns", type=int, metavar="N", help="overruns allowed within 1 s (default: profile)")
-    parser.add_argument("--watchdog-hz", type=float, default=20.0, help="ur_rtde watchdog minimum frequency")
-    parser.add_argument("--stall-timeout", type=float, default=0.1, metavar="S",
-                        help="no new robot state for S seconds is a lost connection (default 0.1)")  # fmt: skip
+    parser.add_argument("--watchdog-hz", type=float, default=100.0,
+                        help="ur_rtde watchdog minimum frequency; its period may not exceed --stall-timeout "
+                             "(default 100)")  # fmt: skip
+    parser.add_argument("--stall-timeout", type=float, default=0.01, metavar="S",
+                        help="stale robot state for S seconds is a lost connection (default 0.01); a stale "
+                             "sample commands zero velocity at once")  # fmt: skip
+    parser.add_argument(
+        "--excursion",
+        type=float,
+        metavar="RAD",
+        help="half-width of the box around the start q (default: the profile's safety.excursion)",
+    )
     parser.add_argument("--connect-timeout", type=float, default=2.0, metavar="S", help="RTDE probe deadline")
 
 
 def run(args: argparse.Namespace) -> int:
-    import os
-    import sys
-
     from admitgym import profile as profiles
     from admitgym.errors import ConfigError
-    from admitgym.hardware.log import CycleLog
-    from admitgym.hardware.robot import URRobot
-    from admitgym.hardware.runner import FileReference, HoldReference, Runner, check_joints
+    from admitgym.hardware.gate import RunSettings, check_run
+    from admitgym.hardware.runner import FileReference, HoldReference, check_joints
+    from admitgym.hardware.supervise import supervise
 
-    prof = profiles.load(args.profile)  # validated before anything connects
+    # the gate: everything is checked before anything connects
+    prof = profiles.load(args.profile)
     joints = None
     if args.joints:
         try:
@@ -55,31 +66,50 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError(f"--joints {args.joints!r}: comma-separated joint numbers expected") from None
     joints = check_joints(prof, joints)
     if args.duration is not None and not args.duration > 0:
-        raise ConfigError("--duration must be positive")
+        raise ConfigError(f"--duration: must be positive, got {args.duration!r}")
     if args.max_overruns is not None and args.max_overruns < 0:
-        raise ConfigError("--max-overruns must be >= 0")
-    if not 0.004 <= args.stall_timeout <= 2.0:
-        raise ConfigError("--stall-timeout must lie in [0.004, 2] s (ur_rtde itself gives up after 2.5 s)")
+        raise ConfigError(f"--max-overruns: must be >= 0, got {args.max_overruns!r}")
     if not 0 < args.connect_timeout <= 60:
-        raise ConfigError("--connect-timeout must lie in (0, 60] s")
+        raise ConfigError(f"--connect-timeout: must lie in (0, 60] s, got {args.connect_timeout!r}")
+    settings = RunSettings(watchdog_hz=args.watchdog_hz, stall_s=args.stall_timeout, excursion=args.excursion,
+                           pd_tolerance=args.pd_tolerance)  # fmt: skip
+    check_run(prof, joints, settings)
     reference = FileReference(args.pd, len(joints)) if args.pd else HoldReference()
+    if args.pd:
+        reference.check_limits(joints, prof.joint_limits)
+    return supervise(lambda report: _child(args, prof, joints, reference, settings, report), args.robot, args.log)
+
+
+def _child(args, prof, joints, reference, settings, report) -> int:
+    """The ur_rtde side (a child process): connect, run, stop; the status to exit with."""
+    import sys
+
+    from admitgym.errors import AdmitgymError
+    from admitgym.hardware.log import CycleLog
+    from admitgym.hardware.robot import URRobot
+    from admitgym.hardware.runner import Interrupts, Runner
+
+    interrupts = Interrupts().install()  # a Ctrl-C while connecting still ends in the stop sequence
     log = CycleLog(args.log, joints)
     try:
         robot = URRobot(args.robot, deadline_s=args.connect_timeout + 5.0, probe_timeout_s=args.connect_timeout)
-    except BaseException:
+    except AdmitgymError as exc:
         log.close()
-        raise
+        print(f"admitgym run: error: {exc}", file=sys.stderr, flush=True)
+        return 2
+    robot.report = report
 
     def on_fault(reason: str, message: str) -> None:
+        report(f"fault {reason}")
         print(f"admitgym run: {reason.replace('_', ' ')}: {message}; stopping the arm", file=sys.stderr, flush=True)
 
+    def on_event(message: str) -> None:
+        print(f"admitgym run: {message}", file=sys.stderr, flush=True)
+
     runner = Runner(prof, robot, reference, duration_s=args.duration, log=log, max_overruns=args.max_overruns,
-                    watchdog_hz=args.watchdog_hz, joints=joints, on_fault=on_fault,
-                    stall_s=args.stall_timeout)  # fmt: skip
+                    watchdog_hz=settings.watchdog_hz, joints=joints, on_fault=on_fault, stall_s=settings.stall_s,
+                    excursion=settings.excursion, pd_tolerance=settings.pd_tolerance, interrupts=interrupts,
+                    on_event=on_event)  # fmt: skip
     result = runner.run()
     print(result.summary(joints), flush=True)
-    if robot.abandoned:
-        # ur_rtde's destructors would block on the dead stream: leave without them (the log is closed)
-        sys.stderr.flush()
-        os._exit(result.exit_status)
     return result.exit_status

@@ -138,6 +138,11 @@ def identify(robot, joint: int, accel: float = 5.0, step_v: float = 0.1, sine_am
              sine_hz: float = 1.0) -> dict:  # fmt: skip
     """Run the experiment on ``robot`` (a :class:`~admitgym.hardware.robot.URRobot`) and return the estimates."""
     rec = record(robot, joint, command_profile(step_v, sine_amp, sine_hz), accel)
+    return estimate(rec, accel)
+
+
+def estimate(rec: Record, accel: float) -> dict:
+    """The dead time (s) and servo bandwidth (Hz) from a record of the experiment (see :func:`identify`)."""
     dts = dead_times(rec)
     if not dts:
         raise RuntimeError("no step edge produced a usable v_r ramp (is the joint moving?)")

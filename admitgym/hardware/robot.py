@@ -13,13 +13,28 @@ import faulthandler
 import socket
 import struct
 import sys
+import threading
 import time
+from collections.abc import Callable
 
 from admitgym.errors import AdmitgymError
 
 RTDE_PORT = 30004
+DASHBOARD_PORT = 29999
+#: safety_status_bits (RTDE guide): 0 normal mode, 1 reduced mode, 2 protective stop, 3 recovery mode,
+#: 4 safeguard stop, 5 system emergency stop, 6 robot emergency stop, 7 emergency stopped, 8 violation,
+#: 9 fault, 10 stopped due to safety.
+SAFETY_NORMAL_BIT = 1 << 0
+SAFETY_REDUCED_BIT = 1 << 1
 SAFETY_PROTECTIVE_BIT = 1 << 2
-SAFETY_ESTOP_BITS = (1 << 6) | (1 << 7)  # robot emergency stop, emergency stopped
+SAFETY_ESTOP_BITS = (1 << 5) | (1 << 6) | (1 << 7)  # system, robot emergency stop; emergency stopped
+SAFETY_STOP_BITS = (1 << 3) | (1 << 4) | (1 << 8) | (1 << 9) | (1 << 10)  # recovery, safeguard, violation, ...
+SAFETY_BIT_NAMES = {0: "normal", 1: "reduced", 2: "protective stop", 3: "recovery mode", 4: "safeguard stop",
+                    5: "system emergency stop", 6: "robot emergency stop", 7: "emergency stopped", 8: "violation",
+                    9: "fault", 10: "stopped due to safety"}  # fmt: skip
+ROBOT_MODE_RUNNING = 7  # getRobotMode
+RUNTIME_PLAYING = 2  # getRuntimeState: 0 stopping, 1 stopped, 2 playing, 3 pausing, 4 paused, 5 resuming
+SPEEDSTOP_CMD = 15  # the control script's command register value for speedStop (ur_rtde 1.6.5)
 
 
 class RobotError(AdmitgymError):
@@ -101,6 +116,10 @@ class URRobot:
         self.wait_period = self.ctl.waitPeriod
         self.target_qd = self.rcv.getTargetQd
         self.actual_qd = self.rcv.getActualQd
+        self.robot_mode = self.rcv.getRobotMode
+        self.runtime_state = self.rcv.getRuntimeState
+        self.speed_scaling = self.rcv.getSpeedScaling
+        self.report: Callable[[str], None] | None = None  # told of each stop step before it is tried
 
     def connected(self) -> bool:
         return bool(self.rcv.isConnected() and self.ctl.isConnected())
@@ -108,27 +127,122 @@ class URRobot:
     def set_watchdog(self, min_frequency_hz: float) -> bool:
         return bool(self.ctl.setWatchdog(min_frequency_hz))
 
-    def stop(self, deceleration: float = 10.0, stream_alive: bool = True, deadline_s: float = 5.0) -> dict:
-        """speedStop, stopScript, disconnect; returns how long each took (s).
+    def stop(self, deceleration: float = 10.0, stream_alive: bool = True, deadline_s: float = 1.0) -> dict:
+        """Stop the arm; returns ``{step: (seconds, outcome)}``. The caller leaves with ``os._exit`` afterwards.
 
-        With a dead state stream (lost or frozen) every one of these calls can block for seconds (ur_rtde waits
-        for flags that no longer change), so none is made: ``abandoned`` is set and the caller ends the process
-        with ``os._exit`` (the kernel closes the sockets; the controller's watchdog stops the arm).
+        With a live stream: ``speedStop`` then ``stopScript`` through ur_rtde, each in a thread with a deadline
+        (both release the GIL while they wait for the controller). With a dead stream (lost or frozen) ur_rtde is
+        never called again: after a drop its own threads reconnect, and a call made meanwhile races them (the
+        SIGSEGV of issue 10). The stop then goes over fresh sockets: speedStop written to the command register
+        through a new RTDE connection, and the dashboard's ``stop``. ur_rtde's destructors are never run.
         """
-        times: dict[str, float] = {}
+        self.abandoned = True
         if not stream_alive:
-            self.abandoned = True
-            return times
-        with _Deadline(deadline_s, "stopping"):
-            for name, call in (("speedStop", lambda: self.ctl.speedStop(deceleration)),
-                               ("stopScript", self.ctl.stopScript), ("disconnect", self._disconnect)):  # fmt: skip
-                t0 = time.monotonic()
-                with contextlib.suppress(RuntimeError):
-                    call()
-                times[name] = time.monotonic() - t0
+            return independent_stop(self.host, deceleration, timeout_s=deadline_s / 2, report=self.report)
+        times: dict[str, tuple[float, str]] = {}
+        for name, call in (
+            ("speedStop", lambda: self.ctl.speedStop(deceleration)),
+            ("stopScript", self.ctl.stopScript),
+        ):
+            if self.report is not None:
+                self.report(f"stop {name}")
+            times[name] = call_with_deadline(call, deadline_s)
         return times
 
-    def _disconnect(self) -> None:
-        for iface in (self.ctl, self.rcv):
-            with contextlib.suppress(RuntimeError):
-                iface.disconnect()
+
+def call_with_deadline(call: Callable[[], object], deadline_s: float) -> tuple[float, str]:
+    """Run ``call`` in a daemon thread and wait at most ``deadline_s``; (seconds, "ok" | "False" | "timeout" |
+    the error). A call still blocked is left behind (the process ends with ``os._exit``)."""
+    out: list[str] = []
+
+    def target() -> None:
+        try:
+            r = call()
+            out.append("ok" if r is None or r is True else str(r))
+        except BaseException as exc:
+            out.append(f"{type(exc).__name__}: {exc}")
+
+    t0 = time.monotonic()
+    th = threading.Thread(target=target, daemon=True)
+    th.start()
+    th.join(deadline_s)
+    return time.monotonic() - t0, (out[0] if out else "timeout")
+
+
+def _recv_message(sock: socket.socket) -> tuple[int, bytes]:
+    head = b""
+    while len(head) < 3:
+        chunk = sock.recv(3 - len(head))
+        if not chunk:
+            raise OSError("closed")
+        head += chunk
+    size, kind = struct.unpack(">HB", head)
+    body = b""
+    while len(body) < size - 3:
+        chunk = sock.recv(size - 3 - len(body))
+        if not chunk:
+            raise OSError("closed")
+        body += chunk
+    return kind, body
+
+
+def rtde_speed_stop(host: str, deceleration: float = 10.0, timeout_s: float = 0.5, port: int = RTDE_PORT) -> str:
+    """speedStop on a fresh RTDE connection, no ur_rtde: set up ``input_int_register_0, input_double_register_0``,
+    start, and write speedStop's command (15) with the deceleration; the running control script executes it.
+    Returns "sent" or why not (the registers in use, no answer, ...)."""
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s) as sock:
+            sock.settimeout(timeout_s)
+            sock.sendall(struct.pack(">HBH", 5, ord("V"), 2))
+            _recv_message(sock)
+            names = b"input_int_register_0,input_double_register_0"
+            sock.sendall(struct.pack(">HB", 3 + len(names), ord("I")) + names)
+            kind, body = _recv_message(sock)
+            while kind != ord("I"):
+                kind, body = _recv_message(sock)
+            if not body or b"IN_USE" in body[1:] or b"NOT_FOUND" in body[1:]:
+                return f"refused ({body[1:].decode(errors='replace')})"
+            sock.sendall(struct.pack(">HB", 3, ord("S")))
+            kind, body = _recv_message(sock)
+            while kind != ord("S"):
+                kind, body = _recv_message(sock)
+            if not body or body[0] != 1:
+                return "refused (start)"
+            payload = struct.pack(">Bid", 1, SPEEDSTOP_CMD, float(deceleration))
+            sock.sendall(struct.pack(">HB", 3 + len(payload), ord("U")) + payload)
+            time.sleep(0.02)  # let the controller read it before the connection closes
+            return "sent"
+    except TimeoutError:
+        return "timeout"
+    except OSError as exc:
+        return f"failed ({exc.strerror or exc})"
+
+
+def dashboard_stop(host: str, timeout_s: float = 0.5, port: int = DASHBOARD_PORT) -> str:
+    """The dashboard server's ``stop`` (ends the program, so the arm stops), on a plain socket; its reply."""
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s) as sock:
+            sock.settimeout(timeout_s)
+            fh = sock.makefile("rb")
+            fh.readline()  # the welcome line
+            sock.sendall(b"stop\n")
+            return fh.readline().decode(errors="replace").strip() or "no reply"
+    except TimeoutError:
+        return "timeout"
+    except OSError as exc:
+        return f"failed ({exc.strerror or exc})"
+
+
+def independent_stop(
+    host: str, deceleration: float = 10.0, timeout_s: float = 0.5, report: Callable[[str], None] | None = None
+) -> dict:
+    """Stop the arm without ur_rtde: :func:`rtde_speed_stop`, then :func:`dashboard_stop`; {step: (s, outcome)}."""
+    times: dict[str, tuple[float, str]] = {}
+    for name, call in (("speedStop", lambda: rtde_speed_stop(host, deceleration, timeout_s)),
+                       ("dashboard stop", lambda: dashboard_stop(host, timeout_s))):  # fmt: skip
+        if report is not None:
+            report(f"stop {name}")
+        t0 = time.monotonic()
+        times[name] = (0.0, call())
+        times[name] = (time.monotonic() - t0, times[name][1])
+    return times

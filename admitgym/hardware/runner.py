@@ -1,10 +1,23 @@
-"""The 500 Hz runner: eq. (38), one step of eq. (28), speedJ; fail-safe on every fault.
+"""The 500 Hz runner: eq. (38), one step of eq. (28), speedJ; every way out stops the arm.
 
-Each cycle (``initPeriod`` / ``waitPeriod``): read ``getActualQ``, ``getActualCurrent``, the timestamp and the
-safety bits; check them; estimate f (eq. 38) for the controlled joints; step the same
-:class:`~admitgym.control.AdmittanceController` as everywhere; clip v_k to the profile's V; ``speedJ`` with
-zero for the other joints; write a log row. On a fault (see :data:`FAULTS`), SIGINT or SIGTERM: a one-line
-message, ``speedStop``, ``stopScript``, disconnect, the log flushed, a non-zero exit status.
+Set-up: the start state is checked (finite, inside the joint limits, robot mode RUNNING, program PLAYING,
+safety normal or reduced, speed scaling 1), a ``--pd`` file must start at the measured q (within
+``pd_tolerance``) and stay inside the excursion box, the watchdog is set, and the force estimate is zeroed:
+the mean of -k_t c + f_g over the first ``zero_samples`` cycles, the arm commanded still and checked still,
+is its bias (refused beyond the profile's ``max_force_bias``).
+
+Each cycle (``initPeriod`` / ``waitPeriod``), in named steps: :meth:`Runner._read` the state;
+:meth:`Runner._check` it (safety bits, modes, speed scaling, a stale timestamp, a jump in q, an implausible
+current, joint limits, the excursion box with its braking margin V^2 / (2 A)); :meth:`Runner._estimate` f
+(eq. 38, minus the bias; bounded by the joint torque limits); :meth:`Runner._step` the same
+:class:`~admitgym.control.AdmittanceController` as everywhere (q_k checked against the tracking-error bound,
+the joint limits and the box); :meth:`Runner._command` speedJ, v_k clipped to V, zero for the other joints;
+:meth:`Runner._log` a row. A stale sample (the same robot timestamp again) commands zero velocity at once
+and faults after ``stall_s``.
+
+On a fault (:data:`FAULTS`), SIGINT, SIGTERM, SIGHUP, SIGQUIT or any exception: a one-line message, the
+robot's stop (speedStop and stopScript; over fresh sockets if the stream is dead), the log flushed, a
+non-zero exit status. A signal during the stop is recorded and the stop goes on.
 """
 
 from __future__ import annotations
@@ -14,6 +27,7 @@ import csv
 import gc
 import math
 import signal
+import threading
 import time
 from array import array
 from collections import deque
@@ -22,13 +36,31 @@ from dataclasses import dataclass, field
 
 from admitgym.control import AdmittanceController
 from admitgym.errors import ConfigError
-from admitgym.hardware.estimate import ForceEstimator
+from admitgym.hardware.estimate import ForceEstimator, dead_zone
 from admitgym.hardware.log import CycleLog
-from admitgym.hardware.robot import SAFETY_ESTOP_BITS, SAFETY_PROTECTIVE_BIT, URRobot
+from admitgym.hardware.robot import (
+    ROBOT_MODE_RUNNING,
+    RUNTIME_PLAYING,
+    SAFETY_BIT_NAMES,
+    SAFETY_ESTOP_BITS,
+    SAFETY_NORMAL_BIT,
+    SAFETY_PROTECTIVE_BIT,
+    SAFETY_REDUCED_BIT,
+    SAFETY_STOP_BITS,
+    URRobot,
+)
+from admitgym.profile import UR3E_SPEED_LIMITS, UR3E_TORQUE_LIMITS
 
 PERIOD_S = 0.002
-STALE_CYCLES = 50  # 100 ms without a new robot timestamp: the state stream has stalled
+STALL_S = 0.010  # default: stale samples for 10 ms are a stalled stream
 OVERRUN_WINDOW = 500  # cycles (1 s) over which overruns are counted against the profile's bound
+ZERO_SAMPLES = 50  # cycles (100 ms) averaged for the force-estimate bias at start
+STILL_QD = 0.02  # rad/s: the largest |qd| during zeroing that counts as still
+STILL_DQ = 0.002  # rad: the largest spread of q during zeroing that counts as still
+PD_TOLERANCE = 0.01  # rad: the largest distance between a --pd file's first sample and the measured start
+JUMP_FACTOR = 1.5  # a q step larger than 1.5 x the joint speed limit x the robot time step (+1 mrad) is a jump
+CURRENT_FACTOR = 2.0  # |k_t c| above twice the joint torque limit is not a real current
+SCALING_MIN = 0.999  # speed scaling below this: the controller would not get the velocity it commands
 
 #: What ends a run, with its exit status.
 FAULTS = {
@@ -41,9 +73,45 @@ FAULTS = {
     "joint_limit": 8,
     "speedj_refused": 9,
     "controller": 10,
+    "internal_error": 11,
+    "safety_stop": 12,
+    "robot_mode": 13,
+    "speed_scaling": 14,
+    "tracking_error": 15,
+    "excursion": 16,
+    "implausible_reading": 17,
+    "force_bound": 18,
+    "client_crashed": 19,
+    "refused": 2,
+    "sighup": 129,
     "sigint": 130,
+    "sigquit": 131,
     "sigterm": 143,
 }
+SIGNALS = {signal.SIGINT: "sigint", signal.SIGTERM: "sigterm", signal.SIGHUP: "sighup", signal.SIGQUIT: "sigquit"}
+
+
+class Interrupts:
+    """Handlers for SIGINT, SIGTERM, SIGHUP and SIGQUIT that only record the first signal (never raise), so no
+    signal can cut the set-up, the loop or the stop short; ``install()`` / ``restore()``."""
+
+    def __init__(self) -> None:
+        self.name: str | None = None
+        self._old: dict = {}
+
+    def _handler(self, signum: int, frame: object) -> None:
+        if self.name is None:
+            self.name = SIGNALS.get(signum, "sigterm")
+
+    def install(self) -> Interrupts:
+        if threading.current_thread() is threading.main_thread() and not self._old:
+            self._old = {s: signal.signal(s, self._handler) for s in SIGNALS}
+        return self
+
+    def restore(self) -> None:
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        self._old = {}
 
 
 class HoldReference:
@@ -80,6 +148,17 @@ class FileReference:
     def start(self, q0: Sequence[float]) -> None:
         pass
 
+    def check_limits(self, joints: Sequence[int], limits: Sequence[tuple[float, float]]) -> None:
+        """ConfigError naming the row if a sample leaves the joint limits (rad) of its robot joint."""
+        for k, row in enumerate(self.rows):
+            for i, j in enumerate(joints):
+                lo, hi = limits[j]
+                if not lo <= row[i] <= hi:
+                    raise ConfigError(
+                        f"--pd: row {k + 1} (t = {self.t[k]:g} s) puts joint {j} at {row[i]:g} rad, outside its "
+                        f"joint limits [{lo:.4f}, {hi:.4f}]"
+                    )
+
     def __call__(self, t: float) -> list[float]:
         i = bisect.bisect_right(self.t, t)
         if i == 0:
@@ -99,17 +178,21 @@ class RunResult:
     message: str = ""
     cycles: int = 0
     overruns: int = 0
+    stale: int = 0  # cycles whose sample was stale (zero velocity commanded)
+    reduced_mode: int = 0  # cycles in reduced mode
     work_us: array = field(default_factory=lambda: array("d"))  # the runner's own work per cycle
     busy_us: array = field(default_factory=lambda: array("d"))  # work plus the ur_rtde calls, per cycle
-    # running sums of -k_t c + f_g (before the dead zone) per controlled joint, for its std (Welford)
+    # running sums of -k_t c + f_g - bias (before the dead zone) per controlled joint, for its std (Welford)
     torque_n: int = 0
     torque_mean: list[float] = field(default_factory=list)
     torque_m2: list[float] = field(default_factory=list)
+    force_bias: list[float] = field(default_factory=list)  # Nm per controlled joint, from the zeroing
     stop_s: float = 0.0
     stop_times: dict = field(default_factory=dict)
     stream_alive: bool = True
     fault_t: float = 0.0
     max_abs_v_cmd: float = 0.0
+    max_tracking_error: float = 0.0
 
     @property
     def exit_status(self) -> int:
@@ -122,22 +205,27 @@ class RunResult:
         return [math.sqrt(m2 / self.torque_n) for m2 in self.torque_m2]
 
     def summary(self, joints: Sequence[int]) -> str:
-        def pct(xs: list[float], p: float) -> float:
+        def pct(xs: Sequence[float], p: float) -> float:
             if not xs:
                 return float("nan")
             s = sorted(xs)
             return s[min(len(s) - 1, math.ceil(p / 100 * len(s)) - 1)]
 
+        def step(v: object) -> str:
+            if isinstance(v, tuple):
+                return f"{v[1]} {v[0] * 1e3:.0f} ms"
+            return f"{float(v) * 1e3:.0f} ms"
+
         stds = [f"j{j} {s:.3f}" for j, s in zip(joints, self.torque_std())]
+        bias = [f"j{j} {b:.3f}" for j, b in zip(joints, self.force_bias)]
+        how = "" if self.stream_alive else " (state stream dead: over fresh sockets, no ur_rtde call)"
         lines = [
             f"run: {self.reason}" + (f" ({self.message})" if self.message else ""),
-            f"cycles {self.cycles}, overruns {self.overruns}, max |v_cmd| {self.max_abs_v_cmd:.4f} rad/s",
-            "stop: "
-            + (
-                ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in self.stop_times.items())
-                if self.stream_alive
-                else "state stream dead: no blocking ur_rtde call, process exit closes the sockets"
-            ),
+            f"cycles {self.cycles}, overruns {self.overruns}, stale samples {self.stale}, reduced mode cycles "
+            f"{self.reduced_mode}, max |v_cmd| {self.max_abs_v_cmd:.4f} rad/s, max |q_k - q| "
+            f"{self.max_tracking_error:.4f} rad",
+            "stop" + how + ": " + (", ".join(f"{k} {step(v)}" for k, v in self.stop_times.items()) or "none"),
+            f"force bias removed (Nm): {', '.join(bias) or 'none'}",
             f"torque estimate std (Nm, before the dead zone): {', '.join(stds)}",
             f"runner work per cycle (us): p50 {pct(self.work_us, 50):.1f}, p99.9 {pct(self.work_us, 99.9):.1f}, "
             f"max {max(self.work_us, default=float('nan')):.1f} "
@@ -147,8 +235,29 @@ class RunResult:
         return "\n".join(lines)
 
 
+class _Stop(Exception):
+    """Raised inside the run once a fault is recorded: unwinds to the stop sequence."""
+
+
+@dataclass
+class _Sample:
+    q: list[float]
+    qd: list[float]
+    cur: list[float]
+    ts: float
+    bits: int
+    mode: int
+    runtime: int
+    scaling: float
+
+
 class Runner:
-    """Profile + controller + a robot at 500 Hz. ``robot`` needs URRobot's attributes (tests may fake it)."""
+    """Profile + controller + a robot at 500 Hz. ``robot`` needs URRobot's attributes (tests may fake it).
+
+    ``open_loop``: velocities (rad/s), one per cycle, sent on the single controlled joint instead of the
+    controller's (``admitgym identify``); every check, the watchdog, the handlers and the stop stay the same,
+    and ``record`` (if given) receives (robot time, command, target qd, actual qd) per cycle.
+    """
 
     def __init__(
         self,
@@ -158,12 +267,21 @@ class Runner:
         duration_s: float | None = None,
         log: CycleLog | None = None,
         max_overruns: int | None = None,
-        watchdog_hz: float = 20.0,
+        watchdog_hz: float = 100.0,
         joints: Sequence[int] | None = None,
         on_fault: Callable[[str, str], None] | None = None,
         max_cycles: int | None = None,
-        stall_s: float = STALE_CYCLES * PERIOD_S,
+        stall_s: float = STALL_S,
+        excursion: float | None = None,
+        zero_samples: int = ZERO_SAMPLES,
+        pd_tolerance: float = PD_TOLERANCE,
+        interrupts: Interrupts | None = None,
+        on_event: Callable[[str], None] | None = None,
+        open_loop: Sequence[float] | None = None,
+        record: Callable[[float, float, float, float], None] | None = None,
     ) -> None:
+        if not watchdog_hz > 0:
+            raise ConfigError(f"watchdog_hz: the watchdog must be enabled (> 0 Hz), got {watchdog_hz!r}")
         self.profile = profile
         self.robot = robot
         self.reference = reference
@@ -179,159 +297,377 @@ class Runner:
         self.v_max = [float(x) for x in arr["V"]]
         self.accel = float(profile.speedj_acceleration)
         self.limits = [tuple(map(float, lim)) for lim in profile.joint_limits]
-        self._signal: str | None = None
+        box = float(profile.excursion if excursion is None else excursion)
+        # the box shrunk by the braking distance V^2 / (2 A) at the profile's V and A, per controlled joint
+        self.margins = [float(v) ** 2 / (2 * float(a)) for v, a in zip(arr["V"], arr["A"])]
+        self.excursion = box
+        self.guard = [box - m for m in self.margins]
+        if min(self.guard) <= 0:
+            i = self.guard.index(min(self.guard))
+            raise ConfigError(
+                f"excursion: {box:g} rad is no larger than the braking margin V^2/(2A) = {self.margins[i]:.4f} rad "
+                f"of joint {self.joints[i]}"
+            )
+        self.tracking_bound = float(profile.tracking_error)
+        self.max_force_bias = float(profile.max_force_bias)
+        self.torque_limits = [UR3E_TORQUE_LIMITS[j] for j in self.joints]
+        self.kt = [float(k) for k in profile.torque_constants]
         self.on_fault = on_fault
+        self.on_event = on_event
         self.max_cycles = max_cycles
-        self.stale_cycles = max(2, round(stall_s / PERIOD_S))
+        self.stall_s = float(stall_s)
+        self.zero_samples = int(zero_samples)
+        self.pd_tolerance = float(pd_tolerance)
+        self.interrupts = interrupts
+        self.open_loop = list(open_loop) if open_loop is not None else None
+        self.record = record
+        self._res = RunResult()
+        self._alive = True
+        self._v6 = [0.0] * 6
 
-    def _on_signal(self, signum, frame) -> None:
-        self._signal = "sigint" if signum == signal.SIGINT else "sigterm"
-
+    # ------------------------------------------------------------------ the run and its way out
     def run(self) -> RunResult:
-        res = RunResult()
-        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-        stream_alive = True
-        # no garbage collector pauses inside the 2 ms loop: the loop makes no reference cycles
+        """Set up, loop, and always stop: whatever ends the run, the robot's stop runs and the log is closed."""
+        res = self._res = RunResult()
+        own = self.interrupts is None
+        intr = self.interrupts = (self.interrupts or Interrupts()).install()
         gc_was_enabled = gc.isenabled()
-        gc.collect()
-        gc.freeze()
-        gc.disable()
         try:
-            stream_alive = self._loop(res)
+            # no garbage collector pauses inside the 2 ms loop: the loop makes no reference cycles
+            gc.collect()
+            gc.freeze()
+            gc.disable()
+            self._run(res)
+        except _Stop:
+            pass
+        except BaseException as exc:
+            self._fault("internal_error", f"{type(exc).__name__}: {exc}".splitlines()[0])
         finally:
             if gc_was_enabled:
                 gc.enable()
             gc.unfreeze()
             t0 = time.monotonic()
-            res.stop_times = self.robot.stop(stream_alive=stream_alive)
+            try:
+                res.stop_times = self.robot.stop(stream_alive=self._alive)
+            except BaseException as exc:
+                res.stop_times = {"stop": (time.monotonic() - t0, f"{type(exc).__name__}: {exc}")}
             res.stop_s = time.monotonic() - t0
-            res.stream_alive = stream_alive
-            self.log.close()
-            for s, h in old.items():
-                signal.signal(s, h)
+            res.stream_alive = self._alive
+            try:
+                self.log.close()
+            except BaseException as exc:
+                self._fault("internal_error", f"closing the log failed: {exc}")
+            if own:
+                intr.restore()
         return res
 
-    def _fault(self, res: RunResult, reason: str, message: str) -> None:
+    def _fault(self, reason: str, message: str, alive: bool | None = None) -> None:
+        """Record the first fault (later ones are ignored) and say it at once, before the (slow) stop."""
+        if alive is not None:
+            self._alive = self._alive and alive
+        res = self._res
+        if res.reason != "completed":
+            return
         res.reason, res.message = reason, message
         res.fault_t = time.monotonic()
         if self.on_fault is not None:
-            self.on_fault(reason, message)  # said at once, before the (possibly slow) stop sequence
+            try:
+                self.on_fault(reason, message)
+            except BaseException:
+                pass
 
-    def _loop(self, res: RunResult) -> bool:
-        """The cycles; returns whether the state stream is still alive (the stop may then block on it)."""
-        rb, joints, est, ctrl, log = self.robot, self.joints, self.estimator, self.controller, self.log
+    def _stop(self, reason: str, message: str, alive: bool | None = None) -> None:
+        self._fault(reason, message, alive)
+        raise _Stop
+
+    def _signalled(self) -> None:
+        name = self.interrupts.name if self.interrupts is not None else None
+        if name:
+            self._stop(name, f"stopped by {name.upper()}")
+
+    # ------------------------------------------------------------------ the named steps
+    def _read(self) -> _Sample:
+        rb = self.robot
+        try:
+            return _Sample(list(rb.actual_q()), list(rb.actual_qd()), list(rb.actual_current()),
+                           float(rb.timestamp()), int(rb.safety_bits()), int(rb.robot_mode()),
+                           int(rb.runtime_state()), float(rb.speed_scaling()))  # fmt: skip
+        except RuntimeError as exc:
+            self._stop("connection_lost", f"reading the robot state failed: {exc}", alive=False)
+            raise  # unreachable
+
+    def _check_state(self, s: _Sample) -> None:
+        """Safety bits, robot mode, program state, finite values, speed scaling: faults if any is wrong."""
+        bits = s.bits
+        if bits & SAFETY_ESTOP_BITS:
+            self._stop("emergency_stop", f"the robot reports an emergency stop ({_bits(bits)})")
+        if bits & SAFETY_PROTECTIVE_BIT:
+            self._stop("protective_stop", f"the robot reports a protective stop ({_bits(bits)})")
+        if bits & SAFETY_STOP_BITS or not bits & (SAFETY_NORMAL_BIT | SAFETY_REDUCED_BIT):
+            self._stop("safety_stop", f"the robot is not in normal or reduced mode ({_bits(bits)})")
+        if s.mode != ROBOT_MODE_RUNNING:
+            self._stop("robot_mode", f"robot mode {s.mode}, RUNNING ({ROBOT_MODE_RUNNING}) required")
+        if s.runtime != RUNTIME_PLAYING:
+            self._stop("robot_mode", f"program state {s.runtime} (4 = paused), PLAYING ({RUNTIME_PLAYING}) required")
+        if len(s.q) != 6 or len(s.cur) != 6 or not all(math.isfinite(x) for x in (*s.q, *s.cur, *s.qd, s.ts)):
+            self._stop("non_finite", f"non-finite reading: q={s.q}, current={s.cur}, t={s.ts}")
+        if not s.scaling >= SCALING_MIN:
+            self._stop("speed_scaling", f"speed scaling {s.scaling:.3f} < 1: the arm would not move as commanded "
+                                        "(set the speed slider to 100 %)")  # fmt: skip
+        if bits & SAFETY_REDUCED_BIT:
+            if self._res.reduced_mode == 0 and self.on_event is not None:
+                self.on_event(f"the robot is in reduced mode ({_bits(bits)}); running on, logged")
+            self._res.reduced_mode += 1
+
+    def _check_motion(self, s: _Sample, prev: _Sample | None) -> None:
+        """Jumps in q, implausible currents, joint limits and the excursion box (with its braking margin)."""
+        q = s.q
+        if prev is not None:
+            dt = s.ts - prev.ts
+            if dt <= 0:
+                self._stop("implausible_reading", f"the robot timestamp went back from {prev.ts} to {s.ts}")
+            for j in range(6):
+                bound = JUMP_FACTOR * UR3E_SPEED_LIMITS[j] * max(dt, PERIOD_S) + 1e-3
+                if abs(q[j] - prev.q[j]) > bound:
+                    self._stop("implausible_reading", f"joint {j} jumped {q[j] - prev.q[j]:+.4f} rad in "
+                                                      f"{dt * 1e3:.1f} ms (bound {bound:.4f} rad)")  # fmt: skip
+        for j in range(6):
+            tau = abs(self.kt[j] * s.cur[j])
+            if tau > CURRENT_FACTOR * UR3E_TORQUE_LIMITS[j]:
+                self._stop("implausible_reading", f"joint {j} current {s.cur[j]:.3f} A means {tau:.1f} Nm, beyond "
+                                                  f"{CURRENT_FACTOR:g} x its torque limit")  # fmt: skip
+            lo, hi = self.limits[j]
+            if not lo <= q[j] <= hi:
+                self._stop("joint_limit", f"joint {j} at {q[j]:.4f} rad is outside [{lo:.4f}, {hi:.4f}]")
+        for i, j in enumerate(self.joints):
+            d = q[j] - self.q0[j]
+            if abs(d) > self.guard[i]:
+                self._stop("excursion", f"joint {j} is {d:+.4f} rad from its start, beyond the box {self.excursion:g}"
+                                        f" rad less the braking margin {self.margins[i]:.4f} rad")  # fmt: skip
+        if self.joints != list(range(6)):
+            for j in range(6):
+                if j not in self.joints and abs(q[j] - self.q0[j]) > 0.05:
+                    self._stop("excursion", f"uncontrolled joint {j} moved {q[j] - self.q0[j]:+.4f} rad from its start")
+
+    def _estimate(self, s: _Sample) -> list[float]:
+        """f (Nm) per controlled joint: eq. (38) with the start bias removed before the dead zone."""
+        est = self.estimator
+        est(s.q, s.cur)
+        raw = est.raw
+        for i, b in enumerate(self.bias):
+            raw[i] -= b
+            if abs(raw[i]) > self.torque_limits[i]:
+                self._stop("force_bound", f"the force estimate on joint {self.joints[i]} is {raw[i]:.1f} Nm, beyond "
+                                          f"its torque limit {self.torque_limits[i]:g} Nm")  # fmt: skip
+        return [dead_zone(r, w) for r, w in zip(raw, est.F)]
+
+    def _step(self, s: _Sample, f: list[float], pd: list[float], k: int) -> tuple[list[float], list[float]]:
+        """One controller step; q_k checked against the tracking bound, the joint limits and the box."""
+        ctrl = self.controller
+        if self.open_loop is not None:
+            v = self.open_loop[k]
+            self._q_ol += v * PERIOD_S
+            qk, vk = [self._q_ol], [v]
+        else:
+            try:
+                qk = ctrl.step(f, pd).tolist()
+            except ValueError as exc:
+                self._stop("controller", f"controller step refused its input: {exc}")
+            vk = ctrl.velocity.tolist()
+        res = self._res
+        for i, j in enumerate(self.joints):
+            lo, hi = self.limits[j]
+            if not lo <= qk[i] <= hi:
+                self._stop("joint_limit", f"commanded joint {j} at {qk[i]:.4f} rad leaves [{lo:.4f}, {hi:.4f}]")
+            if abs(qk[i] - self.q0[j]) > self.guard[i]:
+                self._stop("excursion", f"commanded joint {j} at {qk[i] - self.q0[j]:+.4f} rad from its start "
+                                        f"leaves the box {self.excursion:g} rad less the braking margin")  # fmt: skip
+            err = abs(qk[i] - s.q[j])
+            if err > res.max_tracking_error:
+                res.max_tracking_error = err
+            if err > self.tracking_bound and self.open_loop is None:
+                self._stop("tracking_error", f"joint {j}: q_k - q = {qk[i] - s.q[j]:+.4f} rad, beyond the bound "
+                                             f"{self.tracking_bound:g} rad")  # fmt: skip
+        return qk, vk
+
+    def _command(self, v6: list[float]) -> None:
+        """speedJ; a refusal is told apart: safety stop, lost connection or a stopped program."""
+        rb = self.robot
+        try:
+            ok = rb.speed_j(v6, self.accel, PERIOD_S)
+        except RuntimeError as exc:
+            self._stop("connection_lost", f"speedJ failed: {exc}", alive=False)
+        if ok:
+            return
+        # the control stream may have seen a safety stop before the state stream: wait up to 20 ms to say which
+        bits = 0
+        for _ in range(10):
+            try:
+                bits = int(rb.safety_bits())
+            except RuntimeError:
+                break
+            if bits & (SAFETY_ESTOP_BITS | SAFETY_PROTECTIVE_BIT | SAFETY_STOP_BITS):
+                break
+            time.sleep(PERIOD_S)
+        if bits & SAFETY_ESTOP_BITS:
+            self._stop("emergency_stop", f"the robot reports an emergency stop ({_bits(bits)})")
+        if bits & SAFETY_PROTECTIVE_BIT:
+            self._stop("protective_stop", f"the robot reports a protective stop ({_bits(bits)})")
+        if bits & SAFETY_STOP_BITS:
+            self._stop("safety_stop", f"the robot reports a safety stop ({_bits(bits)})")
+        try:
+            alive = bool(rb.connected())
+        except RuntimeError:
+            alive = False
+        if not alive:  # a dropped connection also makes speedJ return False: say which it was
+            self._stop("connection_lost", "speedJ failed: the connection to the robot was lost", alive=False)
+        self._stop("speedj_refused", "the robot refused speedJ (control script not running)")
+
+    # ------------------------------------------------------------------ set-up and loop
+    def _run(self, res: RunResult) -> None:
+        rb, joints = self.robot, self.joints
+        n = len(joints)
+        self._signalled()  # a signal during the connection: straight to the stop
+        s0 = self._read()
+        self._check_state(s0)
+        self.q0 = list(s0.q)
+        for j in range(6):
+            lo, hi = self.limits[j]
+            if not lo <= s0.q[j] <= hi:
+                self._stop("joint_limit", f"joint {j} starts at {s0.q[j]:.4f} rad, outside [{lo:.4f}, {hi:.4f}]")
+        q0c = [s0.q[j] for j in joints]
+        self.reference.start(q0c)
+        self._check_reference(q0c)
+        if not rb.set_watchdog(self.watchdog_hz):
+            self._stop("speedj_refused", "the robot refused setWatchdog (is the control script running?)")
+        self.bias = [0.0] * n
+        prev = self._zero(s0)
+        if self.open_loop is not None:
+            self._q_ol = prev.q[joints[0]]
+        self.controller.reset([prev.q[j] for j in joints], self.reference(0.0))
+        self._loop(res, prev)
+
+    def _check_reference(self, q0c: list[float]) -> None:
+        ref = self.reference
+        rows = getattr(ref, "rows", None)
+        if rows is None:
+            return
+        for i, j in enumerate(self.joints):
+            d = rows[0][i] - q0c[i]
+            if abs(d) > self.pd_tolerance:
+                self._stop("refused", f"--pd: the first sample puts joint {j} {d:+.4f} rad from the measured start "
+                                      f"{q0c[i]:.4f} rad (tolerance {self.pd_tolerance:g} rad)")  # fmt: skip
+            for k, row in enumerate(rows):
+                if abs(row[i] - q0c[i]) > self.guard[i]:
+                    self._stop(
+                        "refused",
+                        f"--pd: row {k + 1} puts joint {j} {row[i] - q0c[i]:+.4f} rad from the start, "
+                        f"beyond the excursion box less the braking margin ({self.guard[i]:.4f} rad)",
+                    )
+                lo, hi = self.limits[j]
+                if not lo <= row[i] <= hi:
+                    self._stop("refused", f"--pd: row {k + 1} puts joint {j} at {row[i]:g} rad, outside [{lo}, {hi}]")
+
+    def _zero(self, s0: _Sample) -> _Sample:
+        """Command zero for ``zero_samples`` cycles with every check; the mean raw estimate is the bias."""
+        n = len(self.joints)
+        sums = [0.0] * n
+        count = 0
+        prev = s0
+        lo, hi = list(s0.q), list(s0.q)
+        zero = [0.0] * 6
+        k = 0
+        while count < self.zero_samples:
+            t_cycle = self.robot.init_period()
+            self._signalled()
+            s = self._read()
+            self._check_state(s)
+            fresh = s.ts != prev.ts
+            if fresh:
+                self._check_motion(s, prev)
+                self.estimator(s.q, s.cur)
+                for i, r in enumerate(self.estimator.raw):
+                    sums[i] += r
+                count += 1
+                for j in range(6):
+                    lo[j], hi[j] = min(lo[j], s.q[j]), max(hi[j], s.q[j])
+                moving = [j for j in range(6) if abs(s.qd[j]) > STILL_QD or hi[j] - lo[j] > STILL_DQ]
+                if moving:
+                    self._stop("refused", f"the arm is not still during the force zeroing (joint {moving[0]}: qd "
+                                          f"{s.qd[moving[0]]:+.4f} rad/s, spread {hi[moving[0]] - lo[moving[0]]:.4f} "
+                                          "rad)")  # fmt: skip
+                self._t_fresh = time.monotonic()
+                prev = s
+            elif k and time.monotonic() - self._t_fresh >= self.stall_s:
+                self._stop("connection_lost", f"no new robot state for {self.stall_s * 1e3:.0f} ms during the "
+                                              "force zeroing", alive=False)  # fmt: skip
+            if k == 0:
+                self._t_fresh = time.monotonic()
+            self._command(zero)
+            self.log.write([-1, 0.0, s.ts, *s.q, *s.cur, *([0.0] * 7 * n), 0.0, 0, int(not fresh), s.bits])
+            k += 1
+            self.robot.wait_period(t_cycle)
+        if count:
+            self.bias = [x / count for x in sums]
+        self._res.force_bias = list(self.bias)
+        for i, b in enumerate(self.bias):
+            if abs(b) > self.max_force_bias:
+                self._stop("force_bound", f"the force estimate at rest on joint {self.joints[i]} is {b:+.2f} Nm, "
+                                          f"beyond max_force_bias {self.max_force_bias:g} Nm (check the torque "
+                                          "constants and the payload)")  # fmt: skip
+        return prev
+
+    def _loop(self, res: RunResult, prev: _Sample) -> None:
+        rb, joints, log = self.robot, self.joints, self.log
         n = len(joints)
         perf = time.perf_counter
-        q = list(rb.actual_q())
-        if not all(math.isfinite(x) for x in q):
-            self._fault(res, "non_finite", f"non-finite joint angles at start: {q}")
-            return True
-        self.reference.start([q[j] for j in joints])
-        ctrl.reset([q[j] for j in joints], self.reference(0.0))
-        if self.watchdog_hz > 0 and not rb.set_watchdog(self.watchdog_hz):
-            self._fault(res, "speedj_refused", "the robot refused setWatchdog (is the control script running?)")
-            return True
-        v6 = [0.0] * 6
-        v_max, accel, limits = self.v_max, self.accel, self.limits
+        v6 = self._v6
+        v_max = self.v_max
         overruns: deque[int] = deque()
-        last_ts, stale = None, 0
         t_start = time.monotonic()
+        self._t_fresh = t_start
         prev_start = None
         k = 0
         res.torque_mean, res.torque_m2 = [0.0] * n, [0.0] * n
         t_mean, t_m2 = res.torque_mean, res.torque_m2
+        f = [0.0] * n
+        qk = [prev.q[j] for j in joints]
+        vk = [0.0] * n
+        pd = list(self.reference(0.0))
+        total = self.max_cycles if self.open_loop is None else len(self.open_loop)
         while True:
             t_cycle = rb.init_period()
             c0 = perf()
-            if self._signal:
-                self._fault(res, self._signal, f"stopped by {self._signal.upper()}")
-                return True
+            self._signalled()
             t = time.monotonic() - t_start
-            if (self.duration_s is not None and t >= self.duration_s) or k == self.max_cycles:
-                return True
-            try:
-                q = rb.actual_q()
-                cur = rb.actual_current()
-                ts = rb.timestamp()
-                bits = rb.safety_bits()
-            except RuntimeError as exc:
-                self._fault(res, "connection_lost", f"reading the robot state failed: {exc}")
-                return False
+            if (self.duration_s is not None and t >= self.duration_s) or k == total:
+                return
+            s = self._read()
             w0 = perf()
-            if bits & SAFETY_ESTOP_BITS:
-                self._fault(res, "emergency_stop", f"the robot reports an emergency stop (safety bits {bits:#x})")
-                return True
-            if bits & SAFETY_PROTECTIVE_BIT:
-                self._fault(res, "protective_stop", f"the robot reports a protective stop (safety bits {bits:#x})")
-                return True
-            if len(q) != 6 or len(cur) != 6 or not all(math.isfinite(x) for x in (*q, *cur, ts)):
-                self._fault(res, "non_finite", f"non-finite reading: q={list(q)}, current={list(cur)}, t={ts}")
-                return True
-            if ts == last_ts:
-                stale += 1
-                if stale >= self.stale_cycles:
-                    ms = stale * PERIOD_S * 1e3
-                    self._fault(res, "connection_lost", f"no new robot state for {ms:.0f} ms (stream stalled or lost)")
-                    return False
+            self._check_state(s)
+            stale = s.ts == prev.ts
+            if stale:
+                # the same state again: command zero at once, and fault if it lasts
+                res.stale += 1
+                for j in range(6):
+                    v6[j] = 0.0
+                if time.monotonic() - self._t_fresh >= self.stall_s:
+                    ms = (time.monotonic() - self._t_fresh) * 1e3
+                    self._stop("connection_lost", f"no new robot state for {ms:.0f} ms (stream stalled or lost)",
+                               alive=False)  # fmt: skip
             else:
-                last_ts, stale = ts, 0
-            for j in range(6):
-                lo, hi = limits[j]
-                if not lo <= q[j] <= hi:
-                    self._fault(res, "joint_limit", f"joint {j} at {q[j]:.4f} rad is outside [{lo:.4f}, {hi:.4f}]")
-                    return True
-            f = est(q, cur)
-            pd = self.reference(t)
-            try:
-                qk = ctrl.step(f, pd).tolist()
-            except ValueError as exc:
-                self._fault(res, "controller", f"controller step refused its input: {exc}")
-                return True
-            vk = ctrl.velocity.tolist()
-            for i in range(n):
-                j = joints[i]
-                lo, hi = limits[j]
-                if not lo <= qk[i] <= hi:
-                    self._fault(
-                        res, "joint_limit", f"commanded joint {j} at {qk[i]:.4f} rad leaves [{lo:.4f}, {hi:.4f}]"
-                    )
-                    return True
-                v = vk[i]
-                vm = v_max[i]
-                v6[j] = vm if v > vm else (-vm if v < -vm else v)
+                self._t_fresh = time.monotonic()
+                self._check_motion(s, prev)
+                f = self._estimate(s)
+                pd = self.reference(t)
+                qk, vk = self._step(s, f, pd, k)
+                for i in range(n):
+                    v, vm = vk[i], v_max[i]
+                    v6[joints[i]] = vm if v > vm else (-vm if v < -vm else v)
+                prev = s
             work_a = perf() - w0
-            try:
-                ok = rb.speed_j(v6, accel, PERIOD_S)
-            except RuntimeError as exc:
-                self._fault(res, "connection_lost", f"speedJ failed: {exc}")
-                return False
+            self._command(v6)
             w1 = perf()
-            if not ok:
-                # the control stream may have seen a safety stop before the state stream: wait up to 20 ms to
-                # say which (the arm is not being driven: the program no longer takes commands)
-                bits = 0
-                for _ in range(10):
-                    try:
-                        bits = rb.safety_bits()
-                    except RuntimeError:
-                        break
-                    if bits & (SAFETY_ESTOP_BITS | SAFETY_PROTECTIVE_BIT):
-                        break
-                    time.sleep(PERIOD_S)
-                if bits & SAFETY_ESTOP_BITS:
-                    self._fault(res, "emergency_stop", f"the robot reports an emergency stop (safety bits {bits:#x})")
-                elif bits & SAFETY_PROTECTIVE_BIT:
-                    self._fault(res, "protective_stop", f"the robot reports a protective stop (safety bits {bits:#x})")
-                else:
-                    try:
-                        alive = rb.connected()
-                    except RuntimeError:
-                        alive = False
-                    if not alive:  # a dropped connection also makes speedJ return False: say which it was
-                        self._fault(res, "connection_lost", "speedJ failed: the connection to the robot was lost")
-                        return False
-                    self._fault(res, "speedj_refused", "the robot refused speedJ (control script not running)")
-                return True
             # overrun: the cycle's work outlasted the period, or the loop was late to start it
             over = (w1 - c0) > PERIOD_S or (prev_start is not None and c0 - prev_start > 1.5 * PERIOD_S)
             prev_start = c0
@@ -343,26 +679,35 @@ class Runner:
                 if len(overruns) > self.max_overruns:
                     window = OVERRUN_WINDOW * PERIOD_S
                     msg = f"{len(overruns)} cycle overruns within {window:g} s (bound {self.max_overruns})"
-                    self._fault(res, "overruns", msg)
-                    return True
+                    self._stop("overruns", msg)
             amax = max(abs(x) for x in v6)
             if amax > res.max_abs_v_cmd:
                 res.max_abs_v_cmd = amax
-            res.torque_n += 1
-            inv = 1.0 / res.torque_n
-            for i, r in enumerate(est.raw):
-                d = r - t_mean[i]
-                t_mean[i] += d * inv
-                t_m2[i] += d * (r - t_mean[i])
-            a_k = ctrl.acceleration.tolist()
-            j_k = ctrl.jerk.tolist()
+            if not stale:
+                res.torque_n += 1
+                inv = 1.0 / res.torque_n
+                for i, r in enumerate(self.estimator.raw):
+                    d = r - t_mean[i]
+                    t_mean[i] += d * inv
+                    t_m2[i] += d * (r - t_mean[i])
+            if self.record is not None and not stale:
+                j0 = joints[0]
+                self.record(s.ts, v6[j0], float(rb.target_qd()[j0]), s.qd[j0])
+            ctrl = self.controller
+            a_k = ctrl.acceleration.tolist() if self.open_loop is None else [0.0] * n
+            j_k = ctrl.jerk.tolist() if self.open_loop is None else [0.0] * n
             work_us = (perf() - w1 + work_a) * 1e6
-            log.write([k, t, ts, *q, *cur, *f, *pd, *qk, *vk, *a_k, *j_k, *(v6[j] for j in joints), work_us,
-                       int(over)])  # fmt: skip
+            log.write([k, t, s.ts, *s.q, *s.cur, *f, *pd, *qk, *vk, *a_k, *j_k, *(v6[j] for j in joints), work_us,
+                       int(over), int(stale), s.bits])  # fmt: skip
             res.work_us.append(work_us)
             res.busy_us.append((perf() - c0) * 1e6)
             res.cycles = k = k + 1
             rb.wait_period(t_cycle)
+
+
+def _bits(bits: int) -> str:
+    names = [name for b, name in SAFETY_BIT_NAMES.items() if bits & (1 << b)]
+    return f"safety bits {bits:#x}: {', '.join(names) or 'none'}"
 
 
 def check_joints(profile, joints: Sequence[int] | None) -> list[int]:

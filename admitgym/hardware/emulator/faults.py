@@ -1,9 +1,13 @@
 """Faults the emulator injects: ``KIND@SECONDS``, seconds after the control script starts running.
 
-``protective_stop`` and ``emergency_stop`` set the safety status bits and brake the arm; ``drop`` closes every
-client connection; ``freeze`` stops answering and streaming while keeping the connections open (``freeze@0``:
-frozen from the start, a peer that accepts and never answers); ``latency`` delays the state stream by
-``fault.latency`` seconds (``--set fault.latency=0.02``, default 0.01).
+``protective_stop``, ``emergency_stop`` and ``safeguard_stop`` set the safety status bits and brake the arm
+(ur_rtde's speedJ still returns True in a safeguard stop); ``reduced`` switches to reduced mode (the arm keeps
+moving); ``speed_scaling`` scales every commanded velocity by ``fault.speed_scaling`` (default 0.5) and reports
+it; ``pause`` pauses the program (runtime state 4, the arm brakes). ``drop`` closes every client connection
+and leaves the program running with its last speedj until the watchdog fires; ``freeze`` stops the state
+stream and the control script's handshake, keeps the connections open and keeps executing the last speedj
+until the watchdog fires (``freeze@0``: frozen from the start, a peer that accepts and never answers);
+``latency`` delays the state stream by ``fault.latency`` seconds (``--set fault.latency=0.02``, default 0.01).
 """
 
 from __future__ import annotations
@@ -12,7 +16,8 @@ from dataclasses import dataclass
 
 from admitgym.errors import ConfigError
 
-KINDS = ("protective_stop", "emergency_stop", "drop", "freeze", "latency")
+KINDS = ("protective_stop", "emergency_stop", "safeguard_stop", "reduced", "speed_scaling", "pause", "drop", "freeze",
+         "latency")  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,12 @@ PERIOD_S = 0.002
 SUBSTEPS = 4
 H = PERIOD_S / SUBSTEPS
 PAPER_TORQUE_CONSTANTS = (18.0, 18.0, 9.5, 4.0, 4.0, 4.0)
+#: The emulated arm's torque constants, Nm/A: 3-6 % off the paper's (which profiles use), either way.
+EMULATED_TORQUE_CONSTANTS = (18.9, 17.1, 9.9, 4.2, 3.8, 4.2)
+#: A payload at the flange that the runner's gravity model does not know of (kg, centre of mass in m).
+EMULATED_PAYLOAD_KG, EMULATED_PAYLOAD_COM = 0.3, (0.0, 0.0, 0.03)
+#: Current sensor offsets, A.
+EMULATED_CURRENT_OFFSET = (0.02, -0.02, 0.02, 0.01, -0.01, 0.01)
 #: The q the emulator starts at unless ``robot.q0`` says otherwise (joint 0 as in Experiment II).
 DEFAULT_Q0 = (-2.67, -1.5708, 1.5708, -1.5708, -1.5708, 0.0)
 
@@ -34,7 +40,9 @@ KINEMATIC_DEFAULTS: dict[str, Any] = {
     "servo.bandwidth_hz": 25.0,  # PD servo on the target position (as the twin's); 0 means ideal tracking
     "servo.damping_ratio": 0.7,
     "robot.q0": list(DEFAULT_Q0),
-    "robot.torque_constants": list(PAPER_TORQUE_CONSTANTS),
+    "robot.torque_constants": list(EMULATED_TORQUE_CONSTANTS),
+    "robot.payload_kg": EMULATED_PAYLOAD_KG,
+    "current.offset": list(EMULATED_CURRENT_OFFSET),  # A, added to actual_current
     "current.noise": 0.0,  # A, std of the noise added to actual_current
     "seed": 0,
 }
@@ -63,6 +71,8 @@ class KinematicPhysics:
             self.bandwidth_hz = float(s["servo.bandwidth_hz"])
             self.kt = [float(k) for k in s["robot.torque_constants"]]
             self.noise = float(s["current.noise"])
+            self.offset = [float(x) for x in s["current.offset"]]
+            payload = float(s["robot.payload_kg"])
             q0 = [float(x) for x in s["robot.q0"]]
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"--set: bad value ({exc})") from exc
@@ -74,7 +84,9 @@ class KinematicPhysics:
         self.damping_ratio = float(s["servo.damping_ratio"])
         w = 2 * math.pi * self.bandwidth_hz
         self.kp, self.kv = w * w, 2 * self.damping_ratio * w
-        self.gravity = GravityModel()
+        if len(self.offset) != 6 or not 0 <= payload <= 3:
+            raise ConfigError("current.offset six values (A), robot.payload_kg in [0, 3]")
+        self.gravity = GravityModel(payload_kg=payload, payload_com=EMULATED_PAYLOAD_COM)
         self.rng = np.random.default_rng(int(s["seed"]))
         self.q0 = q0
         self.in_contact = False
@@ -92,7 +104,7 @@ class KinematicPhysics:
     def _update_current(self) -> None:
         self.motor_torque = self.gravity.torques(self.q)
         noise = self.rng.normal(0.0, self.noise, 6) if self.noise else [0.0] * 6
-        self.current = [t / k + n for t, k, n in zip(self.motor_torque, self.kt, noise)]
+        self.current = [t / k + o + n for t, k, o, n in zip(self.motor_torque, self.kt, self.offset, noise)]
 
     def tick(self, v_cmd: Sequence[float], accel: float) -> None:
         self.pipe.append((list(v_cmd), float(accel)))

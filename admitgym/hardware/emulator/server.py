@@ -31,9 +31,10 @@ VERSION = (5, 11, 0, 108249)
 POLYSCOPE = "URSoftware 5.11.0.108249 (Jun 14 2021)"
 SERIAL = "20205500000"
 
-RUNTIME_STOPPED, RUNTIME_PLAYING = 1, 2
-SAFETY_NORMAL, SAFETY_PROTECTIVE, SAFETY_ROBOT_ESTOP = 1, 3, 7
-BIT_NORMAL, BIT_PROTECTIVE, BIT_ROBOT_ESTOP, BIT_ESTOP = 1 << 0, 1 << 2, 1 << 6, 1 << 7
+RUNTIME_STOPPED, RUNTIME_PLAYING, RUNTIME_PAUSED = 1, 2, 4
+SAFETY_NORMAL, SAFETY_REDUCED, SAFETY_PROTECTIVE, SAFETY_SAFEGUARD, SAFETY_ROBOT_ESTOP = 1, 2, 3, 5, 7
+BIT_NORMAL, BIT_REDUCED, BIT_PROTECTIVE, BIT_SAFEGUARD = 1 << 0, 1 << 1, 1 << 2, 1 << 4
+BIT_ROBOT_ESTOP, BIT_ESTOP = 1 << 6, 1 << 7
 RT_COMMANDS = frozenset({6, 9, 10, 11, 24, 25, 26, 27, 38, 58, *range(66, 72)})
 CMD_SPEEDJ, CMD_SPEEDSTOP, CMD_STOPJ, CMD_SET_WATCHDOG, CMD_STOP_SCRIPT = 9, 15, 34, 35, 255
 COMMAND_NAMES = {
@@ -108,6 +109,7 @@ class Emulator:
         duration_s: float = 60.0,
         event_log: str | None = None,
         latency_s: float = 0.01,
+        speed_scaling: float = 0.5,
     ) -> None:
         self.host = check_loopback(host)
         self.physics = physics
@@ -115,6 +117,9 @@ class Emulator:
         self.duration_s = float(duration_s)
         self.log = EventLog(event_log)
         self.latency_cycles = max(1, round(latency_s / PERIOD_S))
+        self.fault_speed_scaling = float(speed_scaling)
+        self.speed_scaling = 1.0
+        self.frozen_inputs = 0
         self._stop = threading.Event()
         self._lock = threading.RLock()
         self.in_int = [0] * 48
@@ -216,30 +221,48 @@ class Emulator:
         self.log("rtde_disconnect", conn=conn.index)
 
     def _drain_inputs(self) -> None:
-        """Read and handle every message that has arrived on the streaming connections (main loop)."""
+        """Read and handle every message that has arrived on the streaming connections (main loop). Frozen, the
+        messages are read and logged but not applied: the control script sees none of them."""
         for c in self.conns:
             if not c.handoff or c.closed:
                 continue
+            closed = False
             try:
                 while True:
                     chunk = c.sock.recv(65536)
                     if not chunk:
-                        raise ConnectionError("closed")
+                        closed = True
+                        break
                     c.buf += chunk
             except (BlockingIOError, InterruptedError):
                 pass
             except (ConnectionError, OSError):
-                c.close()
-                self.log("rtde_disconnect", conn=c.index)
-                continue
+                closed = True
             buf = c.buf
             while len(buf) >= 3:
                 size, kind = P.HEADER.unpack_from(buf)
                 if size < 3 or len(buf) < size:
                     break
                 payload, buf = buf[3:size], buf[size:]
-                self._rtde_message(c, kind, payload)
+                if self.frozen:
+                    self._frozen_message(c, kind, payload)
+                else:
+                    self._rtde_message(c, kind, payload)
             c.buf = buf
+            if closed:  # what arrived before the close was handled above
+                c.close()
+                self.log("rtde_disconnect", conn=c.index)
+
+    def _frozen_message(self, conn: _RtdeConn, kind: int, payload: bytes) -> None:
+        if kind != P.DATA_PACKAGE or not payload or not 1 <= payload[0] <= len(conn.inputs):
+            return
+        names, _, st = conn.inputs[payload[0] - 1]
+        values = dict(zip(names, st.unpack(payload[1 : 1 + st.size])))
+        o = self.reg_offset
+        cmd = values.get(f"input_int_register_{o}")
+        qd = [values.get(f"input_double_register_{o + i}", 0.0) for i in range(6)] if cmd == CMD_SPEEDJ else None
+        self.frozen_inputs += 1
+        self.log("input_while_frozen", cmd=cmd, qd=qd)
 
     def _rtde_message(self, conn: _RtdeConn, kind: int, payload: bytes) -> None:
         if kind == P.REQUEST_PROTOCOL_VERSION:
@@ -347,7 +370,10 @@ class Emulator:
                 return "Robotmode: RUNNING"
             if c == "safetystatus" or c == "safetymode":
                 return (
-                    "Safetystatus: " + {1: "NORMAL", 3: "PROTECTIVE_STOP", 7: "ROBOT_EMERGENCY_STOP"}[self.safety_mode]
+                    "Safetystatus: "
+                    + {1: "NORMAL", 2: "REDUCED", 3: "PROTECTIVE_STOP", 5: "SAFEGUARD_STOP", 7: "ROBOT_EMERGENCY_STOP"}[
+                        self.safety_mode
+                    ]
                 )
             if c == "programstate":
                 return ("PLAYING" if self.runtime_state == RUNTIME_PLAYING else "STOPPED") + " rtde_control"
@@ -462,14 +488,26 @@ class Emulator:
                 self.safety_status_bits = BIT_ROBOT_ESTOP | BIT_ESTOP
                 self.safety_mode = SAFETY_ROBOT_ESTOP
                 self._end_program("emergency stop")
+            elif f.kind == "safeguard_stop":
+                self.safety_status_bits = BIT_NORMAL | BIT_SAFEGUARD
+                self.safety_mode = SAFETY_SAFEGUARD
+            elif f.kind == "reduced":
+                self.safety_status_bits = BIT_REDUCED
+                self.safety_mode = SAFETY_REDUCED
+            elif f.kind == "speed_scaling":
+                self.speed_scaling = self.fault_speed_scaling
+            elif f.kind == "pause":
+                if self.runtime_state == RUNTIME_PLAYING:
+                    self.runtime_state = RUNTIME_PAUSED
+                    self.log("program_paused")
             elif f.kind == "drop":
-                self._drop_all()
+                self._drop_all(end_program=False)
             elif f.kind == "freeze":
                 self.frozen = True
             elif f.kind == "latency":
                 self.latency = True
 
-    def _drop_all(self) -> None:
+    def _drop_all(self, end_program: bool = True) -> None:
         with self._lock:
             conns, self.conns = self.conns, []
             others, self.other_socks = self.other_socks, []
@@ -481,7 +519,8 @@ class Emulator:
             with contextlib.suppress(OSError):
                 s.shutdown(socket.SHUT_RDWR)
                 s.close()
-        self._end_program("connection dropped")
+        if end_program:
+            self._end_program("connection dropped")
 
     # ------------------------------------------------------------------ state stream
     def _value(self, name: str) -> Any:
@@ -513,7 +552,7 @@ class Emulator:
         if name == "joint_mode":
             return [253] * 6
         if name in ("speed_scaling", "target_speed_fraction"):
-            return 1.0
+            return self.speed_scaling
         if name == "joint_temperatures":
             return [30.0] * 6
         if name.startswith("output_int_register_"):
@@ -566,29 +605,30 @@ class Emulator:
                     self.log("duration_reached", duration_s=self.duration_s)
                     break
                 with self._lock:
-                    if not self.frozen:
-                        self._drain_inputs()
+                    self._drain_inputs()
                     self._apply_faults()
                     self.ticks_since_input += 1
-                    if self.watchdog_hz > 0 and self.runtime_state == RUNTIME_PLAYING:
+                    if self.watchdog_hz > 0 and self.runtime_state in (RUNTIME_PLAYING, RUNTIME_PAUSED):
                         # counted in controller cycles, so a stall of this process is not taken for silence
                         if self.ticks_since_input * PERIOD_S > 1.0 / self.watchdog_hz:
                             self.log("watchdog_expired", min_frequency=self.watchdog_hz)
                             self._end_program("watchdog")
                     if self.runtime_state == RUNTIME_PLAYING and not self.frozen:
                         self._script_cycle()
-                    stopped = self.safety_mode != SAFETY_NORMAL or self.runtime_state != RUNTIME_PLAYING
-                    if not self.frozen:
-                        if stopped:
-                            self.physics.brake(STOP_DECEL)
-                        else:
-                            self.physics.tick(self.v_cmd, self.accel)
-                        self.time_s += PERIOD_S
-                        contact = bool(getattr(self.physics, "in_contact", False))
-                        if contact != self.in_contact:
-                            self.in_contact = contact
-                            self.contacts += contact
-                            self.log("contact_start" if contact else "contact_end", q=list(self.physics.q))
+                    # frozen, the program keeps executing its last speedj (the watchdog ends it)
+                    stopped = (
+                        self.safety_mode not in (SAFETY_NORMAL, SAFETY_REDUCED) or self.runtime_state != RUNTIME_PLAYING
+                    )
+                    if stopped:
+                        self.physics.brake(STOP_DECEL)
+                    else:
+                        self.physics.tick([v * self.speed_scaling for v in self.v_cmd], self.accel)
+                    self.time_s += PERIOD_S
+                    contact = bool(getattr(self.physics, "in_contact", False))
+                    if contact != self.in_contact:
+                        self.in_contact = contact
+                        self.contacts += contact
+                        self.log("contact_start" if contact else "contact_end", q=list(self.physics.q))
                 if not self.frozen:
                     self._stream()
                 cycles += 1
@@ -613,6 +653,7 @@ class Emulator:
             "commands": {str(k): v for k, v in sorted(self.commands.items())},
             "final_q": list(self.physics.q),
             "contacts": self.contacts,
+            "inputs_while_frozen": self.frozen_inputs,
         }
 
     def stop(self) -> None:

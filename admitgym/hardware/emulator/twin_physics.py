@@ -1,8 +1,11 @@
 """The emulator's ``twin`` physics: speedJ commands drive the MuJoCo twin (imported only in this mode).
 
 actual_q and actual_qd come from MuJoCo, target_qd is the servo's v_r after the dead time and the A* ramp,
-actual_current is the motor torque over the torque constant (with the scenario's noise). ``--scenario
-contact`` puts the pole of Experiment II there; ``--set KEY=VALUE`` are the twin's dotted scenario keys.
+actual_current is the twin's motor torque over the emulated arm's own torque constants
+(:data:`~admitgym.hardware.emulator.physics.EMULATED_TORQUE_CONSTANTS`, not the paper's that profiles use)
+plus the current offsets, and the twin's gravity (MuJoCo's) is not the runner's DH model: the force estimate
+has a bias. ``--scenario contact`` puts the pole of Experiment II there; ``--set KEY=VALUE`` are the twin's
+dotted scenario keys.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from admitgym.errors import ConfigError
+from admitgym.hardware.emulator.physics import EMULATED_CURRENT_OFFSET, EMULATED_TORQUE_CONSTANTS
 
 
 class TwinPhysics:
@@ -40,7 +44,8 @@ class TwinPhysics:
         self.qd = t.qd.tolist()
         self.target_q = t.target_q.tolist()
         self.target_qd = t.target_qd.tolist()
-        self.current = t.current.tolist()
+        self.current = [tau / k + o for tau, k, o in zip(t.motor_torque.tolist(), EMULATED_TORQUE_CONSTANTS,
+                                                          EMULATED_CURRENT_OFFSET)]  # fmt: skip
         self.motor_torque = t.motor_torque.tolist()
         self.in_contact = bool(t.in_contact)
 

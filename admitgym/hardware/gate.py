@@ -1,0 +1,67 @@
+"""The one gate before connecting: a profile and the run's options checked against the UR3e, refusals naming
+the field (or option) and the value.
+
+The profile's own checks (:func:`admitgym.profile.load`: strict YAML, required fields, T, the UR3e's speed,
+acceleration, jerk, torque-constant, dead-zone and joint-limit ranges) run first; this module adds what
+depends on the run: the joints actually driven (``--joints``), the watchdog against the stall timeout, the
+excursion box against its braking margin, and a ``--pd`` file against the joint limits.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from admitgym.errors import ConfigError, ProfileError
+from admitgym.profile import EXCURSION_RANGE, Profile, check_joints_limits
+
+#: --stall-timeout range, s: at least two cycles; ur_rtde itself gives up after 2.5 s.
+STALL_RANGE = (0.004, 2.0)
+#: --pd-tolerance range, rad.
+PD_TOLERANCE_RANGE = (0.0, 0.05)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """The run's safety options: watchdog (Hz), stall timeout (s), excursion box (rad, None: the profile's),
+    the largest distance of a --pd file's first sample from the measured start (rad)."""
+
+    watchdog_hz: float = 100.0
+    stall_s: float = 0.010
+    excursion: float | None = None
+    pd_tolerance: float = 0.01
+
+
+def check_run(profile: Profile, joints: Sequence[int], settings: RunSettings) -> None:
+    """ConfigError (or ProfileError) naming the option or field and the value; nothing has connected yet."""
+    s = settings
+    lo, hi = STALL_RANGE
+    if not (math.isfinite(s.stall_s) and lo <= s.stall_s <= hi):
+        raise ConfigError(f"--stall-timeout: {s.stall_s!r} s is outside [{lo:g}, {hi:g}] s")
+    if not (math.isfinite(s.watchdog_hz) and s.watchdog_hz > 0):
+        raise ConfigError(f"--watchdog-hz: {s.watchdog_hz!r}: the robot's watchdog must be enabled (> 0 Hz)")
+    if 1.0 / s.watchdog_hz > s.stall_s + 1e-12:
+        raise ConfigError(
+            f"--watchdog-hz: {s.watchdog_hz:g} Hz is a period of {1e3 / s.watchdog_hz:g} ms, longer than the stall "
+            f"timeout {s.stall_s * 1e3:g} ms (--stall-timeout): the robot must stop no later than the runner notices"
+        )
+    lo, hi = PD_TOLERANCE_RANGE
+    if not (math.isfinite(s.pd_tolerance) and lo < s.pd_tolerance <= hi):
+        raise ConfigError(f"--pd-tolerance: {s.pd_tolerance!r} rad is outside ({lo:g}, {hi:g}]")
+    box = profile.excursion if s.excursion is None else s.excursion
+    name = "safety.excursion" if s.excursion is None else "--excursion"
+    lo, hi = EXCURSION_RANGE
+    if not (math.isfinite(box) and lo < box <= hi):
+        raise ConfigError(f"{name}: {box!r} rad is outside ({lo:g}, {hi:g}]")
+    arr = profile.params.arrays(len(joints))
+    for i, j in enumerate(joints):
+        margin = float(arr["V"][i]) ** 2 / (2 * float(arr["A"][i]))
+        if box <= margin:
+            raise ConfigError(
+                f"{name}: {box:g} rad is no larger than joint {j}'s braking margin V^2/(2A) = {margin:.4f} rad"
+            )
+    try:
+        check_joints_limits(profile, list(joints))
+    except ProfileError as exc:
+        raise ProfileError(f"--joints {list(joints)}: {exc}") from None

@@ -1,0 +1,130 @@
+"""The ur_rtde client in a child process, so that nothing it does can take the stop path with it.
+
+After a dropped link, ur_rtde 1.6.5 reconnects from its own receive thread ("Robot is disconnected,
+reconnecting..."), replacing the objects that the caller's thread is using; a call made meanwhile can crash
+the process (SIGSEGV), and a process killed by a signal runs no stop and flushes no log. :func:`supervise`
+forks before ur_rtde is imported: the child connects, runs and stops the arm; the parent holds no socket and
+calls no ur_rtde. It forwards SIGINT, SIGTERM, SIGHUP and SIGQUIT to the child and waits. The child reports
+each fault and each stop step on a pipe before it acts. If the child dies by a signal or without reporting
+its end, the parent stops the arm itself over fresh sockets (speedStop through a new RTDE connection, the
+dashboard's ``stop``), mends the log's last line and exits with the fault's status, or ``client_crashed``.
+The parent never dies by a signal of the child.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from collections.abc import Callable
+
+from admitgym.hardware.robot import independent_stop
+from admitgym.hardware.runner import FAULTS, SIGNALS
+
+
+class Reporter:
+    """The child's side of the pipe: one short line per event, written with a single ``os.write``."""
+
+    def __init__(self, fd: int) -> None:
+        self.fd = fd
+
+    def __call__(self, line: str) -> None:
+        try:
+            os.write(self.fd, (line.replace("\n", " ")[:400] + "\n").encode())
+        except OSError:
+            pass
+
+
+def mend_log(path: str | None) -> None:
+    """Cut a partly written last row off a CSV log (a row is only ever whole or absent)."""
+    if not path:
+        return
+    try:
+        with open(path, "rb+") as fh:
+            data = fh.read()
+            if data and not data.endswith(b"\n"):
+                fh.truncate(data.rfind(b"\n") + 1)
+    except OSError:
+        pass
+
+
+def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None = None) -> int:
+    """Run ``child(reporter)`` in a forked process and return its exit status; see the module docstring."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: its own status, always through os._exit (no ur_rtde destructors)
+        os.close(r)
+        status = FAULTS["internal_error"]
+        rep = Reporter(w)
+        try:
+            status = int(child(rep))
+        except BaseException as exc:
+            print(f"admitgym run: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        finally:
+            rep(f"exit {status}")
+            try:
+                sys.stdout.flush()
+                sys.stderr.flush()
+            finally:
+                os._exit(status)
+    os.close(w)
+    forwarded: list[int] = []
+
+    def forward(signum: int, frame: object) -> None:
+        forwarded.append(signum)
+        try:
+            os.kill(pid, signum)
+        except ProcessLookupError:
+            pass
+
+    old = {s: signal.signal(s, forward) for s in SIGNALS}
+    try:
+        lines = _read_all(r)
+        wstatus = _wait(pid)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    reason = next((ln.split()[1] for ln in lines if ln.startswith("fault ")), None)
+    exited = next((int(ln.split()[1]) for ln in lines if ln.startswith("exit ")), None)
+    if os.WIFEXITED(wstatus) and exited is not None:
+        return os.WEXITSTATUS(wstatus)
+    how = (
+        f"died by {signal.Signals(os.WTERMSIG(wstatus)).name}"
+        if os.WIFSIGNALED(wstatus)
+        else f"exited with status {os.WEXITSTATUS(wstatus)} before finishing its stop"
+    )
+    attempted = [ln[5:] for ln in lines if ln.startswith("stop ")]
+    print(f"admitgym run: the ur_rtde client process {how} (stop steps tried: {', '.join(attempted) or 'none'}); "
+          "stopping the arm from the supervisor", file=sys.stderr, flush=True)  # fmt: skip
+    steps = independent_stop(host)
+    print("supervisor stop: " + ", ".join(f"{k} {v[1]} {v[0] * 1e3:.0f} ms" for k, v in steps.items()), flush=True)
+    mend_log(log_path)
+    if reason is None and forwarded:
+        reason = SIGNALS.get(forwarded[0])
+    return FAULTS.get(reason or "client_crashed", FAULTS["client_crashed"])
+
+
+def _read_all(fd: int) -> list[str]:
+    buf = b""
+    with os.fdopen(fd, "rb", buffering=0) as fh:
+        while True:
+            try:
+                chunk = fh.read(4096)
+            except InterruptedError:  # pragma: no cover - PEP 475 retries
+                continue
+            if not chunk:
+                break
+            buf += chunk
+    return buf.decode(errors="replace").splitlines()
+
+
+def _wait(pid: int) -> int:
+    while True:
+        try:
+            return os.waitpid(pid, 0)[1]
+        except ChildProcessError:  # pragma: no cover
+            return 0
+        except InterruptedError:  # pragma: no cover
+            continue
