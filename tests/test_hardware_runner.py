@@ -1,4 +1,5 @@
-"""The 500 Hz runner against a scripted fake robot: clipping to V, every fault, signals, the log."""
+"""The 500 Hz runner against a scripted fake robot: clipping to V, every fault and check, signals, exceptions
+anywhere, the force zeroing, the log."""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from admitgym.control import LimiterParams
 from admitgym.errors import ConfigError
 from admitgym.hardware.gravity import gravity_torques
 from admitgym.hardware.log import CycleLog, header
-from admitgym.hardware.runner import FAULTS, FileReference, HoldReference, Runner, check_joints
+from admitgym.hardware.runner import FAULTS, ZERO_SAMPLES, FileReference, HoldReference, Runner, check_joints
 
 KT = np.array([18.0, 18.0, 9.5, 4.0, 4.0, 4.0])
 Q0 = [-2.67, -1.6, 1.6, -1.57, -1.57, 0.0]
@@ -45,6 +46,11 @@ class FakeRobot:
         self.watchdog = None
         self.speedj_ok = True
         self.link_up = True
+        self.qd = [0.0] * 6
+        self.follow = True
+        self.mode = 7
+        self.runtime = 2
+        self.scaling = 1.0
 
     def connected(self):
         return self.link_up
@@ -58,6 +64,21 @@ class FakeRobot:
     def actual_current(self):
         return self.current
 
+    def actual_qd(self):
+        return self.qd
+
+    def robot_mode(self):
+        return self.mode
+
+    def runtime_state(self):
+        return self.runtime
+
+    def speed_scaling(self):
+        return self.scaling
+
+    def target_qd(self):
+        return self.qd
+
     def timestamp(self):
         return self.ts
 
@@ -66,6 +87,8 @@ class FakeRobot:
 
     def speed_j(self, v, a, t):
         self.sent.append(list(v))
+        if self.follow:  # an ideal servo: the arm moves as commanded
+            self.q = [q + x * 0.002 for q, x in zip(self.q, v)]
         return self.speedj_ok
 
     def init_period(self):
@@ -87,6 +110,7 @@ class FakeRobot:
 def run(prof, robot, **kw):
     kw.setdefault("max_cycles", 100)
     kw.setdefault("max_overruns", 1000)  # this shared 2-core VM stalls now and then; tested on its own below
+    kw.setdefault("zero_samples", 5)
     return Runner(prof, robot, kw.pop("reference", HoldReference()), **kw).run()
 
 
@@ -95,10 +119,11 @@ def test_completes_and_stops(prof, tmp_path):
     log = CycleLog(str(tmp_path / "log.csv"), [0])
     res = run(prof, rb, log=log)
     assert res.reason == "completed" and res.exit_status == 0
-    assert res.cycles == 100 and len(rb.sent) == res.cycles
-    assert rb.stopped_with is True and rb.watchdog == 20.0
+    assert res.cycles == 100
+    assert rb.stopped_with is True and rb.watchdog == 100.0
     rows = (tmp_path / "log.csv").read_text().splitlines()
-    assert rows[0].split(",") == header([0]) and len(rows) == res.cycles + 1
+    assert rows[0].split(",") == header([0]) and len(rows) == res.cycles + 5 + 1  # + the zeroing rows
+    assert len(rb.sent) == res.cycles + 5 and all(v == [0.0] * 6 for v in rb.sent[:5])
     assert all(v == 0.0 for v in rb.sent[-1])  # no force, hold: at rest
     assert "torque estimate std" in res.summary([0]) and "p99.9" in res.summary([0])
 
@@ -111,7 +136,7 @@ def test_commanded_speed_never_exceeds_v(prof):
         r.current = ((gravity_torques(r.q) - np.array([10.0, 0, 0, 0, 0, 0])) / KT).tolist()
 
     rb = FakeRobot(push)
-    res = run(lin, rb, max_cycles=100)
+    res = run(lin, rb, max_cycles=40, zero_samples=0)
     v_max = float(prof.params.arrays(1)["V"][0])
     sent = np.array(rb.sent)
     assert res.reason == "completed"
@@ -124,7 +149,7 @@ def test_push_moves_the_joint_the_right_way(prof):
         r.current = ((gravity_torques(r.q) - np.array([10.0, 0, 0, 0, 0, 0])) / KT).tolist()
 
     rb = FakeRobot(push)
-    run(prof, rb, max_cycles=50)
+    run(prof, rb, max_cycles=50, zero_samples=0)
     assert rb.sent[-1][0] > 0  # f > 0 (a push in +q) moves the joint in +q
 
 
@@ -135,18 +160,29 @@ def test_push_moves_the_joint_the_right_way(prof):
         ("inf current", lambda k, r: r.current.__setitem__(0, math.inf) if k == 20 else None, "non_finite", True),
         ("protective", lambda k, r: setattr(r, "bits", 1 << 2) if k == 20 else None, "protective_stop", True),
         ("estop", lambda k, r: setattr(r, "bits", 1 << 7) if k == 20 else None, "emergency_stop", True),
-        ("limit", lambda k, r: r.q.__setitem__(1, 6.5) if k == 20 else None, "joint_limit", True),
+        ("limit", lambda k, r: r.q.__setitem__(1, 6.27) if k == 20 else None, "implausible_reading", True),
         ("stalled", lambda k, r: setattr(r, "ts", 1.0) if k >= 20 else None, "connection_lost", False),
+        ("safeguard", lambda k, r: setattr(r, "bits", 1 | 1 << 4) if k == 20 else None, "safety_stop", True),
+        ("violation", lambda k, r: setattr(r, "bits", 1 | 1 << 8) if k == 20 else None, "safety_stop", True),
+        ("system estop", lambda k, r: setattr(r, "bits", 1 << 5) if k == 20 else None, "emergency_stop", True),
+        ("no mode bit", lambda k, r: setattr(r, "bits", 0) if k == 20 else None, "safety_stop", True),
+        ("robot mode", lambda k, r: setattr(r, "mode", 5) if k == 20 else None, "robot_mode", True),
+        ("paused", lambda k, r: setattr(r, "runtime", 4) if k == 20 else None, "robot_mode", True),
+        ("scaling", lambda k, r: setattr(r, "scaling", 0.5) if k == 20 else None, "speed_scaling", True),
+        ("jump", lambda k, r: r.q.__setitem__(0, r.q[0] + 0.05) if k == 20 else None, "implausible_reading", True),
+        ("current", lambda k, r: r.current.__setitem__(0, 10.0) if k == 20 else None, "implausible_reading", True),
+        ("backwards", lambda k, r: setattr(r, "ts", r.ts - 0.01) if k == 20 else None, "implausible_reading", True),
     ],
 )
 def test_faults_stop_the_arm(prof, name, script, reason, alive):
-    rb = FakeRobot(script)
+    rb = FakeRobot(script, period_s=0.001)
     messages = []
     res = run(prof, rb, max_cycles=1000, on_fault=lambda r, m: messages.append((r, m)))
     assert res.reason == reason and res.exit_status == FAULTS[reason] != 0
     assert messages == [(reason, res.message)] and "\n" not in res.message
     assert rb.stopped_with is alive
     assert res.cycles < 100  # it stopped, not the duration
+    assert not any(rb.sent[-1])  # nothing moving was sent after the fault's cycle
 
 
 def test_lost_connection_raises_in_a_getter(prof):
@@ -161,7 +197,7 @@ def test_lost_connection_raises_in_a_getter(prof):
 def test_refused_speedj(prof):
     rb = FakeRobot()
     rb.speedj_ok = False
-    res = run(prof, rb)
+    res = run(prof, rb, zero_samples=0)
     assert res.reason == "speedj_refused" and res.cycles == 0
 
 
@@ -169,7 +205,7 @@ def test_speedj_failing_on_a_dropped_link_is_a_lost_connection(prof):
     rb = FakeRobot()
     rb.speedj_ok = False
     rb.link_up = False
-    res = run(prof, rb)
+    res = run(prof, rb, zero_samples=0)
     assert res.reason == "connection_lost" and res.exit_status == 6 and rb.stopped_with is False
 
 
@@ -177,7 +213,7 @@ def test_refused_speedj_during_a_safety_stop_names_the_stop(prof):
     rb = FakeRobot()
     rb.speedj_ok = False
     rb.speed_j = lambda v, a, t: setattr(rb, "bits", 1 << 7)  # the control stream saw the e-stop first
-    res = run(prof, rb)
+    res = run(prof, rb, zero_samples=0)
     assert res.reason == "emergency_stop" and res.exit_status == 5
 
 
@@ -194,7 +230,7 @@ def test_sigint_stops_cleanly(prof, tmp_path):
             os.kill(os.getpid(), signal.SIGINT)
 
     rb = FakeRobot(interrupt)
-    res = run(prof, rb, max_cycles=1000, log=CycleLog(str(tmp_path / "l.csv"), [0]))
+    res = run(prof, rb, max_cycles=1000, log=CycleLog(str(tmp_path / "l.csv"), [0]), zero_samples=0)
     assert res.reason == "sigint" and res.exit_status == 130 and rb.stopped_with is True
     assert 25 <= res.cycles <= 32
     assert len((tmp_path / "l.csv").read_text().splitlines()) == res.cycles + 1
@@ -205,7 +241,7 @@ def test_log_is_flushed_every_cycle(prof, tmp_path):
     path = tmp_path / "l.csv"
     seen = []
     rb = FakeRobot(lambda k, r: seen.append(len(path.read_text().splitlines())) if k in (10, 50) else None)
-    run(prof, rb, max_cycles=75, log=CycleLog(str(path), [0]))
+    run(prof, rb, max_cycles=75, log=CycleLog(str(path), [0]), zero_samples=0)
     assert seen == [10, 50]  # header + every completed cycle, readable while the run goes on
 
 
@@ -232,3 +268,154 @@ def test_joints_must_match_the_profile(prof):
 def test_controller_params_are_the_profiles(prof):
     r = Runner(prof, FakeRobot(), HoldReference())
     assert isinstance(r.controller.params, LimiterParams) and r.controller.variant == prof.variant
+
+
+@pytest.mark.parametrize(("sig", "reason"), [(signal.SIGTERM, "sigterm"), (signal.SIGHUP, "sighup"),
+                                             (signal.SIGQUIT, "sigquit")])  # fmt: skip
+def test_every_signal_stops_cleanly(prof, sig, reason):
+    rb = FakeRobot(lambda k, r: os.kill(os.getpid(), sig) if k == 30 else None)
+    res = run(prof, rb, max_cycles=1000, zero_samples=0)
+    assert res.reason == reason and res.exit_status == FAULTS[reason] > 128 and rb.stopped_with is True
+
+
+@pytest.mark.parametrize("where", ["log", "estimate", "on_fault", "reference", "set_watchdog"])
+def test_an_exception_anywhere_stops_the_arm(prof, tmp_path, where):
+    rb = FakeRobot()
+    log = CycleLog(str(tmp_path / "l.csv"), [0])
+    ref = HoldReference()
+    kw = {}
+    if where == "log":
+        n = [0]
+
+        def write(row, _w=log.write):
+            n[0] += 1
+            if n[0] == 30:
+                raise OSError(28, "No space left on device")
+            _w(row)
+
+        log.write = write
+    elif where == "on_fault":
+        kw["on_fault"] = lambda r, m: 1 / 0
+        rb.script = lambda k, r: setattr(r, "bits", 1 << 2) if k == 20 else None
+    elif where == "reference":
+        ref.__call__ = None
+        ref = lambda t: (_ for _ in ()).throw(KeyError("pd"))  # noqa: E731
+        ref.start = lambda q0: None
+    elif where == "set_watchdog":
+        rb.set_watchdog = lambda hz: (_ for _ in ()).throw(MemoryError())
+    r = Runner(prof, rb, ref, log=log, max_cycles=100, max_overruns=1000, zero_samples=5, **kw)
+    if where == "estimate":
+        r.estimator.gravity.torques = lambda q: (_ for _ in ()).throw(ZeroDivisionError("boom"))
+    res = r.run()
+    assert rb.stopped_with is not None  # the stop ran
+    want = "protective_stop" if where == "on_fault" else "internal_error"
+    assert res.reason == want and res.exit_status != 0
+    assert log._fh.closed
+
+
+def test_signal_during_the_stop_does_not_cut_it_short(prof):
+    rb = FakeRobot()
+    calls = []
+
+    def stop(stream_alive=True):
+        os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C while stopping
+        calls.append("speedStop")
+        calls.append("stopScript")
+        return {}
+
+    rb.stop = stop
+    res = run(prof, rb, max_cycles=20, zero_samples=0)
+    assert calls == ["speedStop", "stopScript"] and res.reason == "completed"
+
+
+def test_signal_during_set_up_goes_straight_to_the_stop(prof):
+    from admitgym.hardware.runner import Interrupts
+
+    intr = Interrupts().install()
+    try:
+        os.kill(os.getpid(), signal.SIGHUP)  # arrives while "connecting"
+        rb = FakeRobot()
+        res = Runner(prof, rb, HoldReference(), interrupts=intr, max_cycles=100).run()
+    finally:
+        intr.restore()
+    assert res.reason == "sighup" and rb.sent == [] and rb.stopped_with is True
+
+
+def test_a_stale_sample_commands_zero_at_once_and_faults_after_the_stall(prof):
+    def script(k, r):
+        r.current = ((gravity_torques(r.q) - np.array([10.0, 0, 0, 0, 0, 0])) / KT).tolist()
+        if k >= 40:
+            r.ts -= 0.002  # the same timestamp again and again
+
+    rb = FakeRobot(script, period_s=0.002)
+    res = run(prof, rb, max_cycles=1000, stall_s=0.01, zero_samples=0)
+    assert res.reason == "connection_lost" and rb.stopped_with is False
+    moving = [i for i, v in enumerate(rb.sent) if v[0] != 0]
+    assert moving and max(moving) < 40  # every speedJ from the first stale sample on is zero
+    # the first read is the start state: cycle i reads k = i + 1, so the samples are stale from cycle 39 on; the
+    # faulting cycle sends nothing
+    assert 2 <= res.stale <= 6 and len(rb.sent) == 39 + res.stale - 1 and max(moving) == 38
+    assert int(res.message.split("for ")[1].split(" ms")[0]) >= 10
+
+
+def test_tracking_error_faults(prof):
+    def stuck(k, r):  # the arm does not follow: q stays while the controller moves on
+        r.current = ((gravity_torques(r.q) - np.array([40.0, 0, 0, 0, 0, 0])) / KT).tolist()
+
+    rb = FakeRobot(stuck)
+    rb.follow = False
+    res = run(dataclasses.replace(prof, tracking_error=0.001), rb, max_cycles=2000, zero_samples=0)
+    assert res.reason == "tracking_error" and "bound 0.001" in res.message
+
+
+def test_excursion_box_with_braking_margin(prof):
+    def follow(k, r):  # an ideal arm under a steady push
+        r.current = ((gravity_torques(r.q) - np.array([40.0, 0, 0, 0, 0, 0])) / KT).tolist()
+
+    rb = FakeRobot(follow)
+    res = run(prof, rb, max_cycles=5000, excursion=0.3, zero_samples=0)
+    margin = 1.5**2 / (2 * 5.0)
+    assert res.reason == "excursion"
+    assert abs(rb.q[0] - Q0[0]) <= 0.3 - margin + 1.5 * 0.002 + 1e-9  # stopped before the box less the margin
+    with pytest.raises(ConfigError, match="braking margin"):
+        Runner(prof, FakeRobot(), HoldReference(), excursion=0.2)
+
+
+def test_force_zeroing_removes_the_bias_and_bounds_it(prof):
+    bias = np.array([3.0, 0, 0, 0, 0, 0])  # an unmodelled 3 Nm on joint 0 at rest
+
+    def biased(k, r):
+        r.current = ((gravity_torques(r.q) - bias) / KT).tolist()
+
+    rb = FakeRobot(biased)
+    res = run(dataclasses.replace(prof, variant="linear"), rb, max_cycles=50, zero_samples=ZERO_SAMPLES)
+    assert res.force_bias == [pytest.approx(3.0)]
+    assert all(v == [0.0] * 6 for v in rb.sent)  # zeroed: no motion from the bias
+    bias[0] = 12.0
+    res = run(prof, FakeRobot(biased), max_cycles=50)
+    assert res.reason == "force_bound" and "max_force_bias" in res.message
+
+
+def test_zeroing_refuses_a_moving_arm(prof):
+    def moving(k, r):
+        r.qd = [0.1, 0, 0, 0, 0, 0]
+
+    res = run(prof, FakeRobot(moving), max_cycles=50)
+    assert res.reason == "refused" and "not still" in res.message
+
+
+def test_pd_far_from_the_start_is_refused(prof, tmp_path):
+    p = tmp_path / "pd.csv"
+    p.write_text(f"time,pd0\n0,{Q0[0] + 1.7}\n1,{Q0[0] + 1.7}\n")
+    rb = FakeRobot()
+    res = run(prof, rb, reference=FileReference(str(p), 1))
+    assert res.reason == "refused" and res.exit_status == 2 and "+1.7000 rad from the measured start" in res.message
+    assert rb.sent == []  # no speedJ at all
+    p.write_text(f"time,pd0\n0,{Q0[0]}\n1,{Q0[0] + 0.4}\n")  # leaves the box less the margin
+    res = run(prof, FakeRobot(), reference=FileReference(str(p), 1))
+    assert res.reason == "refused" and "excursion box" in res.message
+
+
+def test_watchdog_must_be_enabled(prof):
+    with pytest.raises(ConfigError, match="watchdog"):
+        Runner(prof, FakeRobot(), HoldReference(), watchdog_hz=0)
