@@ -1,8 +1,10 @@
-"""``admitgym run`` end to end: the real ur_rtde client against the emulator, each fault, each refusal."""
+"""``admitgym run`` end to end: the real ur_rtde client against the emulator, each fault, each way out (signals,
+a crashed client), each refusal of the gate, a stale stream."""
 
 from __future__ import annotations
 
 import csv
+import os
 import signal
 import socket
 import subprocess
@@ -60,17 +62,20 @@ def test_a_run_of_a_few_seconds(tmp_path, pd_file):
     assert "cycles" in out.stdout and "torque estimate std" in out.stdout and "p99.9" in out.stdout
 
 
-@pytest.mark.parametrize(
-    ("fault", "status", "message"),
-    [
-        ("protective_stop@0.6", 4, "protective stop"),
-        ("emergency_stop@0.6", 5, "emergency stop"),
-        ("drop@0.6", 6, "connection lost"),
-        ("freeze@0.6", 6, "connection lost"),
-    ],
-)
+FAULT_CASES = [
+    ("protective_stop@0.6", 4, "protective stop"),
+    ("emergency_stop@0.6", 5, "emergency stop"),
+    ("drop@0.6", 6, "connection lost"),
+    ("freeze@0.6", 6, "connection lost"),
+    ("safeguard_stop@0.6", 12, "safety stop"),
+    ("pause@0.6", 13, "robot mode"),
+    ("speed_scaling@0.6", 14, "speed scaling"),
+]
+
+
+@pytest.mark.parametrize(("fault", "status", "message"), FAULT_CASES)
 def test_each_fault_stops_the_arm(tmp_path, fault, status, message):
-    host = f"127.0.32.{1 + ['p', 'e', 'd', 'f'].index(fault[0])}"
+    host = f"127.0.32.{1 + [c[0] for c in FAULT_CASES].index(fault)}"
     log = tmp_path / "run.csv"
     with EmulatorProcess(host, faults=[fault], duration_s=30) as emu:
         out, took = admitgym_run(host, "--duration", "20", *LENIENT, log=log)
@@ -86,6 +91,88 @@ def test_each_fault_stops_the_arm(tmp_path, fault, status, message):
     assert stops and stops[0]["t"] - t_fault < 0.5
     table = rows(log)
     assert len(table) > 200  # everything up to the fault was logged
+    assert all(r["safety_bits"] not in (None, "") for r in table)  # every row complete
+    # speedStop was attempted (it may be refused in a safety stop, or time out on a frozen stream)
+    assert any(f"speedStop {how}" in out.stdout for how in ("ok", "sent", "False", "timeout")), out.stdout
+
+
+def test_reduced_mode_is_logged_and_the_run_goes_on(tmp_path):
+    host = "127.0.32.20"
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, faults=["reduced@0.5"], duration_s=30):
+        out, _ = admitgym_run(host, "--duration", "1.5", *LENIENT, log=log)
+    assert out.returncode == 0, out.stderr
+    assert "reduced mode" in out.stderr
+    assert any(int(r["safety_bits"]) & 2 for r in rows(log))
+
+
+def test_a_stale_stream_commands_zero_velocity(tmp_path):
+    host = "127.0.32.21"
+    log = tmp_path / "run.csv"
+    pd_file = tmp_path / "pd.csv"
+    pd_file.write_text("time,pd0\n0,-2.67\n0.05,-2.67\n1.0,-2.4\n")  # moving when the stream freezes
+    with EmulatorProcess(host, faults=["freeze@0.7"], duration_s=30) as emu:
+        out, _ = admitgym_run(host, "--duration", "10", "--pd", str(pd_file), "--stall-timeout", "0.05",
+                              "--watchdog-hz", "20", "--max-overruns", "200", log=log)  # fmt: skip
+    assert out.returncode == 6, out.stderr
+    frozen = [e["qd"] for e in emu.events("input_while_frozen") if e["cmd"] == 9]
+    table = rows(log)
+    assert max(abs(float(r["v_cmd0"])) for r in table) > 0.01  # the arm was moving when the stream froze
+    # the rows after the last fresh sample are stale ones, each of which sent a speedJ: the last packets the
+    # frozen controller received, and every one carries zero velocity
+    tail = len(table) - max(i for i, r in enumerate(table) if r["stale"] == "0") - 1
+    assert tail >= 3 and len(frozen) >= tail
+    assert all(not any(qd) for qd in frozen[-tail:])
+    assert all(float(r["v_cmd0"]) == 0 for r in table[-tail:])
+    names = [e["event"] for e in emu.events()]
+    assert "watchdog_expired" in names or "program_end" in names  # the program stopped
+
+
+@pytest.mark.parametrize(("sig", "status"), [(signal.SIGHUP, 129), (signal.SIGTERM, 143), (signal.SIGQUIT, 131)])
+def test_each_signal_stops_the_arm(tmp_path, sig, status):
+    host = f"127.0.37.{10 + int(sig)}"
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, duration_s=30) as emu:
+        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
+                *LENIENT]  # fmt: skip
+        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
+            time.sleep(0.05)
+        proc.send_signal(sig)  # to the supervisor only, as `kill` or a dropped SSH session's SIGHUP would
+        _, err = proc.communicate(timeout=15)
+    assert proc.returncode == status, err
+    assert f"stopped by {signal.Signals(sig).name}" in err
+    names = [e["event"] for e in emu.events()]
+    assert names.index("speedStop") < names.index("stopScript")
+    table = rows(log)
+    assert len(table) > 290 and all(r["safety_bits"] not in (None, "") for r in table)
+
+
+def _children(pid):
+    with open(f"/proc/{pid}/task/{pid}/children") as fh:
+        return [int(x) for x in fh.read().split()]
+
+
+def test_a_crashed_client_still_stops_the_arm(tmp_path):
+    host = "127.0.37.40"
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, duration_s=30) as emu:
+        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
+                *LENIENT]  # fmt: skip
+        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
+            time.sleep(0.05)
+        (child,) = _children(proc.pid)
+        os.kill(child, signal.SIGSEGV)  # what ur_rtde's reconnect race did
+        out, err = proc.communicate(timeout=15)
+    assert proc.returncode == 19, err  # the supervisor's own status, not death by a signal
+    assert "died by SIGSEGV" in err and "supervisor stop: speedStop sent" in out
+    names = [e["event"] for e in emu.events()]
+    assert "speedStop" in names and "program_end" in names
+    table = rows(log)
+    assert len(table) > 290 and all(r["safety_bits"] not in (None, "") for r in table)
 
 
 def test_latency_does_not_stop_a_run():
@@ -132,6 +219,81 @@ def test_a_bad_profile_is_refused_before_connecting(tmp_path):
         time.sleep(0.2)
         assert not emu.events("rtde_connect")
     assert out.returncode == 2 and "P" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def _profile_text(change=None):
+    text = open(PROFILE).read()
+    return change(text) if change else text
+
+
+REFUSALS = [
+    ("V", lambda t: t.replace("V: [1.5]", "V: [100.0]"), [], "limiter.V: 100.0 rad/s"),
+    ("A", lambda t: t.replace("A: [5.0]", "A: [50.0]").replace("P: [0.015]", "P: [0.2]"), [], "limiter.A: 50.0"),
+    ("J", lambda t: t.replace("J: [300.0]", "J: [30000.0]").replace("Js: [500.0]", "Js: [50000.0]"), [], "limiter.J"),
+    ("T", lambda t: t.replace("T: 0.002", "T: 0.008"), [], "T: must be the UR3e's RTDE cycle 0.002 s, got 0.008"),
+    ("kt", lambda t: t.replace("torque_constants: [18.0,", "torque_constants: [1000000.0,"), [],
+     "torque_constants: joint 0 value 1000000.0"),
+    ("limits", lambda t: t.replace("- [-6.283185307179586, 6.283185307179586]", "- [-100.0, 100.0]", 1), [],
+     "safety.joint_limits: joint 0 [-100.0, 100.0]"),
+    ("dead zone", lambda t: t.replace("dead_zone: [6.0]", "dead_zone: [60.0]"), [], "dead_zone: 60.0 Nm"),
+    ("missing dead zone", lambda t: t.replace("dead_zone: [6.0]\n", ""), [], "dead_zone: missing"),
+    ("missing kt", lambda t: t.replace("torque_constants: [18.0, 18.0, 9.5, 4.0, 4.0, 4.0]\n", ""), [],
+     "torque_constants: missing"),
+    ("kt length", lambda t: t.replace("[18.0, 18.0, 9.5, 4.0, 4.0, 4.0]", "[18.0]"), [],
+     "torque_constants: needs 6 values"),
+    ("duplicate", lambda t: t + "T: 0.002\n", [], "duplicate key 'T'"),
+    ("alias", lambda t: t.replace("provenance: {source: paper Table 1 and section 4.3 (Experiment II)}",
+                                  "provenance: {a: &x [1, 2], b: *x}"), [], "anchors are not allowed"),
+    ("size", lambda t: t + "# " + "x" * 70000 + "\n", [], "more than the limit"),
+    ("watchdog off", None, ["--watchdog-hz", "0"], "--watchdog-hz: 0.0"),
+    ("watchdog slow", None, ["--watchdog-hz", "20", "--stall-timeout", "0.01"],
+     "--watchdog-hz: 20 Hz is a period of 50 ms"),
+    ("excursion", None, ["--excursion", "0.2"], "--excursion: 0.2 rad is no larger than joint 0's braking margin"),
+    ("joints", None, ["--joints", "3"], None),  # allowed: the wrist's speed limit is larger
+    ("pd limits", None, ["--pd", "LIMITS"], "--pd: row 2 (t = 1 s) puts joint 0 at -7"),
+]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def refusal_emulator():
+    with EmulatorProcess("127.0.36.2", duration_s=300) as emu:
+        yield emu
+
+
+@pytest.mark.parametrize(("name", "change", "extra", "message"), REFUSALS, ids=[r[0] for r in REFUSALS])
+def test_the_gate_refuses_before_connecting(tmp_path, refusal_emulator, name, change, extra, message):
+    emu = refusal_emulator
+    path = tmp_path / "p.yaml"
+    path.write_text(_profile_text(change))
+    if "LIMITS" in extra:
+        pd = tmp_path / "pd.csv"
+        pd.write_text("time,pd0\n0,-2.67\n1,-7.0\n")
+        extra = [str(pd) if x == "LIMITS" else x for x in extra]
+    before = len(emu.events("rtde_connect"))
+    argv = [sys.executable, "-m", "admitgym", "run", "--profile", str(path), "--robot", emu.host,
+            "--duration", "0.3", *extra]  # fmt: skip
+    if message is None:  # not a refusal: --joints 3 runs
+        out = subprocess.run([*argv, *LENIENT], capture_output=True, text=True, timeout=30)
+        assert out.returncode == 0, out.stderr
+        return
+    out = subprocess.run(argv, capture_output=True, text=True, timeout=30)
+    time.sleep(0.1)
+    assert out.returncode == 2, out.stderr
+    assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert len(emu.events("rtde_connect")) == before  # it never connected: no speedJ sent
+
+
+def test_a_pd_file_far_from_the_start_is_refused_with_no_motion(tmp_path):
+    host = "127.0.36.3"
+    pd = tmp_path / "pd.csv"
+    pd.write_text("time,pd0\n0,-0.97\n1,-0.97\n")  # 1.7 rad from the emulator's start at -2.67
+    with EmulatorProcess(host, duration_s=30) as emu:
+        out, _ = admitgym_run(host, "--duration", "2", "--pd", str(pd), *LENIENT)
+    assert out.returncode == 2, out.stderr
+    assert "--pd: the first sample puts joint 0 +1.7000 rad from the measured start" in out.stderr
+    summary = next(e for e in emu.events() if e["event"] == "summary")
+    assert summary["speedj_count"] == 0 and summary["speedj_max_abs_qd"] == 0
+    assert "stopScript" in [e["event"] for e in emu.events()]
 
 
 def test_sigint_stops_cleanly(tmp_path):
