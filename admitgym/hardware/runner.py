@@ -494,6 +494,10 @@ class Runner:
         """speedJ; a refusal is told apart: safety stop, lost connection or a stopped program."""
         rb = self.robot
         try:
+            # after a drop ur_rtde reconnects from its own thread; a speedJ then can block in (or race) that
+            # reconnect, so a link already seen down is never commanded again
+            if not rb.connected():
+                self._stop("connection_lost", "the connection to the robot was lost", alive=False)
             ok = rb.speed_j(v6, self.accel, PERIOD_S)
         except RuntimeError as exc:
             self._stop("connection_lost", f"speedJ failed: {exc}", alive=False)

@@ -1,0 +1,51 @@
+"""Stress (slow): dropped and frozen links in a row. The runner never dies by a signal, always exits with its
+own status after speedStop was attempted, and its log is intact."""
+
+from __future__ import annotations
+
+import csv
+import os
+import subprocess
+import sys
+
+import pytest
+
+from admitgym.hardware.emulator.process import EmulatorProcess
+
+PROFILE = "configs/profiles/paper-table1.yaml"
+RUNS = int(os.environ.get("ADMITGYM_STRESS_RUNS", "50"))  # at least 50 for the issue; fewer to try it out
+
+
+def _one(host, fault, log):
+    with EmulatorProcess(host, faults=[fault], duration_s=30) as emu:
+        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--duration", "10",
+                "--max-overruns", "200", "--watchdog-hz", "20", "--stall-timeout", "0.05",
+                "--log", str(log)]  # fmt: skip
+        out = subprocess.run(argv, capture_output=True, text=True, timeout=60)
+    return out, emu.events()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["drop", "freeze"])
+def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
+    statuses = []
+    for i in range(RUNS):
+        log = tmp_path / f"run{i}.csv"
+        at = 0.4 + 0.013 * (i % 20)  # the fault lands at a different phase of the cycle each time
+        out, ev = _one(f"127.0.60.{1 + i}" if kind == "drop" else f"127.0.61.{1 + i}", f"{kind}@{at:.3f}", log)
+        statuses.append(out.returncode)
+        assert out.returncode >= 0, f"run {i}: died by signal {-out.returncode}\n{out.stderr[-2000:]}"
+        assert out.returncode == 6, f"run {i}: status {out.returncode}\n{out.stderr[-2000:]}"
+        assert "died by" not in out.stderr, f"run {i}: the client crashed\n{out.stderr[-2000:]}"
+        assert "speedStop" in out.stdout.split("stop (state stream dead")[1].splitlines()[0], out.stdout
+        with open(log) as fh:
+            text = fh.read()
+        assert text.endswith("\n")
+        table = list(csv.DictReader(text.splitlines()))
+        assert len(table) > 100 and all(len(r) == len(table[0]) and None not in r.values() for r in table)
+        names = [e["event"] for e in ev]
+        t_fault = next(e["t"] for e in ev if e["event"] == "fault")
+        after = [e["event"] for e in ev if e["t"] >= t_fault]
+        # the arm stopped: the fresh-socket speedStop reached the program, or the watchdog (or a stop) ended it
+        assert {"speedStop", "watchdog_expired", "program_end"} & set(after), names
+    assert statuses == [6] * RUNS
