@@ -1,7 +1,9 @@
-"""Reading the project's YAML files with errors a user can act on."""
+"""Reading the project's YAML files with errors a user can act on; writing result files atomically."""
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -24,3 +26,24 @@ def read_yaml(path: str | Path, what: str, error: type[Exception] = ConfigError)
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise error(f"{path}: the {what} is not valid YAML ({str(exc).splitlines()[0]})") from None
+
+
+def write_atomic(path: str | Path, text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary file in the same directory renamed over it, so that an
+    interrupted write leaves any earlier file intact."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    return path

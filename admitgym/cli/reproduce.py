@@ -22,9 +22,20 @@ the paper's cN and cP figures beside the twin's, with the cP/cN ratios of both.
   --json PATH|-     write {experiment: {controller: {signal: value}}} plus settings and the code version
   --plots DIR       write PNG plots like Figs. 8, 9 and 10
 
+Ensemble (the paper's claims over the twin's unknowns, admitgym.sim.ensemble):
+  --ensemble N            draw N plausible twins from the ranges of --ensemble-config (default
+                          configs/twin/ensemble.yaml) and report, per claim of the paper (cN bounces where cP
+                          holds; cP lower on every Table 2, 3 and 4 signal; cN's vibration grows with dead
+                          time; no bounce without dead time), the fraction of twins in which it holds with its
+                          95 % Clopper-Pearson interval. --set and --calibration fix values for every twin (a
+                          fixed key is not drawn). --json adds per-twin parameters and outcomes.
+  --seed S                seeds the draws and the twins' noise seeds (default 0): same S, same result
+  --workers W             twins in parallel processes (default 2)
+
 Examples:
   admitgym reproduce
   admitgym reproduce --experiment contact --set servo.dead_time=0 --json -
+  admitgym reproduce --ensemble 32 --json -
 """
 
 EXPERIMENTS = ("hand", "contact", "circle")
@@ -42,6 +53,16 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
         help="override a scenario value by its dotted key (repeatable)",
     )  # fmt: skip
+    parser.add_argument(
+        "--ensemble", type=int, metavar="N", help="the paper's claims over N twins drawn from the unknowns"
+    )
+    parser.add_argument(
+        "--ensemble-config", metavar="PATH", help="the unknowns' ranges (default configs/twin/ensemble.yaml)"
+    )
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the ensemble's draws (default 0)")
+    parser.add_argument(
+        "--workers", type=int, default=2, metavar="W", help="parallel processes for the ensemble (default 2)"
+    )
 
 
 _HEADER = f"{'paper cN':>10}{'paper cP':>10}{'cP/cN':>8}   {'twin cN':>10}{'twin cP':>10}{'cP/cN':>8}"
@@ -158,6 +179,8 @@ def run(args: argparse.Namespace) -> int:
     from admitgym.sim.scenario import load_scenario
 
     cal = calibration_overrides(getattr(args, "calibration", None))
+    if getattr(args, "ensemble", None) is not None:
+        return run_ensemble_cli(args, cal)
     args.overrides = [f"{k}={v}" for k, v in cal.items()] + list(args.overrides)  # --set wins over the file
     names = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
     scenarios = {n: load_scenario(n, args.overrides) for n in names}  # validates every --set first
@@ -192,4 +215,51 @@ def run(args: argparse.Namespace) -> int:
         else:
             Path(args.json).write_text(text + "\n")
             print(f"wrote {args.json}", file=sys.stderr)
+    return 0
+
+
+def _write_json(doc: dict[str, Any], dest: str) -> None:
+    text = json.dumps(doc, indent=2, default=float)
+    if dest == "-":
+        print(text)
+    else:
+        from admitgym.yamlfile import write_atomic
+
+        write_atomic(dest, text + "\n")
+        print(f"wrote {dest}", file=sys.stderr)
+
+
+def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> int:
+    """``--ensemble N``: the claims table (stdout, or stderr with ``--json -``) and the JSON document."""
+    from admitgym._version import code_version
+    from admitgym.errors import ConfigError
+    from admitgym.sim.ensemble import claims_table, run_ensemble
+    from admitgym.sim.scenario import load_scenario, parse_overrides
+    from admitgym.sim.unknowns import load_unknowns
+
+    if args.ensemble < 1:
+        raise ConfigError(f"--ensemble {args.ensemble}: needs at least 1 twin")
+    if args.experiment != "all" or args.plots:
+        raise ConfigError("--ensemble runs the experiments its claims need: drop --experiment and --plots")
+    if args.workers < 1:
+        raise ConfigError(f"--workers {args.workers}: needs at least 1")
+    unknowns = load_unknowns(args.ensemble_config)
+    fixed = dict(calibration)
+    parse_overrides(args.overrides)  # names a bad key first
+    for item in args.overrides:
+        k, _, v = item.partition("=")
+        fixed[k.strip()] = v  # --set wins over the calibration file
+    for name in EXPERIMENTS:
+        load_scenario(name, fixed)  # validates every value before the twins start
+    t0 = time.perf_counter()
+    result = run_ensemble(unknowns, args.ensemble, args.seed, fixed, args.workers)
+    elapsed = time.perf_counter() - t0
+    out = sys.stderr if args.json == "-" else sys.stdout
+    print(f"The paper's claims over {args.ensemble} twins drawn from {unknowns.path} "
+          f"({unknowns.sampling}, seed {args.seed}; {elapsed:.0f} s):", file=out)  # fmt: skip
+    print(claims_table(result["claims"]), file=out)
+    if args.json:
+        doc = {"kind": "twin-ensemble-result", **result, "elapsed_s": round(elapsed, 1),
+               "command": ["admitgym", *sys.argv[1:]], "code_version": code_version()}  # fmt: skip
+        _write_json(doc, args.json)
     return 0
