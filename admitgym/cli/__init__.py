@@ -18,7 +18,7 @@ from admitgym.errors import AdmitgymError
 
 _ORDER = (
     "quickstart", "describe", "reproduce", "train", "tune", "evaluate", "export",
-    "run", "emulate", "identify", "sweep", "report",
+    "run", "emulate", "identify", "calibrate", "sweep", "report",
 )  # fmt: skip
 
 

@@ -229,6 +229,14 @@ def _write_json(doc: dict[str, Any], dest: str) -> None:
         print(f"wrote {dest}", file=sys.stderr)
 
 
+def _ensemble_command(args: argparse.Namespace) -> str:
+    parts = ["admitgym reproduce", f"--ensemble {args.ensemble}", f"--seed {args.seed}", f"--workers {args.workers}"]
+    for flag, v in (("--ensemble-config", args.ensemble_config), ("--calibration", args.calibration)):
+        if v:
+            parts.append(f"{flag} {v}")
+    return " ".join(parts + [f"--set {o}" for o in args.overrides])
+
+
 def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> int:
     """``--ensemble N``: the claims table (stdout, or stderr with ``--json -``) and the JSON document."""
     from admitgym._version import code_version
@@ -260,6 +268,6 @@ def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> i
     print(claims_table(result["claims"]), file=out)
     if args.json:
         doc = {"kind": "twin-ensemble-result", **result, "elapsed_s": round(elapsed, 1),
-               "command": ["admitgym", *sys.argv[1:]], "code_version": code_version()}  # fmt: skip
+               "command": _ensemble_command(args), "code_version": code_version()}  # fmt: skip
         _write_json(doc, args.json)
     return 0
