@@ -41,3 +41,35 @@ def test_bad_set_key_exits_2_naming_the_key(capsys):
 def test_bad_set_value_exits_2_naming_the_key(capsys):
     assert main(["reproduce", "--set", "world.pole_stiffness=stiff"]) == 2
     assert "world.pole_stiffness" in capsys.readouterr().err
+
+
+def test_reproduce_ensemble_end_to_end(capsys, tmp_path):
+    out = tmp_path / "ens.json"
+    argv = ["reproduce", "--ensemble", "3", "--seed", "5", "--workers", "2", "--json", str(out),
+            "--set", "duration=1.0"]  # fmt: skip
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "95 % interval" in text and "(a) cN bounces where cP holds" in text
+    doc = json.loads(out.read_text())
+    assert doc["kind"] == "twin-ensemble-result" and doc["n"] == 3 and doc["seed"] == 5
+    assert "code_version" in doc and doc["unknowns"]["parameters"] and doc["fixed"] == {"duration": "1.0"}
+    for c in doc["claims"].values():
+        lo, hi = c["interval95"]
+        assert 0 <= lo <= c["fraction"] <= hi <= 1 and c["n"] == 3
+        assert c["holds"] == sum(t["outcomes"][next(k for k, v in doc["claims"].items() if v is c)]
+                                 for t in doc["twins"])  # fmt: skip
+    assert len(doc["twins"]) == 3 and all(t["dead_times"]["contact_zero"] == 0.0 for t in doc["twins"])
+    assert {len(t["parameters"]) for t in doc["twins"]} == {len(doc["unknowns"]["parameters"])}
+    # the same seed gives the same twins, in one process or two
+    again = tmp_path / "again.json"
+    assert main([*argv[:5], "--workers", "1", "--json", str(again), "--set", "duration=1.0"]) == 0
+    capsys.readouterr()
+    strip = lambda d: [{k: t[k] for k in ("parameters", "noise_seed", "outcomes", "stats")} for t in d["twins"]]  # noqa: E731
+    assert strip(json.loads(again.read_text())) == strip(doc)
+
+
+def test_reproduce_ensemble_refuses_what_it_cannot_do(capsys):
+    assert main(["reproduce", "--ensemble", "0"]) == 2
+    assert main(["reproduce", "--ensemble", "2", "--experiment", "hand"]) == 2
+    assert main(["reproduce", "--ensemble", "2", "--set", "servo.dead_tim=0"]) == 2
+    assert "servo.dead_tim" in capsys.readouterr().err

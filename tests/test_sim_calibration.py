@@ -81,3 +81,14 @@ def test_train_refuses_a_bad_calibration_before_running(tmp_path):
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert r.returncode == 2 and "kind" in r.stderr and not (tmp_path / "run").exists()
+
+
+def test_a_calibrate_file_gives_its_overrides_and_a_bad_key_is_named(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("kind: twin-calibration\nschema_version: 1\nservo: {dead_time: 0.0062}\n"
+                    "overrides: {world.pole_stiffness: 2.0e5, robot.frictionloss: [2, 0, 0, 0, 0, 0]}\n")  # fmt: skip
+    ov = calibration_overrides(path)
+    assert ov == {"servo.dead_time": 0.006, "world.pole_stiffness": 2.0e5, "robot.frictionloss": [2.0, 0, 0, 0, 0, 0]}
+    path.write_text("kind: twin-calibration\nschema_version: 1\nservo: {}\noverrides: {world.pole_stiff: 1}\n")
+    with pytest.raises(ConfigError, match=r"world\.pole_stiff"):
+        calibration_overrides(path)

@@ -53,10 +53,10 @@ def calibration_overrides(path: str | Path | None, physics_step: float = 0.0005)
         from admitgym.sim.scenario import make_scenario
 
         try:
-            make_scenario().with_overrides(extra)
+            sc = make_scenario().with_overrides(extra)
         except ConfigError as exc:
             raise ConfigError(f"--calibration {path}: overrides: {exc}") from None
-        out.update(extra)
+        out.update({k: sc.get(k) for k in extra})  # as validated: numbers, lists of six
     if "servo.dead_time" in out:
         out["servo.dead_time"] = round(round(out["servo.dead_time"] / physics_step) * physics_step, 9)
     return out
