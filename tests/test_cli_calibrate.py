@@ -42,11 +42,12 @@ def test_calibrate_fixes_the_values_of_an_identify_file(tmp_path, capsys):
     assert main(["calibrate", "--calibration", str(ident), "--budget", "5", "--seeds", "0", "--workers", "1",
                  "--out", str(out), "--set", "duration=1.8"]) == 0  # fmt: skip
     doc = yaml.safe_load(out.read_text())
-    assert "servo.dead_time" not in doc["fit"]["parameters"] and "servo.bandwidth_hz" not in doc["fit"]["parameters"]
+    assert "servo.dead_time" not in doc["fit"]["parameters"] and "servo.pd_frequency_hz" not in doc["fit"]["parameters"]
     assert doc["fit"]["fixed"] == {"servo.dead_time": 0.007, "servo.bandwidth_hz": 21.5, "servo.accel_limit": 5.0}
     ov = calibration_overrides(out)
     assert ov["servo.dead_time"] == 0.007 and ov["servo.bandwidth_hz"] == 21.5
     assert doc["provenance"]["identify_calibration"] == str(ident)
+    assert "world.hand.mass" not in doc["fit"]["parameters"]  # calibrate: false, Fig. 6 and Table 3 do not see it
 
 
 def test_calibrate_refuses_bad_arguments(tmp_path, capsys):

@@ -82,6 +82,8 @@ def test_fixed_keys_are_not_drawn():
     u = load_unknowns().without(["servo.dead_time", "robot.frictionloss"])
     assert "servo.dead_time" not in u.labels and "robot.frictionloss[0]" not in u.labels
     assert "robot.armature*" in u.labels
+    assert "servo.pd_frequency_hz" not in load_unknowns().without(["servo.bandwidth_hz"]).labels  # its former name
+    assert all(p.calibrate for p in load_unknowns().fitted().parameters)
 
 
 @pytest.mark.parametrize(

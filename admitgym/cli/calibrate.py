@@ -64,13 +64,19 @@ def calibration_text(result: dict, budget: int, seeds: list[int], seed: int, pro
 
     overrides = {k: ([num(v) for v in x] if isinstance(x, list) else num(x) if isinstance(x, float) else x)
                  for k, x in result["overrides"].items()}  # fmt: skip
+    # the servo block that identify's readers take (the tuning environment): bandwidth_hz is the PD frequency
+    pd = {
+        **overrides,
+        "servo.bandwidth_hz": overrides.get("servo.bandwidth_hz", overrides.get("servo.pd_frequency_hz")),
+    }
+    servo = {k: pd[f"servo.{k}"] for k in SERVO_KEYS if pd.get(f"servo.{k}") is not None}
     params = {}
     for p in result["unknowns"].parameters:
         params[p.label] = {"value": num(result["values"][p.label]), **p.describe()}
     data = {
         "schema_version": 1,
         "kind": "twin-calibration",
-        "servo": {k: overrides[f"servo.{k}"] for k in SERVO_KEYS if f"servo.{k}" in overrides},
+        "servo": servo,
         "overrides": overrides,
         "fit": {
             "parameters": params,

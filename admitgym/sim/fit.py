@@ -207,7 +207,7 @@ def calibrate(
     from scipy.stats import qmc
 
     fixed = dict(fixed or {})
-    space = unknowns.without(list(fixed))
+    space = unknowns.without(list(fixed)).fitted()
     d = len(space.parameters)
     if budget < 5:
         raise ValueError(f"--budget {budget}: the search needs at least 5 twin evaluations")

@@ -35,6 +35,8 @@ TWIN_CONFIG_DIR = Path(admitgym.__file__).resolve().parents[1] / "configs" / "tw
 DEFAULT_ENSEMBLE = TWIN_CONFIG_DIR / "ensemble.yaml"
 DISTRIBUTIONS = ("uniform", "log-uniform")
 SAMPLING = ("latin-hypercube", "random")
+#: Former names of scenario keys: fixing the former fixes the parameter of the current name.
+ALIASES = {"servo.bandwidth_hz": "servo.pd_frequency_hz"}
 
 
 def per_joint(key: str) -> bool:
@@ -55,6 +57,7 @@ class Parameter:
     joint: int | None = None
     scale: bool = False
     source: str = ""
+    calibrate: bool = True  # False: the figures `admitgym calibrate` fits do not see it; held at the shipped value
 
     @property
     def label(self) -> str:
@@ -100,6 +103,8 @@ class Parameter:
             out["scale"] = True
         if self.multiple_of is not None:
             out["multiple_of"] = self.multiple_of
+        if not self.calibrate:
+            out["calibrate"] = False
         out["source"] = self.source
         return out
 
@@ -117,9 +122,15 @@ class Unknowns:
         return [p.label for p in self.parameters]
 
     def without(self, fixed_keys: Sequence[str]) -> Unknowns:
-        """The parameters whose key is not fixed (by a calibration file or ``--set``)."""
-        keep = tuple(p for p in self.parameters if p.key not in set(fixed_keys))
+        """The parameters whose key (or its former name, :data:`ALIASES`) is not fixed (by a calibration file or
+        ``--set``)."""
+        fixed = set(fixed_keys) | {ALIASES[k] for k in fixed_keys if k in ALIASES}
+        keep = tuple(p for p in self.parameters if p.key not in fixed)
         return Unknowns(keep, self.sampling, self.path)
+
+    def fitted(self) -> Unknowns:
+        """The parameters `admitgym calibrate` fits (those without ``calibrate: false``)."""
+        return Unknowns(tuple(p for p in self.parameters if p.calibrate), self.sampling, self.path)
 
     def values(self, u: Sequence[float], scenario: Scenario | None = None) -> dict[str, float]:
         """{label: value} at a point u of the unit cube."""
@@ -167,7 +178,7 @@ def _parameter(i: int, e: Any, where: str) -> Parameter:
     at = f"{where}: parameters[{i}]"
     if not isinstance(e, Mapping):
         raise ConfigError(f"{at}: expected a mapping with key, range, distribution, source")
-    unknown = set(e) - {"key", "range", "distribution", "multiple_of", "joint", "scale", "source"}
+    unknown = set(e) - {"key", "range", "distribution", "multiple_of", "joint", "scale", "source", "calibrate"}
     if unknown:
         raise ConfigError(f"{at}: unknown field(s) {sorted(unknown)}")
     key = e.get("key")
@@ -199,7 +210,9 @@ def _parameter(i: int, e: Any, where: str) -> Parameter:
         if isinstance(mult, bool) or not isinstance(mult, (int, float)) or not mult > 0:
             raise ConfigError(f"{at} ({key}): multiple_of must be > 0, got {mult!r}")
         mult = float(mult)
-    p = Parameter(key, lo, hi, dist, mult, joint, scale, str(e.get("source", "")))
+    if not isinstance(e.get("calibrate", True), bool):
+        raise ConfigError(f"{at} ({key}): calibrate must be true or false")
+    p = Parameter(key, lo, hi, dist, mult, joint, scale, str(e.get("source", "")), bool(e.get("calibrate", True)))
     step = p.step()
     if step and math.floor(hi / step + 1e-9) < math.ceil(lo / step - 1e-9):
         raise ConfigError(f"{at} ({key}): no multiple of {step} in the range {r!r}")
