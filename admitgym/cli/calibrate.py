@@ -147,11 +147,12 @@ def run(args: argparse.Namespace) -> int:
     for name in ("contact", "hand", "circle"):
         load_scenario(name, fixed)  # every value checked before the search
     out = args.out or str(TWIN_CONFIG_DIR / "calibrated.yaml")
+    version = code_version()  # of the code that runs, before any later edit
     t0 = time.perf_counter()
     result = calibrate(unknowns, fixed, args.budget, seeds, args.seed, args.workers)
     elapsed = time.perf_counter() - t0
     provenance = {
-        "code_version": code_version(),
+        "code_version": version,
         "command": command_line(args),
         "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "ensemble_config": unknowns.path,
