@@ -266,6 +266,9 @@ def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> i
     print(f"The paper's claims over {args.ensemble} twins drawn from {unknowns.path} "
           f"({unknowns.sampling}, seed {args.seed}; {elapsed:.0f} s):", file=out)  # fmt: skip
     print(claims_table(result["claims"]), file=out)
+    if result["unstable_twins"]:
+        print(f"{result['unstable_twins']} of {args.ensemble} twins diverged in MuJoCo and are left out of the "
+              "fractions (see 'unstable' in --json)", file=out)  # fmt: skip
     if args.json:
         doc = {"kind": "twin-ensemble-result", **result, "elapsed_s": round(elapsed, 1),
                "command": _ensemble_command(args), "code_version": code_version()}  # fmt: skip

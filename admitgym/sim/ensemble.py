@@ -22,7 +22,9 @@ The claims (:data:`CLAIMS`), each a function of those runs' statistics (:func:`e
   joint 0 from first contact to 4 s) of cN in ``contact_zero``, ``contact`` and ``contact_plus``.
 - ``no_bounce_without_dead_time``: (d) in ``contact_zero``, cN and cP both have 0 contact losses.
 
-A statistic that is NaN (an empty window) makes the comparison false. The interval of a fraction k/N is
+A statistic that is NaN (an empty window) makes the comparison false. A twin whose integration blew up in
+any run (MuJoCo's bad-acceleration warning, :func:`unstable`) is recorded with ``"unstable": true`` and left
+out of every fraction: its statistics describe MuJoCo's reset, not the arm. The interval of a fraction k/N is
 Clopper-Pearson's exact 95 % interval (:func:`binomial_interval`, ``scipy.stats.binomtest``).
 """
 
@@ -124,6 +126,13 @@ def twin_scenarios(
     return out
 
 
+def unstable(twin: Any) -> bool:
+    """The twin's integration diverged since its last reset (MuJoCo's bad-QACC warning; MuJoCo then resets)."""
+    import mujoco
+
+    return int(twin.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number) > 0
+
+
 def run_twin(job: Mapping[str, Any]) -> dict[str, Any]:
     """One twin: every run its claims need, ``{"stats": {run: {controller: stats}}, "claims": {...}}``.
 
@@ -131,16 +140,21 @@ def run_twin(job: Mapping[str, Any]) -> dict[str, Any]:
     """
     from admitgym.sim.metrics import evaluate_rollout, table_stats
     from admitgym.sim.rollout import run_scenario
+    from admitgym.sim.twin import Twin
 
     scenarios = twin_scenarios(job["unknowns"], job["values"], job["fixed"], job["runs"])
     stats: dict[str, dict[str, Any]] = {}
+    diverged = []
     for run, sc in scenarios.items():
         stats[run] = {}
+        twin = Twin(sc, seed=job["seed"])
         for ctrl in RUNS[run][1]:
-            r = run_scenario(sc, None, ctrl, seed=job["seed"])
+            r = run_scenario(sc, None, ctrl, seed=job["seed"], twin=twin)
+            if unstable(twin):
+                diverged.append(f"{run}.{ctrl}")
             stats[run][ctrl] = {**table_stats(r), "vibration": evaluate_rollout(r)["vibration"]}
     dead_times = {run: sc.get("servo.dead_time") for run, sc in scenarios.items()}
-    return {"stats": stats, "claims": evaluate_claims(stats), "dead_times": dead_times}
+    return {"stats": stats, "claims": evaluate_claims(stats), "dead_times": dead_times, "diverged": diverged}
 
 
 def pool_map(fn: Callable[[Any], Any], items: Sequence[Any], workers: int, desc: str, progress: bool = True) -> list:
@@ -199,15 +213,18 @@ def run_ensemble(
     twins = []
     for i, (v, s, res) in enumerate(zip(values, noise_seeds, results)):
         twins.append({"index": i, "noise_seed": s, "unit": [float(x) for x in u[i]], "parameters": v,
+                      "unstable": bool(res["diverged"]), "diverged_runs": res["diverged"],
                       "dead_times": res["dead_times"], "outcomes": {c: res["claims"][c] for c in claims},
                       "stats": res["stats"]})  # fmt: skip
     summary = {}
+    stable = [t for t in twins if not t["unstable"]]
+    m = len(stable)
     for c in claims:
-        k = sum(1 for t in twins if t["outcomes"][c])
-        lo, hi = binomial_interval(k, n)
-        summary[c] = {"claim": CLAIMS[c][0], "holds": k, "n": n, "fraction": k / n if n else float("nan"),
+        k = sum(1 for t in stable if t["outcomes"][c])
+        lo, hi = binomial_interval(k, m)
+        summary[c] = {"claim": CLAIMS[c][0], "holds": k, "n": m, "fraction": k / m if m else float("nan"),
                       "interval95": [lo, hi], "interval_method": "Clopper-Pearson (exact)"}  # fmt: skip
-    return {"n": n, "seed": seed, "unknowns": space.describe(), "fixed": fixed, "runs": runs,
+    return {"n": n, "unstable_twins": n - m, "seed": seed, "unknowns": space.describe(), "fixed": fixed, "runs": runs,
             "dead_time_increment": DEAD_TIME_INCREMENT, "claims": summary, "twins": twins}  # fmt: skip
 
 

@@ -11,7 +11,10 @@ cP; Table 4 (Experiment III, "from t = 0 s to 13 s") the 15 Hz high-pass f_c of 
 The twin's value of a signal is the arithmetic mean of its statistic over the noise seeds (the same seeds for
 every candidate, so the objective is a deterministic function of the parameters). The error of a signal is
 the natural log ratio log(twin / paper); the objective is the mean of its square over :data:`FIT_SIGNALS`.
-A statistic that is NaN or <= 0 counts as a log ratio of :data:`PENALTY`.
+A statistic that is NaN or <= 0 counts as a log ratio of :data:`PENALTY`, and so does every signal of a
+candidate whose integration diverged in any of its runs (MuJoCo's bad-acceleration warning).
+Parameters marked ``calibrate: false`` in the config (the hand's: neither Fig. 6 nor Table 3 sees a hand)
+are held at the shipped values.
 
 The search: ``scipy.optimize.differential_evolution`` on the unit cube of the unknowns (each coordinate mapped
 through its distribution), a Latin-hypercube initial population whose first member is the shipped twin, no
@@ -94,23 +97,35 @@ def twin_values(
 
     ``overrides_by_scenario(name)`` gives the overrides of the scenario ``name`` ("default" for Fig. 6's step).
     """
+    from admitgym.sim.ensemble import unstable
     from admitgym.sim.metrics import table_stats
     from admitgym.sim.rollout import run_scenario
     from admitgym.sim.scenario import load_scenario
     from admitgym.sim.step_response import speedj_step
+    from admitgym.sim.twin import Twin
 
     out: dict[str, float] = {}
+    diverged = False
     if "fig6" in tables:
         step = speedj_step(overrides_by_scenario("default"))
         out.update({"fig6.dead_time": step.dead_time, "fig6.ramp_slope": step.ramp_slope})
+        diverged |= step.diverged
     for table in tables:
         if table == "fig6":
             continue
         exp = _TABLES[table]
         sc = load_scenario(exp, overrides_by_scenario(exp))
-        per_seed = [_flat(table, {c: table_stats(run_scenario(sc, None, c, seed=s)) for c in CONTROLLERS})
-                    for s in seeds]  # fmt: skip
+        twin = Twin(sc)
+        per_seed = []
+        for s in seeds:
+            st = {}
+            for c in CONTROLLERS:
+                st[c] = table_stats(run_scenario(sc, None, c, seed=s, twin=twin))
+                diverged |= unstable(twin)
+            per_seed.append(_flat(table, st))
         out.update({k: float(np.mean([p[k] for p in per_seed])) for k in per_seed[0]})
+    if diverged:  # MuJoCo reset a diverged run: its statistics are not the arm's
+        return {k: float("nan") for k in out}
     return out
 
 

@@ -37,6 +37,7 @@ class StepResponse:
     dead_time: float  # s
     ramp_slope: float  # rad/s^2
     accel: float  # A* of the step
+    diverged: bool = False  # MuJoCo's integration blew up (bad-acceleration warning)
 
 
 def ramp_fit(t: Sequence[float], cmd: Sequence[float], target: Sequence[float], lo: float = 0.1,
@@ -85,4 +86,7 @@ def speedj_step(
         v6[joint] = v
         twin.tick(v6, accel)
     dead, slope = ramp_fit(t, cmds, vr)
-    return StepResponse(t, cmds, vr, qd, dead, slope, float(accel))
+    import mujoco
+
+    diverged = int(twin.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number) > 0
+    return StepResponse(t, cmds, vr, qd, dead, slope, float(accel), diverged)
