@@ -23,14 +23,15 @@ def test_still_arm_gives_zero_force():
 
 
 def test_push_in_plus_q_gives_positive_force():
-    twin = Twin(make_scenario({"sensor": {"current_noise": 0.0}}))
+    # no joint friction: at rest, Coulomb friction would carry part of a static push (up to frictionloss)
+    twin = Twin(make_scenario({"sensor": {"current_noise": 0.0}, "robot": {"frictionloss": 0.0}}))
     twin.reset()
     m, d = twin.model, twin.data
     body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "ee")
-    jac = np.zeros((3, 6))
+    jac = np.zeros((3, m.nv))
     mujoco.mj_jacBody(m, d, jac, None, body)
     push = 20.0 * jac[:, 0] / np.linalg.norm(jac[:, 0])  # 20 N along the +q0 motion of the flange
-    expected = jac.T @ push  # the joint torques this push exerts
+    expected = jac[:, :6].T @ push  # the joint torques this push exerts
     for _ in range(300):
         d.xfrc_applied[body, :3] = push
         twin.tick(np.zeros(6))

@@ -10,11 +10,12 @@ from admitgym.sim.model import LINK_MASS, TORQUE_LIMITS
 
 def test_default_scene():
     m = load_model()
-    assert (m.nq, m.nv, m.nu) == (6, 6, 6)
+    # six rigid hinges and the pole's bending mode; per joint a servo (integrator) and its feed-forward
+    assert (m.nq, m.nv, m.nu) == (7, 7, 12)
     assert m.opt.timestep == pytest.approx(0.0005)
     assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "pole") >= 0
-    assert np.allclose(m.jnt_actfrcrange[:, 1], TORQUE_LIMITS)
+    assert np.allclose(m.jnt_actfrcrange[:6, 1], TORQUE_LIMITS)
     assert sum(LINK_MASS) == pytest.approx(m.body_mass[2:8].sum())
 
 
