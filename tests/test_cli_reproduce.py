@@ -55,9 +55,9 @@ def test_reproduce_ensemble_end_to_end(capsys, tmp_path):
     assert "code_version" in doc and doc["unknowns"]["parameters"] and doc["fixed"] == {"duration": "1.0"}
     for c in doc["claims"].values():
         lo, hi = c["interval95"]
-        assert 0 <= lo <= c["fraction"] <= hi <= 1 and c["n"] == 3
+        assert 0 <= lo <= c["fraction"] <= hi <= 1 and c["n"] + doc["unstable_twins"] == 3  # diverged: left out
         assert c["holds"] == sum(t["outcomes"][next(k for k, v in doc["claims"].items() if v is c)]
-                                 for t in doc["twins"])  # fmt: skip
+                                 for t in doc["twins"] if not t["unstable"])  # fmt: skip
     assert len(doc["twins"]) == 3 and all(t["dead_times"]["contact_zero"] == 0.0 for t in doc["twins"])
     assert {len(t["parameters"]) for t in doc["twins"]} == {len(doc["unknowns"]["parameters"])}
     # the same seed gives the same twins, in one process or two

@@ -259,6 +259,7 @@ def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> i
         fixed[k.strip()] = v  # --set wins over the calibration file
     for name in EXPERIMENTS:
         load_scenario(name, fixed)  # validates every value before the twins start
+    version = code_version()  # of the code that runs, before any later edit
     t0 = time.perf_counter()
     result = run_ensemble(unknowns, args.ensemble, args.seed, fixed, args.workers)
     elapsed = time.perf_counter() - t0
@@ -271,6 +272,6 @@ def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> i
               "fractions (see 'unstable' in --json)", file=out)  # fmt: skip
     if args.json:
         doc = {"kind": "twin-ensemble-result", **result, "elapsed_s": round(elapsed, 1),
-               "command": _ensemble_command(args), "code_version": code_version()}  # fmt: skip
+               "command": _ensemble_command(args), "code_version": version}  # fmt: skip
         _write_json(doc, args.json)
     return 0
