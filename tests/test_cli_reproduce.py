@@ -2,8 +2,6 @@
 
 import json
 
-import pytest
-
 from admitgym.cli import main
 
 
@@ -45,10 +43,6 @@ def test_bad_set_value_exits_2_naming_the_key(capsys):
     assert "world.pole_stiffness" in capsys.readouterr().err
 
 
-@pytest.mark.xfail(
-    reason="known: some drawn twins diverge at the 0.5 ms step on the new physics (ensemble ranges to bound)",
-    strict=False,
-)
 def test_reproduce_ensemble_end_to_end(capsys, tmp_path):
     out = tmp_path / "ens.json"
     argv = ["reproduce", "--ensemble", "3", "--seed", "5", "--workers", "2", "--json", str(out),

@@ -58,7 +58,14 @@ TORQUE_LIMITS = (56.0, 56.0, 28.0, 12.0, 12.0, 12.0)
 #: the reasoning and sources; docs/twin.md discusses them. They are starting points, not identifications.
 ARMATURE = (0.4, 0.4, 0.15, 0.04, 0.04, 0.04)
 #: Harmonic-drive torsional stiffness, Nm/rad (catalogue figures of strain-wave gears of these torque sizes).
-GEAR_STIFFNESS = (2.0e4, 2.0e4, 1.0e4, 3.0e3, 3.0e3, 3.0e3)
+#: Wrists 2 and 3 are rigid (0): their links are so light (2e-3 and 3e-4 kg m^2) that the rotor-link mode
+#: sits at 180-590 Hz, above what the 0.5 ms physics step resolves (see :data:`MAX_MODE_W_DT`) and far above
+#: the servo's band, so their compliance cannot show where the 15 Hz high-pass looks.
+GEAR_STIFFNESS = (2.0e4, 2.0e4, 1.0e4, 3.0e3, 0.0, 0.0)
+#: The largest w * dt of an explicitly integrated spring mode (rotor-link gear mode, the pole's bending mode)
+#: that the twin accepts: semi-implicit Euler is stable below 2 but loses accuracy and, coupled to the
+#: servo and the contact, stability well before (seen: divergence at w dt = 1.5-1.9).
+MAX_MODE_W_DT = 0.7
 #: Damping across the gear, Nm s/rad (a few percent of critical for the rotor-link mode).
 GEAR_DAMPING = (5.0, 5.0, 2.0, 0.5, 0.5, 0.5)
 #: Coulomb friction at the joint (motor and gear), Nm (scaled from UR5 identifications by torque size).

@@ -27,7 +27,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from admitgym.sim.model import JOINT_NAMES, load_model
+from admitgym.errors import ConfigError
+from admitgym.sim.model import JOINT_NAMES, MAX_MODE_W_DT, load_model
 from admitgym.sim.scenario import Scenario, make_scenario
 from admitgym.sim.servo import ACCEL_RANGE, ServoParams, SpeedJServo, pd_frequency, pd_gains
 from admitgym.sim.world import Hand, ee_point, place_pole, rotation_vector9
@@ -133,6 +134,19 @@ class Twin:
             m.body_mass[self._hand_body] = hand_mass
         diag = np.diag(M)
         self.joint_inertia = diag[:6] + np.where(flexible, diag[self._motor_dof], 0.0)
+        dt = float(m.opt.timestep)
+        for i in self._flex_idx:  # the rotor-link mode must be one the physics step resolves
+            wn = math.sqrt(gear_k[i] * (1.0 / diag[self._motor_dof[i]] + 1.0 / diag[i]))
+            if wn * dt > MAX_MODE_W_DT:
+                raise ConfigError(
+                    f"robot.gear_stiffness[{i}] = {gear_k[i]:g} Nm/rad: the rotor-link mode of joint {i} at "
+                    f"{wn / (2 * math.pi):.0f} Hz is faster than the {dt * 1e3:g} ms physics step resolves "
+                    f"(w dt = {wn * dt:.2f} > {MAX_MODE_W_DT}); use 0 (a rigid joint) or a smaller physics.timestep"
+                )
+        self.gear_mode_hz = {
+            int(i): math.sqrt(gear_k[i] * (1.0 / diag[self._motor_dof[i]] + 1.0 / diag[i])) / (2 * math.pi)
+            for i in self._flex_idx
+        }
         self.kp, self.kv = pd_gains(self.joint_inertia, pd_frequency(s), s["damping_ratio"])
         m.actuator_gainprm[:6, 0] = self.kp
         m.actuator_biasprm[:6, 0] = 0.0

@@ -8,7 +8,9 @@ of mass ``world.pole_mass`` on a slide joint along the contact normal, with MuJo
 ``world.pole_stiffness`` (N/m) and damping ``world.pole_damping`` (N s/m), touched through a stiff contact
 (solref time constant 2 ms, impedance 0.99: a near-rigid sphere-on-rod contact, whose Hertz stiffness is
 of order 1e7 N/m, two orders above the rod's). The impedance the end effector feels is then
-k + i w c - w^2 m (tested from 1 to 20 Hz). :func:`pole_mode` gives the cantilever figures for a rod.
+k + i w c - w^2 m (tested from 1 to 20 Hz). :func:`pole_mode` gives the cantilever figures for a rod. A mode
+faster than the 0.5 ms physics step resolves (w dt > ``MAX_MODE_W_DT``, about 220 Hz) gets the smallest modal
+mass that the step resolves instead; :attr:`Twin.pole_info` reports the mass in use.
 
 Hand. The person's hand and forearm: a point mass ``hand.mass`` held to the flange by the palm (a
 spring-damper ``palm_stiffness``, ``palm_damping`` on three slide joints of the model, so MuJoCo integrates
@@ -39,7 +41,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from admitgym.sim.model import EE_RADIUS
+from admitgym.sim.model import EE_RADIUS, MAX_MODE_W_DT
 
 #: Aluminium: Young's modulus (Pa) and density (kg/m^3).
 ALUMINIUM_E = 69.0e9
@@ -93,15 +95,22 @@ def place_pole(m: mujoco.MjModel, q0: np.ndarray, cfg: dict[str, Any]) -> dict[s
     k, c, mass = float(w["pole_stiffness"]), float(w["pole_damping"]), float(w["pole_mass"])
     if k <= 0 or mass <= 0:
         raise ValueError(f"world.pole_stiffness and world.pole_mass must be > 0, got {k} and {mass}")
+    # a mode faster than the physics step resolves is slowed by raising its modal mass to the resolvable
+    # limit: below 20 Hz that changes the impedance by w^2 dm, under 2 % of k for the ranges in use
+    dt = float(m.opt.timestep)
+    resolved = k * (dt / MAX_MODE_W_DT) ** 2
+    modal = max(mass, resolved)
     m.jnt_stiffness[jid] = k
     m.dof_damping[m.jnt_dofadr[jid]] = c
-    m.body_mass[bid] = mass
+    m.body_mass[bid] = modal
     return {
         "pole_x": float(centre[0]),
         "pole_y": float(centre[1]),
         "contact_height": float(p[2]),
-        "mode_hz": math.sqrt(k / mass) / (2.0 * math.pi),
-        "damping_ratio": c / (2.0 * math.sqrt(k * mass)),
+        "modal_mass": modal,
+        "modal_mass_raised": modal > mass,
+        "mode_hz": math.sqrt(k / modal) / (2.0 * math.pi),
+        "damping_ratio": c / (2.0 * math.sqrt(k * modal)),
     }
 
 

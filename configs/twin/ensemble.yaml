@@ -57,14 +57,14 @@ parameters:
     source: "admitgym/sim/model.py ARMATURE: rotor inertia x (~100:1)^2, an estimate; x/2 for the unknown rotor inertia and gear ratio"
   - key: robot.gear_stiffness
     scale: true
-    range: [0.5, 1.25]      # x model.py GEAR_STIFFNESS (2e4 Nm/rad on joints 0-1), every joint
+    range: [0.5, 2.0]       # x model.py GEAR_STIFFNESS (2e4 Nm/rad on joints 0-1; wrists 2-3 rigid), every joint
     distribution: log-uniform
-    source: "model.py: catalogue torsional stiffness of strain-wave gears of these sizes, x/2 for the load range; capped at x1.25: above x1.4 with gear damping x0.3 the twin's 0.5 ms integration diverges"
+    source: "model.py: catalogue torsional stiffness of strain-wave gears of these sizes, x/2 to x2 for the load range and the catalogue's three-slope curve"
   - key: robot.gear_damping
     scale: true
-    range: [0.5, 3.0]       # x model.py GEAR_DAMPING (5 Nm s/rad on joints 0-1), every joint
+    range: [0.3, 3.0]       # x model.py GEAR_DAMPING (5 Nm s/rad on joints 0-1), every joint
     distribution: log-uniform
-    source: "model.py: a few percent of critical for the rotor-link mode; x/2 to x3 (below x0.5 the twin's 0.5 ms integration diverges with the stiffer gears)"
+    source: "model.py: a few percent of critical for the rotor-link mode; x/3 to x3"
   - key: world.hand.mass
     range: [1.0, 3.0]       # kg, hand and forearm at the flange
     distribution: uniform
