@@ -164,3 +164,22 @@ def test_velocity_bandwidth_is_the_3db_point_of_the_pd_loop():
     assert bw > 20.0  # with the velocity feed-forward the -3 dB point lies above the PD's natural frequency
     ref = abs(velocity_response(sc, [1.0])[0])
     assert abs(velocity_response(sc, [bw])[0]) / ref == pytest.approx(1 / math.sqrt(2), rel=0.03)
+
+
+def test_a_gear_mode_faster_than_the_physics_step_resolves_is_refused_naming_the_joint():
+    from admitgym.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"robot.gear_stiffness\[3\].*joint 3"):
+        Twin(load_scenario("contact", ["robot.gear_stiffness=[2e4, 2e4, 1e4, 1e6, 0, 0]"]))
+    twin = Twin(load_scenario("contact"))
+    assert set(twin.gear_mode_hz) == {0, 1, 2, 3}  # the wrists 2 and 3 are rigid by default
+    assert all(2 * math.pi * f * 0.0005 <= 0.7 for f in twin.gear_mode_hz.values())
+
+
+def test_a_pole_mode_the_step_cannot_resolve_gets_the_smallest_resolvable_modal_mass():
+    slow = Twin(load_scenario("contact", ["world.pole_stiffness=1e5", "world.pole_mass=0.09"])).pole_info
+    assert slow["modal_mass"] == pytest.approx(0.09) and not slow["modal_mass_raised"]
+    fast = Twin(load_scenario("contact", ["world.pole_stiffness=5e5", "world.pole_mass=0.05"])).pole_info
+    assert fast["modal_mass_raised"]
+    assert 2 * math.pi * fast["mode_hz"] * 0.0005 == pytest.approx(0.7)
+    assert fast["modal_mass"] * (2 * math.pi * 20) ** 2 < 0.05 * 5e5  # under 5 % of k at 20 Hz
