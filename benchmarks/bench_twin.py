@@ -1,5 +1,6 @@
-"""Speed of the twin: simulated seconds per wall second per scenario, and the cost of one 2 ms control tick
-against the raw ``mj_step`` calls it contains, on the same model.
+"""Speed of the twin: simulated seconds per wall second of a whole rollout per scenario and controller
+(twin construction, controller, recording and metrics' inputs included), the cost of one 2 ms control tick, and
+both against the raw ``mj_step`` calls they contain, measured side by side on the same model.
 
 Run: ``python benchmarks/bench_twin.py`` (one core; each figure is the best of a few repeats).
 """
@@ -54,11 +55,19 @@ def main() -> None:
     parser.add_argument("--scenarios", nargs="*", default=["contact", "hand", "circle"])
     args = parser.parse_args()
     print(f"mujoco {mujoco.__version__}, physics step 0.5 ms, 4 substeps per 2 ms tick")
-    print(f"{'scenario':<10}{'sim s / wall s':>16}{'tick [us]':>12}{'raw mj_step [us]':>18}{'tick / raw':>12}")
+    print(
+        f"{'scenario':<10}{'ctrl':<6}{'sim s / wall s':>16}{'rollout/tick [us]':>19}{'tick [us]':>11}"
+        f"{'raw mj_step [us]':>18}{'rollout / raw':>15}{'tick / raw':>12}"
+    )
     for name in args.scenarios:
-        rt = realtime_factor(name)
         tick, raw = tick_cost(name)
-        print(f"{name:<10}{rt:>16.1f}{tick * 1e6:>12.1f}{raw * 1e6:>18.1f}{tick / raw:>12.2f}")
+        for variant in ("cN", "cP"):
+            rt = realtime_factor(name, variant)
+            per_tick = 0.002 / rt
+            print(
+                f"{name:<10}{variant:<6}{rt:>16.1f}{per_tick * 1e6:>19.1f}{tick * 1e6:>11.1f}{raw * 1e6:>18.1f}"
+                f"{per_tick / raw:>15.2f}{tick / raw:>12.2f}"
+            )
 
 
 if __name__ == "__main__":

@@ -131,7 +131,8 @@ def run_scenario(
     q_cmd, f_log = np.empty((n, nc)), np.empty((n, nc))
     q_meas, qd_meas, tqd, cur, tau = (np.empty((n, 6)) for _ in range(5))
     ncon = np.empty(n, dtype=int)
-    sat = np.empty((n, 6), dtype=bool)
+    servo_tau = np.empty((n, 6))
+    motor = twin._motor_dof
     ee, hf, anchor = np.empty((n, 3)), np.empty((n, 3)), np.full((n, 3), np.nan)
     vfull = np.zeros(6)
     hand = twin.hand
@@ -146,14 +147,14 @@ def run_scenario(
         q_cmd[k] = ctrl.step(f, pd[k])
         vfull[joints] = ctrl.velocity
         twin.tick(vfull, accel)
-        tau[k] = twin.motor_torque
+        tau[k] = twin._tau
         c = twin.current
         f_log[k] = f
         cur[k] = c
         q_meas[k] = qpos
         qd_meas[k] = qvel
         tqd[k] = servo.v_r
-        sat[k] = np.abs(d.qfrc_actuator[twin._motor_dof]) >= cap
+        servo_tau[k] = d.qfrc_actuator[motor]
         ncon[k] = d.ncon
         ee[k] = d.site_xpos[0]
         if hand is not None:
@@ -164,6 +165,7 @@ def run_scenario(
         hf[:] = 0.0
     contact = ncon > 0
     f_c = cur * kt  # row k: the estimate read after tick k
+    sat = np.abs(servo_tau) >= cap  # the servo's torque at its cap
     # commanded v, a, j from the q_k series (the controller's own definitions, eqs. 11, 13, 15)
     qh = np.vstack([np.repeat(q0[None, :], 3, axis=0), q_cmd])
     v = np.diff(qh, axis=0)[2:] / T

@@ -89,6 +89,7 @@ class Twin:
         self._motor_qpos = np.array([m.jnt_qposadr[j] for j in motor])
         self._rotor_dof = self._motor_dof[np.asarray(flexible, dtype=bool)]
         self._flex_idx = np.flatnonzero(flexible)
+        self._tau = np.zeros(6)
         m.dof_armature[self._motor_dof] = r["armature"]
         m.dof_damping[self._motor_dof] = r["damping"]
         m.dof_frictionloss[self._motor_dof] = r["frictionloss"]
@@ -181,6 +182,7 @@ class Twin:
             self.hand.reset(self._ee_prev)
             self._hand_prev = self._ee_prev
             self._attach(False)
+        self._latch_torque()
         self._read(_ZERO3)
 
     def _full_q(self, q: np.ndarray) -> np.ndarray:
@@ -241,11 +243,16 @@ class Twin:
     @property
     def motor_torque(self) -> np.ndarray:
         """Motor torque (PD + gravity feed-forward, after the caps), Nm."""
+        return self._tau.copy()
+
+    def _latch_torque(self) -> None:
+        """The motor torque of the last physics step: the link's actuator force (its gravity feed-forward, and
+        the servo of a rigid joint) plus the rotor's servo of a two-mass joint."""
         f = self.data.qfrc_actuator
-        tau = f[:6].copy()
+        tau = self._tau
+        tau[:] = f[:6]
         if self._flex_idx.size:
             tau[self._flex_idx] += f[self._rotor_dof]
-        return tau
 
     @property
     def gravity(self) -> np.ndarray:
@@ -255,7 +262,7 @@ class Twin:
     @property
     def current(self) -> np.ndarray:
         """actual_current: motor torque / torque constant plus white noise of std ``sensor.current_noise``, A."""
-        c = self.motor_torque / self.torque_constants
+        c = self._tau / self.torque_constants
         if self.current_noise > 0:
             c = c + self._noise[self._noise_i]
         return c
@@ -326,6 +333,7 @@ class Twin:
             d.qpos[self._hand_qpos] = 0.0  # detached: the hand follows the flange
             d.qvel[self._hand_dof] = 0.0
             mujoco.mj_kinematics(m, d)
+        self._latch_torque()
         if self.current_noise > 0:
             self._read(hf)
         else:
