@@ -106,3 +106,34 @@ def test_an_episode_too_short_for_its_statistics_window_is_an_error_not_a_nan_re
     env.reset(seed=0)
     with pytest.raises(ConfigError, match=r"episode_overrides.hand.duration"):
         env.step(np.zeros(4))
+
+
+def test_episodes_run_on_twins_drawn_from_the_ensemble_ranges(tmp_path):
+    from admitgym.envs.context import CONTEXT_KEYS
+    from admitgym.envs.limiter_tuning import LimiterTuningEnv
+    from admitgym.sim.unknowns import load_unknowns
+
+    env = LimiterTuningEnv()
+    assert env.n_twins == 8
+    seen = set()
+    for seed in range(40):
+        _, info = env.reset(seed=seed)
+        seen.add(info["context"]["twin"])
+    assert seen <= set(range(8)) and len(seen) > 4
+    ctx = env.context
+    ov = env.twin_overrides(ctx)
+    assert ov and not set(ov) & set(CONTEXT_KEYS)  # what the agent observes is never drawn
+    ranges = {p.key: p for p in load_unknowns().parameters}
+    for key in ov:
+        assert key in ranges
+    other = env.twin_overrides(type(ctx)(**{**ctx.to_dict(), "twin": (ctx.twin + 1) % 8}))
+    assert other != ov
+    again = LimiterTuningEnv()
+    again.reset(seed=seed)
+    assert again.twin_overrides(again.context) == ov  # the drawn twins are reproducible
+    off = tmp_path / "env.yaml"
+    text = open("configs/envs/limiter_tuning.yaml").read().replace("twins: 8", "twins: 0")
+    off.write_text(text)
+    plain = LimiterTuningEnv(config=off)
+    _, info = plain.reset(seed=0)
+    assert plain.n_twins == 0 and info["context"]["twin"] == -1

@@ -33,6 +33,7 @@ class Context:
     stiffness_class: str = "medium"
     pole_stiffness: float = 1.0e5
     payload: float = 0.0
+    twin: int = -1  # which of the environment's drawn twins (its unknowns, not observed); -1: the nominal twin
 
     def __post_init__(self) -> None:
         if self.scenario not in SCENARIOS:
@@ -47,6 +48,8 @@ class Context:
                 raise ConfigError(f"context.{key}: must be a finite number >= 0, got {v!r}")
         if self.bandwidth_hz <= 0 or self.pole_stiffness <= 0:
             raise ConfigError("context.bandwidth_hz and context.pole_stiffness must be positive")
+        if isinstance(self.twin, bool) or not isinstance(self.twin, int) or self.twin < -1:
+            raise ConfigError(f"context.twin: must be an integer >= -1, got {self.twin!r}")
 
     def overrides(self) -> dict[str, Any]:
         """The scenario overrides (dotted keys) that realise this context in the twin."""
@@ -93,11 +96,12 @@ class ContextSet:
     stiffness: dict[str, tuple[float, ...]]
     payload: tuple[float, ...]
 
-    def sample(self, rng: np.random.Generator) -> Context:
-        """One context drawn with ``rng``."""
+    def sample(self, rng: np.random.Generator, n_twins: int = 0) -> Context:
+        """One context drawn with ``rng``; with ``n_twins`` > 0 also which of that many drawn twins it runs on
+        (drawn last, so the other draws do not depend on it)."""
         cls = self.classes[int(rng.integers(len(self.classes)))]
         values = self.stiffness[cls]
-        return Context(
+        ctx = Context(
             scenario=self.scenarios[int(rng.integers(len(self.scenarios)))],
             dead_time=float(self.dead_time[int(rng.integers(len(self.dead_time)))]),
             bandwidth_hz=float(self.bandwidth_hz[int(rng.integers(len(self.bandwidth_hz)))]),
@@ -105,6 +109,11 @@ class ContextSet:
             pole_stiffness=float(values[int(rng.integers(len(values)))]),
             payload=float(self.payload[int(rng.integers(len(self.payload)))]),
         )
+        if n_twins > 0:
+            from dataclasses import replace
+
+            ctx = replace(ctx, twin=int(rng.integers(n_twins)))
+        return ctx
 
     @property
     def classes(self) -> tuple[str, ...]:
@@ -153,10 +162,22 @@ def load_env_config(path: str | Path | None = None) -> dict[str, Any]:
     data = read_yaml(path, "environment config")
     if not isinstance(data, Mapping):
         raise ConfigError(f"{path}: must be a YAML mapping")
-    unknown = sorted(set(data) - {"scenarios", "episode_overrides", "contexts"})
+    unknown = sorted(set(data) - {"scenarios", "episode_overrides", "contexts", "unknowns"})
     if unknown:
         raise ConfigError(f"{path}: unknown key {unknown[0]!r}")
+    u = data.get("unknowns")
+    if u is not None:
+        if not isinstance(u, Mapping) or set(u) - {"config", "twins", "seed"}:
+            raise ConfigError(f"{path}: unknowns: expected a mapping with config, twins and seed, got {u!r}")
+        twins = u.get("twins", 0)
+        if isinstance(twins, bool) or not isinstance(twins, int) or twins < 0:
+            raise ConfigError(f"{path}: unknowns.twins: expected an integer >= 0, got {twins!r}")
     return dict(data)
+
+
+#: Scenario keys a context sets (observed by the agent): never drawn as unknowns in the environment.
+CONTEXT_KEYS = ("servo.dead_time", "servo.bandwidth_hz", "servo.pd_frequency_hz", "world.pole_stiffness",
+                "robot.payload")  # fmt: skip
 
 
 def context_set(config: Mapping[str, Any], name: str = "train") -> ContextSet:

@@ -11,7 +11,7 @@ from gymnasium import spaces
 
 from admitgym.control.params import LimiterParams
 from admitgym.envs.action import N_ACTION, ActionMap
-from admitgym.envs.context import SCENARIOS, Context, apply_calibration, context_set, load_env_config
+from admitgym.envs.context import CONTEXT_KEYS, SCENARIOS, Context, apply_calibration, context_set, load_env_config
 from admitgym.envs.scoring import ReferenceCache, RewardWeights, reward_terms, rollout_metrics
 
 
@@ -66,8 +66,12 @@ class LimiterTuningEnv(gym.Env):
     ## Starting State
 
     ``reset(seed=...)`` draws a context from the ``train`` (or ``context_set``) values of the environment
-    config (``configs/envs/limiter_tuning.yaml``) with ``self.np_random``. The twin starts at rest in the
-    scenario's initial pose; the sensor-noise seed is derived from the context.
+    config (``configs/envs/limiter_tuning.yaml``) with ``self.np_random``, and (when the config's ``unknowns``
+    has ``twins`` > 0) which of that many twins, drawn once from the ensemble's ranges
+    (``configs/twin/ensemble.yaml``), the episode runs on: the unknowns the agent does not observe (friction,
+    gear compliance, armature, the pole's mode, noise, the hand's impedance) are randomised over the same
+    ranges the paper's claims are reported over. The twin starts at rest in the scenario's initial pose; the
+    sensor-noise seed is derived from the context (the drawn twin included).
 
     ## Episode End
 
@@ -116,7 +120,10 @@ class LimiterTuningEnv(gym.Env):
 
         self._contexts = apply_calibration(_context_set(cfg, context_set, scenarios), calibration)
         cal = calibration_overrides(calibration)
-        self._calibration = {k: v for k, v in cal.items() if k == "servo.accel_limit"}
+        # the calibration's servo values go to the contexts; everything else it fixed holds in every episode
+        self._calibration = {k: v for k, v in cal.items() if k not in CONTEXT_KEYS}
+        self._twin_values, self._twin_unknowns = _draw_twins(cfg.get("unknowns"), fixed=[*CONTEXT_KEYS, *cal])
+        self._twin_overrides: dict[tuple[int, str], dict[str, Any]] = {}
         self.fixed_context = context
         self.per_joint = bool(per_joint)
         self.n_joints = int(n_joints if n_joints is not None else (6 if per_joint else 1))
@@ -144,8 +151,31 @@ class LimiterTuningEnv(gym.Env):
         n = self.n_joints if self.per_joint else 1
         return self.action_map.to_params(np.asarray(action, dtype=float), self.base_params, n)
 
+    @property
+    def n_twins(self) -> int:
+        """How many twins the environment draws its episodes' unknowns from (0: the nominal twin only)."""
+        return len(self._twin_values)
+
+    def twin_overrides(self, context: Context) -> dict[str, Any]:
+        """The scenario overrides of the context's drawn twin (its unknowns: friction, gear, armature, ...)."""
+        if context.twin < 0 or not self._twin_values:
+            return {}
+        if context.twin >= len(self._twin_values):
+            raise ValueError(f"context.twin = {context.twin}: the environment has {len(self._twin_values)} twins")
+        key = (context.twin, context.scenario)
+        if key not in self._twin_overrides:
+            from admitgym.sim.scenario import load_scenario
+
+            sc = load_scenario(context.scenario, self._calibration)
+            self._twin_overrides[key] = self._twin_unknowns.overrides(self._twin_values[context.twin], sc)
+        return self._twin_overrides[key]
+
     def overrides_for(self, context: Context) -> dict[str, Any]:
-        return {**self._calibration, **dict(self.episode_overrides.get(context.scenario, {}) or {})}
+        return {
+            **self._calibration,
+            **self.twin_overrides(context),
+            **dict(self.episode_overrides.get(context.scenario, {}) or {}),
+        }
 
     # -- Gymnasium API ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -156,7 +186,7 @@ class LimiterTuningEnv(gym.Env):
         elif self.fixed_context is not None:
             self.context = self.fixed_context
         else:
-            self.context = self._contexts.sample(self.np_random)
+            self.context = self._contexts.sample(self.np_random, self.n_twins)
         self._last_rollout = None
         return self.context.observation(), {"context": self.context.to_dict()}
 
@@ -191,7 +221,7 @@ class LimiterTuningEnv(gym.Env):
         twin = Twin(load_scenario(ctx.scenario, {**self.overrides_for(ctx), **ctx.overrides()}))
         if self._last_rollout is not None:  # show the arm where the episode ended
             q = self._last_rollout.q_meas[-1]
-            twin.data.qpos[:] = q
+            twin._set_q(twin.data, q)
         mujoco.mj_forward(twin.model, twin.data)
         if self._renderer is None:
             h, w = self.render_size
@@ -206,6 +236,20 @@ class LimiterTuningEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def _draw_twins(spec: dict[str, Any] | None, fixed: list[str]) -> tuple[list[dict[str, float]], Any]:
+    """The environment's twins: ``spec['twins']`` draws (seed ``spec['seed']``) of the unknowns in
+    ``spec['config']`` (the ensemble's ranges, configs/twin/ensemble.yaml), less the keys in ``fixed``."""
+    if not spec or not spec.get("twins"):
+        return [], None
+    from admitgym.paths import resolve_config
+    from admitgym.sim.unknowns import load_unknowns
+
+    path = spec.get("config")
+    unknowns = load_unknowns(resolve_config(path, "twin") if path else None).without(fixed)
+    _, values = unknowns.draw(int(spec["twins"]), int(spec.get("seed", 0)))
+    return values, unknowns
 
 
 def _context_set(cfg: dict[str, Any], name: str, scenarios: list[str] | None):

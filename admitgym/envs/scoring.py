@@ -98,6 +98,11 @@ def rollout_metrics(
     return out
 
 
+def _hashable(overrides: dict[str, Any]) -> tuple:
+    """A cache key of scenario overrides (per-joint lists as tuples)."""
+    return tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in overrides.items()))
+
+
 class ReferenceCache:
     """Metrics of the Table 1 profile (cP) per context, computed once (LRU of ``maxsize`` contexts)."""
 
@@ -108,7 +113,7 @@ class ReferenceCache:
         self.misses = 0
 
     def get(self, context: Context, episode_overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-        key = (context.key(), tuple(sorted((episode_overrides or {}).items())))
+        key = (context.key(), _hashable(episode_overrides or {}))
         hit = self._cache.get(key)
         if hit is not None:
             self._cache.move_to_end(key)

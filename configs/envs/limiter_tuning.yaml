@@ -3,6 +3,11 @@
 # so that the held-out sets lie outside the training draws: `heldout` between the training values, `extrapolate`
 # beyond their range. Units: s, Hz, N/m, kg.
 scenarios: [contact, hand]          # which scenario an episode runs (drawn uniformly)
+# The unknowns the agent cannot observe (friction, gear, armature, pole mode, noise, hand impedance): each
+# episode runs on one of `twins` twins drawn (seed `seed`) from the ranges of the ensemble that
+# `admitgym reproduce --ensemble` reports the paper's claims over, so tuning sees the same uncertainty.
+# The context's own keys (dead time, servo, pole stiffness, payload) are never drawn. twins: 0 turns it off.
+unknowns: {config: configs/twin/ensemble.yaml, twins: 8, seed: 0}
 # Shorter rollouts than the paper's, for training speed; evaluation uses the full scenarios.
 episode_overrides:
   contact: {duration: 3.0}
