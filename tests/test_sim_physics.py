@@ -183,3 +183,16 @@ def test_a_pole_mode_the_step_cannot_resolve_gets_the_smallest_resolvable_modal_
     assert fast["modal_mass_raised"]
     assert 2 * math.pi * fast["mode_hz"] * 0.0005 == pytest.approx(0.7)
     assert fast["modal_mass"] * (2 * math.pi * 20) ** 2 < 0.05 * 5e5  # under 5 % of k at 20 Hz
+
+
+def test_pole_modal_mass_and_damping_show_in_the_impedance_of_a_soft_pole():
+    # a soft, heavy pole (mode at 61 Hz) swept to 40 Hz: w^2 m reaches 42 % of k, so the test sees the mass
+    k, c, m = 3.0e4, 20.0, 0.2
+    freqs = [5.0, 10.0, 20.0, 30.0, 40.0]
+    sc = load_scenario("contact", [f"world.pole_stiffness={k}", f"world.pole_damping={c}", f"world.pole_mass={m}"])
+    Z = interface_impedance(sc, freqs, amplitude_m=5e-5)
+    w = 2 * np.pi * np.asarray(freqs)
+    dynamic = 1j * w * c - w**2 * m  # Z - k of the stated mode
+    ratio = (Z - k) / dynamic
+    assert np.all(np.abs(np.abs(ratio[2:]) - 1.0) < 0.15), np.abs(ratio)
+    assert np.all(np.abs(np.degrees(np.angle(ratio[2:]))) < 15.0), np.degrees(np.angle(ratio))

@@ -1,6 +1,7 @@
 """The context of a tuning episode: what a person can measure on their robot, and how it is drawn.
 
-A context is the scenario, the speedJ dead time (s), the servo bandwidth (Hz), the contact stiffness class
+A context is the scenario, the speedJ dead time (s), the servo PD's natural frequency (Hz; the field is still
+called ``bandwidth_hz``, its former name; it is not the servo's -3 dB bandwidth), the contact stiffness class
 and its stiffness (N/m), and the payload (kg). Sets of values live in YAML (``configs/envs/*.yaml``); every
 draw takes a ``numpy.random.Generator``.
 """
@@ -55,7 +56,7 @@ class Context:
         """The scenario overrides (dotted keys) that realise this context in the twin."""
         return {
             "servo.dead_time": float(self.dead_time),
-            "servo.bandwidth_hz": float(self.bandwidth_hz),
+            "servo.pd_frequency_hz": float(self.bandwidth_hz),  # the field keeps its former name
             "world.pole_stiffness": float(self.pole_stiffness),
             "robot.payload": float(self.payload),
         }
@@ -144,8 +145,9 @@ def apply_calibration(cs: ContextSet, calibration: str | Path | None) -> Context
     changes: dict[str, Any] = {}
     if "servo.dead_time" in cal:
         changes["dead_time"] = (cal["servo.dead_time"],)
-    if "servo.bandwidth_hz" in cal:
-        changes["bandwidth_hz"] = (cal["servo.bandwidth_hz"],)
+    for key in ("servo.pd_frequency_hz", "servo.bandwidth_hz"):  # the PD frequency, under either name
+        if key in cal:
+            changes["bandwidth_hz"] = (cal[key],)
     return replace(cs, **changes)
 
 

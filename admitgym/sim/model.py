@@ -224,8 +224,8 @@ def build_mjcf(**overrides: Any) -> str:
     # and a velocity feed-forward kv v_r; the twin sets both controls to v_r and the gains from the inertia
     driven = [("rotor_" if gear_k[i] > 0 else "") + JOINT_NAMES[i] for i in range(6)]
     servo = [
-        f'    <general name="servo{i}" joint="{driven[i]}" dyntype="integrator" gaintype="fixed" gainprm="1" '
-        f'biastype="affine" biasprm="0 -1 -0.1"/>'
+        f'    <general name="servo{i}" joint="{driven[i]}" dyntype="integrator" actearly="true" gaintype="fixed" '
+        f'gainprm="1" biastype="affine" biasprm="0 -1 -0.1"/>'
         for i in range(6)
     ]
     feed = [f'    <general name="servo_ff{i}" joint="{driven[i]}" gaintype="fixed" gainprm="0.1"/>' for i in range(6)]

@@ -14,27 +14,29 @@ episode_overrides:
   hand: {duration: 4.0}
   circle: {duration: 6.0}
 contexts:
+  # The observed context (what a person can measure on their arm) spans the ensemble's ranges
+  # (configs/twin/ensemble.yaml): dead time 4-8 ms, PD frequency 15-40 Hz, pole stiffness 3e4-5e5 N/m.
   train:
     dead_time: [0.004, 0.005, 0.006, 0.007, 0.008]     # s, speedJ dead time
-    bandwidth_hz: [20.0, 25.0, 30.0]                   # Hz, joint servo bandwidth
-    stiffness_class:                                   # N/m, pole contact stiffness, by class
+    bandwidth_hz: [15.0, 20.0, 25.0, 30.0, 40.0]       # Hz, the servo PD's natural frequency (servo.pd_frequency_hz)
+    stiffness_class:                                   # N/m, the pole's stiffness, by class
       soft: [30000.0, 50000.0]
       medium: [80000.0, 120000.0]
-      stiff: [200000.0, 300000.0]
+      stiff: [200000.0, 300000.0, 500000.0]
     payload: [0.0, 0.5, 1.0]                           # kg at the flange
   heldout:            # values never drawn in training, inside its range: the acceptance test of a profile
-    dead_time: [0.0035, 0.0055, 0.0065, 0.0075]
-    bandwidth_hz: [22.0, 27.0]
+    dead_time: [0.0045, 0.0055, 0.0065, 0.0075]
+    bandwidth_hz: [17.5, 22.0, 27.0, 35.0]
     stiffness_class:
       soft: [40000.0]
       medium: [100000.0]
-      stiff: [250000.0]
+      stiff: [250000.0, 400000.0]
     payload: [0.25, 0.75]
   extrapolate:        # outside the training range: longer dead times, other servos, harder contacts
     dead_time: [0.003, 0.0095, 0.011]
-    bandwidth_hz: [17.0, 35.0]
+    bandwidth_hz: [12.0, 50.0]
     stiffness_class:
       soft: [20000.0]
       medium: [150000.0]
-      stiff: [400000.0]
+      stiff: [700000.0]
     payload: [1.5]
