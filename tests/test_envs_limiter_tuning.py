@@ -24,7 +24,7 @@ def test_gymnasium_and_sb3_checkers_pass():
     sb3_check_env(LimiterTuningEnv(**FAST), warn=True)
 
 
-def test_table1_scores_minus_two_and_info_has_every_term():
+def test_table1_scores_zero_and_info_has_every_term():
     env = LimiterTuningEnv(context=Context(scenario="contact"), **FAST)
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)
@@ -32,9 +32,12 @@ def test_table1_scores_minus_two_and_info_has_every_term():
     assert terminated and not truncated
     for key in ("reward_vibration", "reward_responsiveness", "reward_contact_loss", "reward_violation"):
         assert key in info
-    # normalised by itself: the vibration and responsiveness terms are -1 each, whatever the twin does
-    assert info["reward_vibration"] == pytest.approx(-1.0, abs=1e-9)
-    assert info["reward_responsiveness"] == pytest.approx(-1.0, abs=1e-9)
+    # normalised by itself: the log-ratio terms are 0 each, whatever the twin does
+    assert info["reward_vibration"] == pytest.approx(0.0, abs=1e-9)
+    assert info["reward_responsiveness"] == pytest.approx(0.0, abs=1e-9)
+    for key in ("vibration_measured", "noise_floor", "impact_ratio", "settling_s", "lag_error", "response"):
+        assert key in info["metrics"]
+    assert info["metrics"]["response_kind"] == "settling_s"
     assert r == pytest.approx(sum(info[k] for k in info if k.startswith("reward_")))
     assert info["params"]["J"] == pytest.approx(300.0)
 
@@ -45,7 +48,11 @@ def test_reward_terms_follow_the_metrics():
     # the far corner: J at 20x its floor, Jy = 0.98 J, Js = 20 J, H P = 1.02: close to the simple limiter
     _, r, _, _, info = env.step(np.array([1.0, 1.0, 1.0, -1.0]))
     m, ref = info["metrics"], info["reference"]
-    assert info["reward_vibration"] == pytest.approx(-m["vibration"] / ref["vibration"])
+    assert info["reward_vibration"] == pytest.approx(-np.log(m["vibration"] / ref["vibration"]))
+    assert info["reward_responsiveness"] == pytest.approx(
+        -np.log(max(m["settling_s"], 0.02) / max(ref["settling_s"], 0.02))
+    )
+    assert info["reward_violation"] == pytest.approx(-m["violations"] / 50)
     assert info["reward_contact_loss"] == pytest.approx(-float(m["contact_losses"]))
     assert info["params"]["J"] > 10 * 300.0  # the far corner is far from Table 1 ...
     assert m["vibration"] != ref["vibration"]  # ... so its rollout differs from the reference's

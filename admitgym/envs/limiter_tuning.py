@@ -54,14 +54,32 @@ class LimiterTuningEnv(gym.Env):
 
     ## Rewards
 
-    ``r = -(w_v vib / vib_paper + w_r resp / resp_paper) - w_c losses - w_x min(1, violations / 50)``:
-    vibration is the std of the 15 Hz high-pass filtered torque estimate during contact or holding (Nm),
-    responsiveness the RMS error of the joint velocity against the ideal linear admittance eq. (5) in free
-    motion (rad/s); both are normalised by the Table 1 profile's value on the same context and noise seed
-    (so Table 1 scores ``-(w_v + w_r)``); losses counts contact losses after first contact; violations the
-    ticks at a torque cap. ``info`` holds every term (``reward_vibration``, ``reward_responsiveness``,
-    ``reward_contact_loss``, ``reward_violation``), the raw metrics, the reference metrics, the context and
-    the resulting ``params``.
+    ``r = -(w_v ln(vib / vib_paper) + w_r ln(resp / resp_paper)) - w_c losses - w_x violations / 50``, where
+    ``_paper`` is the Table 1 profile (cP) on the same context, twin and noise seed (common random numbers),
+    so Table 1 scores 0 less its own penalties and the mean reward over contexts is minus the log of the
+    geometric-mean ratio, the one aggregation rule of the evaluation (:mod:`agents.evaluation`). ``vib`` is
+    ``vibration`` and ``resp`` the scenario's ``response`` below. ``info`` holds every term
+    (``reward_vibration``, ``reward_responsiveness``, ``reward_contact_loss``, ``reward_violation``), the
+    ratios (``vibration_ratio``, ``responsiveness_ratio`` and their logs), the raw ``metrics``, the
+    ``reference`` metrics, the context and the resulting ``params``.
+
+    ## Metrics (``info["metrics"]``; :func:`admitgym.sim.metrics.evaluate_rollout`)
+
+    | key | scenario | what the user feels | definition |
+    |---|---|---|---|
+    | ``vibration`` | all | shaking in contact or while held ("vibration", the paper's Tables 2-4) | 15 Hz high-pass std of the true motor torque over the statistics window (Nm) |
+    | ``vibration_measured`` | all | what the robot can observe of it | the same of the measured k_t c (Nm) |
+    | ``noise_floor`` | all | the part of ``vibration_measured`` that is sensor noise | the same of k_t c minus the true torque (Nm) |
+    | ``impact_ratio`` | contact | the knock at the impact | peak of the 15 Hz low-passed torque after first contact over the steady contact torque (median of the last 0.5 s) |
+    | ``settling_s`` | contact | how fast the force settles on the wall | time from first contact until the low-passed torque stays within max(20 %, 0.5 Nm) of the steady torque (s) |
+    | ``contact_losses`` | contact | bounces off the wall ("cN bounced off the pole") | contact-to-no-contact transitions after first contact |
+    | ``lag_error`` | hand, free motion | how heavily the arm follows the hand (lag and gain against eq. (5)) | RMS of the 5 Hz low-passed joint velocity minus the low-passed velocity of the ideal admittance eq. (5) on the same force, over the free-motion ticks (rad/s); the low-pass keeps vibration out |
+    | ``tracking_lag_s``, ``gain``, ``gain_error`` | hand, free motion | the delay and the speed ratio of that motion | the cross-correlation delay (0-200 ms) of those two signals, the least-squares gain of the delayed fit, abs(gain - 1) |
+    | ``response`` | all | the scenario's responsiveness | ``settling_s`` (contact) or ``lag_error`` (hand, circle); ``response_kind`` names it |
+    | ``violations`` | all | the arm at its torque limit | ticks at which any motor torque sat at its cap |
+    | ``responsiveness``, ``lag`` | all | (kept for old files) | unfiltered RMS velocity error and lag against eq. (5) in free motion |
+
+    Floors of the ratios: 1e-3 Nm (vibration), 0.02 s (settling), 1e-4 rad/s (lag error).
 
     ## Starting State
 
@@ -95,7 +113,9 @@ class LimiterTuningEnv(gym.Env):
 
     ## Version History
 
-    * v0: first version.
+    * v0: first version. Issue 11 (same id, documented change): the reward became log-ratios of vibration
+      and the scenario's ``response`` (settling time or low-passed lag error instead of the unfiltered free-motion
+      velocity error), violations are no longer capped at 1, and the metrics table above was added.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 30}

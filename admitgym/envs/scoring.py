@@ -1,15 +1,25 @@
 """Scoring a limiter parameter set on a context: one twin rollout, its metrics, and the reward terms.
 
-Vibration is measured on the twin's true motor torque (see :func:`episode_metrics`). The reward of the tuning
-environment is
+Vibration is measured on the twin's true motor torque (see :func:`episode_metrics`); responsiveness is the
+scenario's ``response`` figure (:func:`admitgym.sim.metrics.evaluate_rollout`): the force settling time after
+first contact (contact) or the lag error of the low-passed velocity against the ideal admittance eq. (5)
+(hand guiding, free motion). The reward of the tuning environment is
 
-    r = -(w_v vibration / vibration_paper + w_r responsiveness / responsiveness_paper)
-        - w_c contact_losses - w_x min(1, violations / 50)
+    r = -(w_v ln(vibration / vibration_paper) + w_r ln(response / response_paper))
+        - w_c contact_losses - w_x violations / 50
 
 where the ``_paper`` values are those of the Table 1 profile (cP) on the same context and the same noise
-seed (floored at 1e-3 Nm and 1e-4 rad/s so that a near-zero reference cannot blow up the ratio). So Table 1
-scores -(w_v + w_r) on every context, and a profile that halves the vibration at equal responsiveness
-scores -(w_v / 2 + w_r).
+seed (floored at 1e-3 Nm, 0.02 s and 1e-4 rad/s so that a near-zero reference cannot blow up the ratio). So
+Table 1 scores 0 on every context less its own contact-loss and violation penalties, and a profile that
+halves the vibration at equal responsiveness scores w_v ln 2.
+
+The log-ratio is the project's one aggregation rule (:mod:`agents.evaluation`): a set of episodes is summed
+up by the mean of its per-episode log-ratios against Table 1 (the geometric mean of the ratios), so the mean
+reward of a profile over a set of contexts is the same statistic the evaluation reports.
+
+Version history: before issue 11 the reward was -(w_v ratio_v + w_r ratio_r) - w_c losses
+- w_x min(1, violations / 50), with responsiveness the unfiltered velocity error in free motion (blind to
+contact, and counting hand vibration as lag).
 """
 
 from __future__ import annotations
@@ -25,7 +35,21 @@ from admitgym.envs.context import Context
 
 VIBRATION_FLOOR_NM = 1e-3
 RESPONSIVENESS_FLOOR = 1e-4
+#: floors of the ``response`` figure, by its kind
+RESPONSE_FLOORS = {"settling_s": 0.02, "lag_error": RESPONSIVENESS_FLOOR}
 VIOLATION_SCALE = 50
+
+
+def response_floor(kind: str) -> float:
+    """The floor of a ``response`` figure of kind ``kind`` (settling_s or lag_error)."""
+    if kind not in RESPONSE_FLOORS:
+        raise ValueError(f"response kind must be one of {sorted(RESPONSE_FLOORS)}, got {kind!r}")
+    return RESPONSE_FLOORS[kind]
+
+
+def log_ratio(value: float, reference: float, floor: float) -> float:
+    """ln(max(value, floor) / max(reference, floor)): the per-episode comparison with Table 1."""
+    return float(np.log(max(float(value), floor) / max(float(reference), floor)))
 
 
 @dataclass(frozen=True)
@@ -51,17 +75,12 @@ def episode_metrics(rollout: Any) -> dict[str, Any]:
     controlled joints: the physical vibration, without the sensor's current noise, which in stiff contact
     is a floor of the same size as cP's vibration and would hide the differences between profiles. The
     figure from the measured torque estimate k_t c (what a real robot reports) is kept as
-    ``vibration_measured``.
+    ``vibration_measured``, with its current-noise floor as ``noise_floor``.
     """
-    import numpy as np
-
-    from admitgym.sim.metrics import evaluate_rollout, highpass_std
+    from admitgym.sim.metrics import evaluate_rollout
 
     out = dict(evaluate_rollout(rollout))
-    cutoff = rollout.settings.get("metrics.highpass_hz", 15.0)
-    true = highpass_std(rollout.motor_torque[:, rollout.joints], rollout.t, rollout.window, cutoff)
-    out["vibration_measured"] = out["vibration"]
-    out["vibration"] = float(np.mean(true))
+    out["vibration"] = out["vibration_true"]
     return out
 
 
@@ -127,16 +146,21 @@ class ReferenceCache:
 
 
 def reward_terms(metrics: dict[str, Any], reference: dict[str, Any], weights: RewardWeights) -> dict[str, float]:
-    """The reward and each of its terms (all already weighted and signed as they enter the reward)."""
-    vib = metrics["vibration"] / max(reference["vibration"], VIBRATION_FLOOR_NM)
-    resp = metrics["responsiveness"] / max(reference["responsiveness"], RESPONSIVENESS_FLOOR)
+    """The reward and each of its terms (all already weighted and signed as they enter the reward), and the
+    ratios to Table 1: ``vibration_ratio``, ``responsiveness_ratio`` (of the ``response`` figure) and their
+    logs ``log_vibration_ratio``, ``log_responsiveness_ratio``."""
+    lv = log_ratio(metrics["vibration"], reference["vibration"], VIBRATION_FLOOR_NM)
+    floor = response_floor(metrics["response_kind"])
+    lr = log_ratio(metrics["response"], reference["response"], floor)
     terms = {
-        "reward_vibration": -weights.vibration * vib,
-        "reward_responsiveness": -weights.responsiveness * resp,
+        "reward_vibration": -weights.vibration * lv,
+        "reward_responsiveness": -weights.responsiveness * lr,
         "reward_contact_loss": -weights.contact_loss * float(metrics["contact_losses"]),
-        "reward_violation": -weights.violation * min(1.0, metrics["violations"] / VIOLATION_SCALE),
+        "reward_violation": -weights.violation * metrics["violations"] / VIOLATION_SCALE,
     }
     terms["reward"] = sum(terms.values())
-    terms["vibration_ratio"] = vib
-    terms["responsiveness_ratio"] = resp
+    terms["vibration_ratio"] = float(np.exp(lv))
+    terms["responsiveness_ratio"] = float(np.exp(lr))
+    terms["log_vibration_ratio"] = lv
+    terms["log_responsiveness_ratio"] = lr
     return terms

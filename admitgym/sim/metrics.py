@@ -12,6 +12,15 @@
   circle), the RMS difference between the measured joint velocity actual_qd and the velocity of the ideal
   linear admittance eq. (5) driven by the same force estimate (rad/s, mean over the controlled joints), and
   the lag (s) that maximises their cross-correlation (0 to 100 ms).
+- :func:`contact_response`: what a user feels at a stiff contact: the impact peak of the low-passed (15 Hz,
+  the complement of the vibration band) joint torque over the steady contact torque, and the force settling
+  time after first contact.
+- :func:`admittance_tracking`: what a hand feels: the low-passed (5 Hz) joint velocity against the low-passed
+  velocity of the ideal admittance eq. (5), on the free-motion ticks: the RMS error (``lag_error``, rad/s),
+  the delay maximising their cross-correlation (``tracking_lag_s``) and the gain of the delayed fit
+  (``gain``). The low-pass keeps vibration (above 15 Hz) out of the lag.
+- :func:`noise_floor`: the current-noise floor of the measured vibration: the 15 Hz high-pass std of
+  k_t c minus the true motor torque over the window (the sensor noise alone, as the vibration filter sees it).
 - :func:`evaluate_rollout`: the summary the tuning environment scores.
 """
 
@@ -84,6 +93,99 @@ def responsiveness(
     return err, lag
 
 
+def lowpass(x: np.ndarray, fs: float = 500.0, cutoff_hz: float = 5.0, order: int = 2) -> np.ndarray:
+    """Zero-phase Butterworth low-pass (sosfiltfilt) along axis 0 (short signals are returned unchanged)."""
+    sos = signal.butter(order, cutoff_hz, btype="lowpass", fs=fs, output="sos")
+    x = np.asarray(x, dtype=float)
+    if x.shape[0] <= 3 * (2 * len(sos) + 1):
+        return x
+    return signal.sosfiltfilt(sos, x, axis=0)
+
+
+#: Settling band of :func:`contact_response`: within max(20 % of the steady torque, 0.5 Nm) of it.
+SETTLING_FRACTION = 0.2
+SETTLING_FLOOR_NM = 0.5
+#: The steady contact torque is the median over the last STEADY_S seconds of the window.
+STEADY_S = 0.5
+
+
+def contact_response(
+    tau: np.ndarray,
+    t: np.ndarray,
+    contact: np.ndarray,
+    window: tuple[float, float],
+    cutoff_hz: float = 15.0,
+    fs: float = 500.0,
+) -> tuple[float, float]:
+    """(impact ratio, settling time s) of one joint's torque ``tau`` (n,) at a contact.
+
+    The torque is low-passed at ``cutoff_hz`` (zero phase). From the first contact tick t_c to the window's
+    end w1: the steady torque f_ss is the median over [w1 - 0.5 s, w1]; the impact ratio is
+    max |tau_lp| / |f_ss|; the settling time is t_s - t_c, with t_s the first tick after which tau_lp stays
+    within max(0.2 |f_ss|, 0.5 Nm) of f_ss up to w1 (0 if it never leaves the band). Without contact:
+    (1.0, the window's length): no impact, never settled.
+    """
+    tau = lowpass(np.asarray(tau, dtype=float), fs, cutoff_hz)
+    t = np.asarray(t, dtype=float)
+    hit = np.flatnonzero(np.asarray(contact, dtype=bool))
+    w1 = float(window[1])
+    if hit.size == 0:
+        return 1.0, float(w1 - window[0])
+    tc = float(t[hit[0]])
+    after = (t >= tc - 1e-12) & (t <= w1 + 1e-12)
+    steady_m = after & (t >= w1 - STEADY_S - 1e-12)
+    f_ss = float(np.median(tau[steady_m])) if steady_m.any() else float(tau[after][-1])
+    peak = float(np.max(np.abs(tau[after])))
+    impact = peak / max(abs(f_ss), 1e-9)
+    band = max(SETTLING_FRACTION * abs(f_ss), SETTLING_FLOOR_NM)
+    ta, xa = t[after], tau[after]
+    out = np.flatnonzero(np.abs(xa - f_ss) > band)
+    settle = 0.0 if out.size == 0 else float(ta[min(out[-1] + 1, len(ta) - 1)] - tc)
+    return impact, settle
+
+
+def admittance_tracking(
+    v_meas: np.ndarray,
+    v_ideal: np.ndarray,
+    free: np.ndarray,
+    T: float = 0.002,
+    cutoff_hz: float = 5.0,
+    max_lag_s: float = 0.2,
+) -> dict[str, float]:
+    """``lag_error`` (rad/s), ``tracking_lag_s`` (s), ``gain`` and ``gain_error`` = |gain - 1| of the low-passed
+    measured velocity against the low-passed ideal admittance eq. (5) on the ``free`` ticks (see module).
+
+    Both signals are low-passed over the whole run (zero phase, ``cutoff_hz``), then cut to the free ticks.
+    lag_error is the RMS of their difference (mean over columns); the lag is the shift d in [0, max_lag_s]
+    maximising sum v_meas[k + d] v_ideal[k]; the gain the least-squares factor of v_meas[k + d] on v_ideal[k].
+    """
+    a = np.atleast_2d(np.asarray(v_meas, dtype=float).T).T
+    b = np.atleast_2d(np.asarray(v_ideal, dtype=float).T).T
+    free = np.asarray(free, dtype=bool)
+    zero = {"lag_error": 0.0, "tracking_lag_s": 0.0, "gain": 1.0, "gain_error": 0.0}
+    if free.sum() < 4:
+        return zero
+    fs = 1.0 / T
+    a, b = lowpass(a, fs, cutoff_hz)[free], lowpass(b, fs, cutoff_hz)[free]
+    e = a - b
+    err = float(np.mean(np.sqrt(np.mean(e * e, axis=0))))
+    n = a.shape[0]
+    lags = range(min(round(max_lag_s / T), n - 2) + 1)
+    score = [float(np.sum(a[d:] * b[: n - d])) for d in lags]
+    d = int(np.argmax(score)) if any(s != 0 for s in score) else 0
+    bb = float(np.sum(b[: n - d] ** 2))
+    gain = float(np.sum(a[d:] * b[: n - d]) / bb) if bb > 0 else 1.0
+    return {"lag_error": err, "tracking_lag_s": d * T, "gain": gain, "gain_error": abs(gain - 1.0)}
+
+
+def noise_floor(
+    f_c: np.ndarray, motor_torque: np.ndarray, t: np.ndarray, window: tuple[float, float], cutoff_hz: float = 15.0
+) -> float:
+    """The current-noise floor (Nm) of the measured vibration: the 15 Hz high-pass std over the window of
+    k_t c - tau (the measured torque less the true one), mean over columns."""
+    return float(np.mean(highpass_std(np.asarray(f_c) - np.asarray(motor_torque), t, window, cutoff_hz)))
+
+
 def table_stats(r: Any) -> dict[str, Any]:
     """{signal: std} over the rollout's window: q, v, a, j, f_c of the first controlled joint (Tables 2-3),
     f_c_hp per joint (Table 4, all six), contact_losses."""
@@ -107,14 +209,40 @@ def evaluate_rollout(r: Any) -> dict[str, Any]:
     - ``responsiveness`` (rad/s, lower is better) and ``lag`` (s): see :func:`responsiveness`.
     - ``contact_losses``: bounces after first contact.
     - ``violations``: ticks at which any motor torque sat at its cap.
+    - ``vibration_true``: the same statistic of the true motor torque; ``vibration_measured``: of k_t c
+      (= ``vibration``); ``noise_floor``: :func:`noise_floor`, the part of the measured figure that is
+      current noise.
+    - ``impact_ratio`` and ``settling_s``: :func:`contact_response` of the first controlled joint's true
+      motor torque (scenarios with a pole; 1.0 and 0.0 otherwise).
+    - ``lag_error`` (rad/s), ``tracking_lag_s`` (s), ``gain``, ``gain_error``: :func:`admittance_tracking`
+      on the free-motion ticks.
+    - ``response``: the responsiveness figure of the scenario (lower is better): ``settling_s`` with a pole
+      (contact), ``lag_error`` otherwise (hand guiding, free motion); ``response_kind`` names it.
     """
     cutoff = r.settings.get("metrics.highpass_hz", 15.0)
-    hp = highpass_std(r.f_c[:, r.joints], r.t, r.window, cutoff)
-    err, lag = responsiveness(r.qd_meas[:, r.joints], r.v_ideal, r.free)
-    return {
+    J = r.joints
+    hp = highpass_std(r.f_c[:, J], r.t, r.window, cutoff)
+    true = highpass_std(r.motor_torque[:, J], r.t, r.window, cutoff)
+    err, lag = responsiveness(r.qd_meas[:, J], r.v_ideal, r.free)
+    out: dict[str, Any] = {
         "vibration": float(np.mean(hp)),
         "responsiveness": err,
         "lag": lag,
         "contact_losses": contact_losses(r.contact),
         "violations": int(np.any(r.saturated, axis=1).sum()),
+        "vibration_true": float(np.mean(true)),
+        "vibration_measured": float(np.mean(hp)),
+        "noise_floor": noise_floor(r.f_c[:, J], r.motor_torque[:, J], r.t, r.window, cutoff),
     }
+    out.update(
+        admittance_tracking(r.qd_meas[:, J], r.v_ideal, r.free, cutoff_hz=r.settings.get("metrics.lowpass_hz", 5.0))
+    )
+    if r.settings.get("world.pole", False):
+        out["impact_ratio"], out["settling_s"] = contact_response(
+            r.motor_torque[:, J[0]], r.t, r.contact, r.window, cutoff
+        )
+        out["response"], out["response_kind"] = out["settling_s"], "settling_s"
+    else:
+        out["impact_ratio"], out["settling_s"] = 1.0, 0.0
+        out["response"], out["response_kind"] = out["lag_error"], "lag_error"
+    return out
