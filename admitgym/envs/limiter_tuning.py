@@ -65,19 +65,26 @@ class LimiterTuningEnv(gym.Env):
 
     ## Metrics (``info["metrics"]``; :func:`admitgym.sim.metrics.evaluate_rollout`)
 
-    | key | scenario | what the user feels | definition |
-    |---|---|---|---|
-    | ``vibration`` | all | shaking in contact or while held ("vibration", the paper's Tables 2-4) | 15 Hz high-pass std of the true motor torque over the statistics window (Nm) |
-    | ``vibration_measured`` | all | what the robot can observe of it | the same of the measured k_t c (Nm) |
-    | ``noise_floor`` | all | the part of ``vibration_measured`` that is sensor noise | the same of k_t c minus the true torque (Nm) |
-    | ``impact_ratio`` | contact | the knock at the impact | peak of the 15 Hz low-passed torque after first contact over the steady contact torque (median of the last 0.5 s) |
-    | ``settling_s`` | contact | how fast the force settles on the wall | time from first contact until the low-passed torque stays within max(20 %, 0.5 Nm) of the steady torque (s) |
-    | ``contact_losses`` | contact | bounces off the wall ("cN bounced off the pole") | contact-to-no-contact transitions after first contact |
-    | ``lag_error`` | hand, free motion | how heavily the arm follows the hand (lag and gain against eq. (5)) | RMS of the 5 Hz low-passed joint velocity minus the low-passed velocity of the ideal admittance eq. (5) on the same force, over the free-motion ticks (rad/s); the low-pass keeps vibration out |
-    | ``tracking_lag_s``, ``gain``, ``gain_error`` | hand, free motion | the delay and the speed ratio of that motion | the cross-correlation delay (0-200 ms) of those two signals, the least-squares gain of the delayed fit, abs(gain - 1) |
-    | ``response`` | all | the scenario's responsiveness | ``settling_s`` (contact) or ``lag_error`` (hand, circle); ``response_kind`` names it |
-    | ``violations`` | all | the arm at its torque limit | ticks at which any motor torque sat at its cap |
-    | ``responsiveness``, ``lag`` | all | (kept for old files) | unfiltered RMS velocity error and lag against eq. (5) in free motion |
+    - ``vibration`` (all scenarios; the shaking in contact or while held, the paper's Tables 2-4): the 15 Hz
+      high-pass std of the true motor torque over the statistics window (Nm).
+    - ``vibration_measured``: the same of the measured k_t c, what the robot can observe (Nm);
+      ``noise_floor``: the same of k_t c minus the true torque, the part of it that is current noise (Nm).
+    - ``impact_ratio`` (contact; the knock at the impact): the peak of the 15 Hz low-passed torque after
+      first contact over the steady contact torque (its median over the window's last 0.5 s).
+    - ``settling_s`` (contact; how fast the force settles on the wall): the time from first contact until the
+      low-passed torque stays within max(20 %, 0.5 Nm) of the steady torque (s).
+    - ``contact_losses`` (contact; "cN bounced off the pole"): contact-to-no-contact transitions after first
+      contact.
+    - ``lag_error`` (hand, free motion; how heavily the arm follows the hand): the RMS, over the free-motion
+      ticks, of the 5 Hz low-passed joint velocity minus the low-passed velocity of the ideal admittance
+      eq. (5) on the same force (rad/s); the low-pass keeps vibration out of the lag.
+      ``tracking_lag_s``, ``gain``, ``gain_error``: the cross-correlation delay (0-200 ms) of those two
+      signals, the least-squares gain of the delayed fit, and abs(gain - 1).
+    - ``response``: the scenario's responsiveness, lower is better: ``settling_s`` (contact) or ``lag_error``
+      (hand, circle); ``response_kind`` names it.
+    - ``violations`` (all): ticks at which any motor torque sat at its cap.
+    - ``responsiveness``, ``lag`` (kept for old result files): the unfiltered RMS velocity error and lag
+      against eq. (5) in free motion.
 
     Floors of the ratios: 1e-3 Nm (vibration), 0.02 s (settling), 1e-4 rad/s (lag error).
 
