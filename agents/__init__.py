@@ -1,4 +1,4 @@
-"""Tuners of the jerk limiter on ``admitgym/LimiterTuning-v0``: random search, CMA-ES, PPO and SAC.
+"""Tuners of the jerk limiter on ``admitgym/LimiterTuning-v0``: random search, CMA-ES, PPO, SAC and Optuna.
 
 All methods use the same environment, reward and budget of simulated episodes (for RL, one episode is one
 step, so ``total_timesteps = episodes``) and write the same run directory (see :mod:`agents.common`).
@@ -26,11 +26,12 @@ def tune(
     seed: int | None = None,
     resume: bool = False,
     progress: bool = True,
+    storage: str | None = None,
 ) -> dict[str, Any]:
     """Run one tuning method into ``out``; return the content of its best.json.
 
     ``config``: a training config mapping (validated, defaults filled in) or a path; ``episodes`` and ``seed``
-    override the config's. ``resume`` continues an interrupted PPO/SAC run from its newest checkpoint (random
+    override the config's. ``storage`` (Optuna: an RDB URL) replaces the study's SQLite file. ``resume`` continues an interrupted PPO/SAC run from its newest checkpoint (random
     search and CMA-ES are cheap and restart).
     """
     if method not in METHODS:
@@ -56,6 +57,10 @@ def tune(
         from agents import random_search
 
         best = random_search.run(cfg, out, cfg["episodes"], cfg["seed"], progress)
+    elif method == "optuna":
+        from agents import optuna_tuner
+
+        best = optuna_tuner.run(cfg, out, cfg["episodes"], cfg["seed"], progress, storage=storage)
     elif method == "cmaes":
         from agents import cmaes
 

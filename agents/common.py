@@ -31,7 +31,7 @@ from admitgym.errors import ConfigError
 from admitgym.paths import config_dir, resolve_config
 from admitgym.yamlfile import read_yaml
 
-METHODS = ("random", "cmaes", "ppo", "sac")
+METHODS = ("random", "cmaes", "ppo", "sac", "optuna")
 TRAIN_CONFIG_DIR = config_dir("train")
 
 HISTORY_COLUMNS = (
@@ -82,6 +82,8 @@ DEFAULTS: dict[str, Any] = {
     },
     "random": {"repeats": 1, "center": None, "radius": 0.2, "common": False},
     "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 1, "x0": "table1", "maxstd": 0.5},
+    # agents/optuna_tuner.py: every trial on the same `contexts` training contexts, `batch` trials at a time
+    "optuna": {"sampler": "nsga2", "population": 16, "contexts": 8, "batch": 4, "storage": None, "study_name": None},
 }
 
 
@@ -181,6 +183,15 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     _int(c, "repeats", 1, "cmaes.")
     if not (c["x0"] in ("table1", "center") or (isinstance(c["x0"], list) and len(c["x0"]) == 4)):
         raise ConfigError(f"config: cmaes.x0 must be 'table1', 'center' or a list of 4 numbers, got {c['x0']!r}")
+    o = cfg["optuna"]
+    if o["sampler"] not in ("nsga2", "tpe"):
+        raise ConfigError(f"config: optuna.sampler must be 'nsga2' or 'tpe', got {o['sampler']!r}")
+    _int(o, "population", 2, "optuna.")
+    _int(o, "contexts", 1, "optuna.")
+    _int(o, "batch", 1, "optuna.")
+    for k in ("storage", "study_name"):
+        if o[k] is not None and not isinstance(o[k], str):
+            raise ConfigError(f"config: optuna.{k} must be a string or null, got {o[k]!r}")
     return cfg
 
 

@@ -1,15 +1,26 @@
-"""Evaluating a profile against the paper's Table 1 and cN on the same contexts and seeds.
+"""Evaluating a profile against the paper's Table 1 and cN on the same contexts, twins and seeds.
 
 Each episode is one full scenario rollout in the twin. The three controllers of a comparison run on the same
-context and the same sensor-noise seed, so their differences are the controllers' alone:
+context, the same drawn twin and the same sensor-noise seed (common random numbers), so their differences
+are the controllers' alone:
 
 - ``profile``: cP with the profile's limiter parameters (joint 0's set is used for every joint of a
   six-joint scenario when the profile controls one joint);
 - ``paper``: cP with Table 1;
 - ``cN``: Table 1 with the simple jerk limiter J = [-J, J].
 
-Vibration is the 15 Hz high-pass std of the true motor torque (``vibration``) and of the measured torque
-estimate k_t c (``vibration_measured``); see :func:`admitgym.envs.scoring.episode_metrics`.
+Plan (:func:`plan_episodes`): by default a context set (``heldout``, ``train``, ``extrapolate``) is run over its
+whole grid (scenarios without a pole drop the pole's stiffness from it) times ``seeds`` replicates; replicate
+r of a context runs on twin r mod n of the environment config's drawn twins (its unknowns: friction, gear,
+armature, noise, the hand) with its own noise seed.
+
+Statistics (:func:`evaluate`), **one aggregation rule**, the same the tuning reward uses: per episode the
+log-ratio ln(profile / Table 1) of a metric (floored as in :mod:`admitgym.envs.scoring`); per context the mean
+over its replicates; for the set the mean over contexts, reported as its exponential (the geometric-mean
+ratio, ``ratio_*``) with a 95 % bootstrap interval that resamples contexts (``scipy.stats.bootstrap``,
+percentile method, 2000 resamples, seeded). Counts (contact losses, violations) are paired differences:
+profile minus Table 1, the total over the set with the same bootstrap over contexts. Absolute figures
+(``vibration`` ... ) are plain means over the episodes.
 
 The dead zone F and the speedJ acceleration A* are the scenario's (the profile's own F is for deployment).
 """
@@ -27,53 +38,108 @@ from admitgym.envs.context import Context, context_set, load_env_config
 
 SCENARIOS = ("contact", "hand", "circle")
 CONTROLLERS = ("profile", "paper", "cN")
-METRICS = ("vibration", "vibration_measured", "responsiveness", "contact_losses", "violations")
+METRICS = (
+    "vibration", "vibration_measured", "noise_floor", "responsiveness", "response", "impact_ratio", "settling_s",
+    "lag_error", "tracking_lag_s", "gain", "contact_losses", "violations",
+)  # fmt: skip
+#: metrics compared with Table 1 as log-ratios: metric -> floor (None: the response's own floor)
+RATIO_METRICS = {
+    "vibration": 1e-3, "vibration_measured": 1e-3, "response": None, "impact_ratio": 1e-3, "settling_s": 0.02,
+    "lag_error": 1e-4,
+}  # fmt: skip
+COUNT_METRICS = ("contact_losses", "violations")
+DEFAULT_SEEDS = 5
+BOOTSTRAP_RESAMPLES = 2000
 
 
 @dataclass(frozen=True)
 class Episode:
-    """One evaluation episode: a scenario, its overrides (dotted keys) and the noise seed."""
+    """One evaluation episode: a scenario, its overrides (dotted keys), the noise seed, and the context it is a
+    replicate of (``group``: the bootstrap resamples groups; empty: its own group)."""
 
     scenario: str
     overrides: tuple[tuple[str, Any], ...]
     seed: int
+    group: str = ""
 
     def overrides_dict(self) -> dict[str, Any]:
         return dict(self.overrides)
 
+    def key(self) -> str:
+        return self.group or f"{self.scenario}:{self.seed}:{self.overrides}"
+
+
+def _grid(cs: Any, scenario: str) -> list[Context]:
+    """The grid of a context set for one scenario; without a pole its stiffness does not matter (one value)."""
+    from dataclasses import replace
+
+    from admitgym.sim.scenario import load_scenario
+
+    grid = [c for c in cs.grid() if c.scenario == scenario]
+    if load_scenario(scenario).config["world"]["pole"]:
+        return grid
+    seen, out = set(), []
+    for c in grid:
+        k = (c.dead_time, c.bandwidth_hz, c.payload)
+        if k not in seen:
+            seen.add(k)
+            out.append(replace(c, stiffness_class=cs.classes[0], pole_stiffness=cs.stiffness[cs.classes[0]][0]))
+    return out
+
 
 def plan_episodes(
     scenarios: Iterable[str],
-    episodes: int = 1,
+    episodes: int | None = None,
     contexts: str = "default",
     seed: int = 0,
     overrides: Mapping[str, Any] | None = None,
     env_config: str | None = None,
+    seeds: int = DEFAULT_SEEDS,
+    twins: bool = True,
 ) -> list[Episode]:
     """The episodes of an evaluation.
 
-    ``contexts="default"``: the scenario's own settings (plus ``overrides``), noise seeds seed .. seed+N-1.
-    ``"heldout"`` or ``"train"``: N contexts per scenario drawn from that set of the environment config with
-    ``numpy.random.default_rng(seed)`` (``overrides`` still applied on top).
+    ``contexts="default"``: the scenario's own settings (plus ``overrides``), ``episodes`` (default 1) noise
+    seeds seed .. seed+N-1. ``"heldout"``, ``"train"`` or ``"extrapolate"``: every context of that set's grid
+    (or, with ``episodes``, that many drawn without replacement with ``numpy.random.default_rng(seed)``),
+    each ``seeds`` times: replicate r runs on the environment config's twin r mod n (``twins``; else the
+    nominal twin) with noise seed derived from the context, r and ``seed``. ``overrides`` apply on top.
     """
-    if int(episodes) != episodes or episodes < 1:
+    from dataclasses import replace
+
+    if episodes is not None and (int(episodes) != episodes or episodes < 1):
         raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
+    if int(seeds) != seeds or seeds < 1:
+        raise ValueError(f"seeds must be a positive integer, got {seeds!r}")
     overrides = dict(overrides or {})
     plan: list[Episode] = []
     for s in scenarios:
         if s not in SCENARIOS:
             raise ValueError(f"scenario must be one of {[*SCENARIOS, 'all']}, got {s!r}")
         if contexts == "default":
-            for i in range(episodes):
+            for i in range(episodes or 1):
                 plan.append(Episode(s, tuple(sorted(overrides.items())), seed + i))
             continue
+        from admitgym.envs.limiter_tuning import LimiterTuningEnv
+
         cfg = load_env_config(env_config)
         cs = context_set({**cfg, "scenarios": [s]}, contexts)
-        rng = np.random.default_rng(seed)
-        for _ in range(episodes):
-            ctx: Context = cs.sample(rng)
-            ov = {**ctx.overrides(), **overrides}
-            plan.append(Episode(s, tuple(sorted(ov.items())), ctx.seed()))
+        env = LimiterTuningEnv(config=env_config, context_set=contexts, scenarios=[s], episode_overrides={})
+        n_twins = env.n_twins if twins else 0
+        grid = _grid(cs, s)
+        if episodes is not None:
+            if episodes > len(grid):
+                raise ValueError(f"episodes = {episodes}: the {contexts} grid of {s} has only {len(grid)} contexts")
+            rng = np.random.default_rng(seed)
+            grid = [grid[i] for i in sorted(rng.choice(len(grid), int(episodes), replace=False))]
+        for ctx in grid:
+            group = repr(ctx.key())
+            for r in range(int(seeds)):
+                c = replace(ctx, twin=r % n_twins) if n_twins else ctx
+                ov = {**env.overrides_for(c), **c.overrides(), **overrides}
+                noise = (c.seed() + 7919 * r + 104729 * int(seed)) % 2**32
+                plan.append(Episode(s, tuple(sorted(ov.items())), noise, group))
+        env.close()
     return plan
 
 
@@ -99,70 +165,186 @@ def run_episode(episode: Episode, params: LimiterParams, variant: str) -> dict[s
     return episode_metrics(rollout)
 
 
+def _run_job(job: tuple) -> dict[str, Any]:
+    return run_episode(job[0], job[2], job[3])
+
+
+def default_workers() -> int:
+    """Worker processes of an evaluation: the machine's cores (at least 1)."""
+    import os
+
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+
+
+def run_jobs(jobs: list[tuple], workers: int = 1, progress: bool = False, map_fn: Any = None) -> list[dict[str, Any]]:
+    """Run (episode, label, params, variant) jobs: with ``map_fn``, or ``workers`` processes (spawned, so a
+    parent that holds torch threads cannot deadlock them), or in this process."""
+    if map_fn is not None:
+        return list(map_fn(_run_job, jobs))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(jobs), desc="evaluate", unit="rollout", leave=False)
+    out: list[dict[str, Any]] = []
+    if workers > 1 and len(jobs) > 1:
+        import multiprocessing as mp
+
+        with mp.get_context("spawn").Pool(workers) as pool:
+            for m in pool.imap(_run_job, jobs, chunksize=max(1, min(16, len(jobs) // (8 * workers)))):
+                out.append(m)
+                if bar is not None:
+                    bar.update(1)
+    else:
+        for job in jobs:
+            out.append(_run_job(job))
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
+    return out
+
+
+def bootstrap_mean_ci(values: np.ndarray, seed: int = 0, scale: float = 1.0) -> tuple[float, float]:
+    """95 % percentile-bootstrap interval of ``scale`` x the mean of ``values`` (one value per context)."""
+    from scipy import stats
+
+    x = np.asarray(values, dtype=float)
+    if x.size < 2:
+        return float("nan"), float("nan")
+    if np.all(x == x[0]):
+        return float(x[0] * scale), float(x[0] * scale)
+    res = stats.bootstrap(
+        (x,), np.mean, n_resamples=BOOTSTRAP_RESAMPLES, confidence_level=0.95, method="percentile",
+        vectorized=True, rng=np.random.default_rng(seed),
+    )  # fmt: skip
+    ci = res.confidence_interval
+    return float(ci.low * scale), float(ci.high * scale)
+
+
+def paired_statistics(
+    episodes: list[Episode], mine: list[dict[str, Any]], ref: list[dict[str, Any]], seed: int = 0
+) -> dict[str, dict[str, float]]:
+    """The one aggregation rule (see module) for one controller against Table 1 on the same episodes:
+    ``{metric: {"ratio", "ci_low", "ci_high"}}`` for :data:`RATIO_METRICS` and ``{"diff", "ci_low",
+    "ci_high"}`` (totals, profile minus Table 1) for :data:`COUNT_METRICS`."""
+    from admitgym.envs.scoring import log_ratio, response_floor
+
+    groups: dict[str, list[int]] = {}
+    for i, ep in enumerate(episodes):
+        groups.setdefault(ep.key(), []).append(i)
+    idx = list(groups.values())
+    out: dict[str, dict[str, float]] = {}
+    for k, floor in RATIO_METRICS.items():
+        per = []
+        for g in idx:
+            lr = []
+            for i in g:
+                f = response_floor(mine[i]["response_kind"]) if floor is None else floor
+                lr.append(log_ratio(mine[i][k], ref[i][k], f))
+            per.append(np.mean(lr))
+        per_a = np.asarray(per)
+        lo, hi = bootstrap_mean_ci(per_a, seed)
+        out[k] = {"ratio": float(np.exp(per_a.mean())), "ci_low": float(np.exp(lo)), "ci_high": float(np.exp(hi))}
+    for k in COUNT_METRICS:
+        per_a = np.asarray([sum(mine[i][k] - ref[i][k] for i in g) for g in idx], dtype=float)
+        lo, hi = bootstrap_mean_ci(per_a, seed, scale=len(idx))
+        out[k] = {"diff": float(per_a.sum()), "ci_low": lo, "ci_high": hi}
+    return out
+
+
 def evaluate(
     params: LimiterParams,
     plan: list[Episode],
     variant: str = "cP",
     progress: bool = True,
     map_fn: Any = None,
+    workers: int | None = None,
+    seed: int = 0,
+    controllers: Iterable[str] = CONTROLLERS,
 ) -> dict[str, dict[str, dict[str, Any]]]:
-    """``{scenario: {"profile"|"paper"|"cN": {metric: value}}}`` averaged over the plan's episodes.
+    """``{scenario: {"profile"|"paper"|"cN": {metric: value, ..., "intervals": {...}}}}`` over the plan.
 
-    vibration and responsiveness are means; contact_losses and violations are totals. ``ratio_*`` entries
-    give profile / paper and cN / paper. ``map_fn`` (default: the built-in ``map``) runs the jobs, so a
-    caller can fan them out.
+    Absolute metrics are means over the episodes; contact_losses and violations totals. ``ratio_vibration``
+    and ``ratio_responsiveness`` (of the ``response`` figure) and ``intervals`` (:func:`paired_statistics`)
+    compare with Table 1 by the module's one aggregation rule. ``map_fn`` (e.g. Ray's) or ``workers``
+    processes (default: every core) run the rollouts; ``seed`` seeds the bootstrap. ``controllers`` must
+    include ``paper``.
     """
+    controllers = tuple(controllers)
+    if "paper" not in controllers or not set(controllers) <= set(CONTROLLERS):
+        raise ValueError(f"controllers must include 'paper' and be among {CONTROLLERS}, got {controllers}")
     paper = LimiterParams.paper()
-    jobs = []
-    for ep in plan:
-        jobs += [(ep, "profile", params, variant), (ep, "paper", paper, "cP"), (ep, "cN", paper, "cN")]
-    run = map_fn or map
-    if progress and map_fn is None:
-        from tqdm import tqdm
-
-        results = [run_episode(ep, p, v) for ep, _, p, v in tqdm(jobs, desc="evaluate", unit="rollout", leave=False)]
-    else:
-        results = list(run(lambda job: run_episode(job[0], job[2], job[3]), jobs))
-    out: dict[str, dict[str, dict[str, Any]]] = {}
+    spec = {"profile": (params, variant), "paper": (paper, "cP"), "cN": (paper, "cN")}
+    jobs = [(ep, who, *spec[who]) for ep in plan for who in controllers]
+    results = run_jobs(jobs, default_workers() if workers is None else int(workers), progress, map_fn)
+    per: dict[str, dict[str, list[dict[str, Any]]]] = {}
+    eps: dict[str, list[Episode]] = {}
     for (ep, who, _, _), m in zip(jobs, results):
-        acc = out.setdefault(ep.scenario, {}).setdefault(who, {k: [] for k in METRICS})
-        for k in METRICS:
-            acc[k].append(m[k])
-    for scen in out.values():
-        for who, acc in scen.items():
-            scen[who] = {
-                "vibration": float(np.mean(acc["vibration"])),
-                "vibration_measured": float(np.mean(acc["vibration_measured"])),
-                "responsiveness": float(np.mean(acc["responsiveness"])),
-                "contact_losses": int(np.sum(acc["contact_losses"])),
-                "violations": int(np.sum(acc["violations"])),
-                "episodes": len(acc["vibration"]),
-            }
-        ref = scen["paper"]
-        for who in ("profile", "cN"):
-            for k in ("vibration", "responsiveness"):
-                scen[who][f"ratio_{k}"] = scen[who][k] / ref[k] if ref[k] > 0 else float("nan")
+        per.setdefault(ep.scenario, {}).setdefault(who, []).append(m)
+        if who == "paper":
+            eps.setdefault(ep.scenario, []).append(ep)
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    for scen, by in per.items():
+        out[scen] = {}
+        for who, ms in by.items():
+            row: dict[str, Any] = {}
+            for k in METRICS:
+                vals = [m[k] for m in ms]
+                row[k] = int(np.sum(vals)) if k in COUNT_METRICS else float(np.mean(vals))
+            row["response_kind"] = ms[0]["response_kind"]
+            row["episodes"] = len(ms)
+            row["contexts"] = len({e.key() for e in eps[scen]})
+            out[scen][who] = row
+        for who in by:
+            if who == "paper":
+                continue
+            iv = paired_statistics(eps[scen], by[who], by["paper"], seed)
+            out[scen][who]["intervals"] = iv
+            out[scen][who]["ratio_vibration"] = iv["vibration"]["ratio"]
+            out[scen][who]["ratio_responsiveness"] = iv["response"]["ratio"]
     return out
 
 
+def _ci(iv: Mapping[str, float] | None, key: str = "ratio") -> str:
+    if not iv:
+        return f"{1.0:6.3f} {'':>16s}"
+    return f"{iv[key]:6.3f} [{iv['ci_low']:6.3f}, {iv['ci_high']:6.3f}]"
+
+
+def _diff(iv: Mapping[str, float] | None) -> str:
+    if not iv:
+        return f"{'-':>18s}"
+    return f"{iv['diff']:+5.0f} [{iv['ci_low']:+4.0f}, {iv['ci_high']:+4.0f}]"
+
+
 def format_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> str:
-    """The evaluation as a plain-text table, one block per scenario."""
+    """The evaluation as a plain-text table, one block per scenario, with the intervals against Table 1."""
     lines = []
-    head = (
-        f"{'':10s} {'vibration Nm':>13s} {'x paper':>8s} {'resp. rad/s':>12s} {'x paper':>8s} "
-        f"{'losses':>7s} {'viol.':>6s}"
-    )
     for scen, rows in results.items():
-        n = rows["paper"]["episodes"]
-        lines.append(f"{scen} ({n} episode{'s' if n > 1 else ''})")
-        lines.append(head)
+        ref = rows["paper"]
+        n, nc = ref["episodes"], ref.get("contexts", ref["episodes"])
+        kind = ref.get("response_kind", "response")
+        unit = "s" if kind == "settling_s" else "rad/s"
+        lines.append(
+            f"{scen}: {nc} context{'s' if nc > 1 else ''}, {n} episode{'s' if n > 1 else ''}; x Table 1 = geometric "
+            "mean of per-context ratios [95 % bootstrap CI over contexts]; losses/violations: totals (vs Table 1)"
+        )
+        lines.append(
+            f"{'':8s} {'vib. Nm':>8s} {'x Table 1 [95 % CI]':>27s} {'meas. Nm':>8s} {'floor':>6s} "
+            f"{kind + ' ' + unit:>16s} {'x Table 1 [95 % CI]':>27s} {'impact':>6s} {'losses':>6s} {'(vs T1)':>18s} "
+            f"{'viol.':>6s} {'(vs T1)':>18s}"
+        )
         for who in CONTROLLERS:
+            if who not in rows:
+                continue
             r = rows[who]
-            rv = r.get("ratio_vibration", 1.0)
-            rr = r.get("ratio_responsiveness", 1.0)
+            iv = r.get("intervals", {})
             lines.append(
-                f"{who:10s} {r['vibration']:13.4g} {rv:8.3f} {r['responsiveness']:12.4g} {rr:8.3f} "
-                f"{r['contact_losses']:7d} {r['violations']:6d}"
+                f"{who:8s} {r['vibration']:8.4g} {_ci(iv.get('vibration')):>27s} {r['vibration_measured']:8.4g} "
+                f"{r['noise_floor']:6.3g} {r['response']:16.4g} {_ci(iv.get('response')):>27s} "
+                f"{r['impact_ratio']:6.3g} {r['contact_losses']:6d} {_diff(iv.get('contact_losses')):>18s} "
+                f"{r['violations']:6d} {_diff(iv.get('violations')):>18s}"
             )
         lines.append("")
     return "\n".join(lines)

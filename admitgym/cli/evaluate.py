@@ -10,18 +10,24 @@ from pathlib import Path
 COMMAND = "evaluate"
 HELP = "evaluate a profile against the paper's Table 1 and cN on the twin's scenarios"
 DESCRIPTION = """\
-Run each scenario in the twin with three controllers on the same contexts and noise seeds: the profile (cP
-with its parameters), the paper (cP with Table 1) and cN (Table 1 with J = [-J, J]). Prints vibration (15 Hz
-high-pass std of the motor torque, Nm; the measured estimate k_t c is in the JSON as vibration_measured),
-responsiveness (RMS velocity error against the ideal admittance, rad/s), contact
-losses and torque-cap violations, with the ratios to the paper, and writes them as JSON:
-  {scenario: {"profile"|"paper"|"cN": {"vibration", "responsiveness", "contact_losses", "violations", ...}}}
+Run each scenario in the twin with three controllers on the same contexts, twins and noise seeds (common
+random numbers): the profile (cP with its parameters), the paper (cP with Table 1) and cN (Table 1 with
+J = [-J, J]). With --contexts heldout (or train, extrapolate) the whole grid of that set runs, each context
+--seeds times (replicate r on the environment's drawn twin r mod 8). Prints, per scenario: vibration (15 Hz
+high-pass std of the true motor torque, Nm), the measured k_t c figure and its current-noise floor, the
+scenario's response (contact: force settling time, s; hand: lag error of the low-passed velocity against the
+ideal admittance eq. (5), rad/s), the impact ratio, contact losses and torque-cap violations; against Table 1
+the geometric mean of the per-context ratios with a 95 % bootstrap interval over contexts, and the paired
+excess of losses and violations (see agents/evaluation.py). The JSON carries every figure and interval:
+  {scenario: {"profile"|"paper"|"cN": {"vibration", "response", ..., "intervals": {metric: {...}}}},
+   "settings": {...}, "wall_s": ...}
 
 Examples:
   admitgym evaluate --profile configs/profiles/ur3e-tuned.yaml
   admitgym evaluate --profile P.yaml --scenario contact --set servo.dead_time=0.012 --json -
-  admitgym evaluate --profile P.yaml --contexts heldout --episodes 8
-  admitgym evaluate --profile P.yaml --contexts heldout --episodes 64 --ray     (needs admitgym[ray])
+  admitgym evaluate --profile P.yaml --contexts heldout                 (full grid x 5 seeds)
+  admitgym evaluate --profile P.yaml --contexts heldout --episodes 8 --seeds 2   (8 drawn contexts)
+  admitgym evaluate --profile P.yaml --contexts heldout --ray     (needs admitgym[ray])
 """
 
 
@@ -31,7 +37,11 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario value by its dotted key (as in `admitgym reproduce`)")  # fmt: skip
     p.add_argument("--calibration", metavar="PATH", help="a twin calibration of `admitgym identify` (servo values)")
-    p.add_argument("--episodes", type=int, default=1, help="episodes per scenario (default 1)")
+    p.add_argument("--episodes", type=int, default=None,
+                   help="default contexts: noise seeds per scenario (default 1); a context set: draw this many "
+                        "contexts instead of its whole grid")  # fmt: skip
+    p.add_argument("--seeds", type=int, default=5, help="replicates (twin, noise seed) per context of a set (5)")
+    p.add_argument("--workers", type=int, default=None, help="rollout processes (default: every core)")
     p.add_argument("--contexts", default="default", choices=["default", "heldout", "extrapolate", "train"],
                    help="default: the scenario's own; heldout, extrapolate, train: drawn from that set")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the noise and of the context draws (default 0)")
@@ -68,7 +78,17 @@ def run(args: argparse.Namespace) -> int:
     scenarios = ["contact", "hand", "circle"] if args.scenario == "all" else [args.scenario]
     for s in scenarios:  # bad keys and values are reported before anything runs
         load_scenario(s, overrides)
-    plan = plan_episodes(scenarios, args.episodes, args.contexts, seed, overrides)
+    import time
+
+    from admitgym.errors import ConfigError
+
+    if args.seeds < 1 or (args.workers is not None and args.workers < 1):
+        raise ConfigError(f"--seeds and --workers must be >= 1, got {args.seeds} and {args.workers}")
+    try:
+        plan = plan_episodes(scenarios, args.episodes, args.contexts, seed, overrides, seeds=args.seeds)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    t0 = time.perf_counter()
     out = sys.stderr if args.json == "-" else sys.stdout
     print(f"profile {args.profile}: {profile.variant}, {params_summary(profile.params.joint(0))}", file=out)
     if args.ray or args.address:
@@ -77,16 +97,24 @@ def run(args: argparse.Namespace) -> int:
         with ray_map(args.address) as map_fn:
             results = evaluate(profile.params, plan, variant=profile.variant, progress=False, map_fn=map_fn)
     else:
-        results = evaluate(profile.params, plan, variant=profile.variant, progress=out is sys.stdout)
+        results = evaluate(
+            profile.params, plan, variant=profile.variant, progress=out is sys.stdout, workers=args.workers, seed=seed
+        )
+    wall = time.perf_counter() - t0
     print(format_table(results), file=out)
+    print(f"{len(plan) * 3} rollouts in {wall:.1f} s", file=out)
     if args.json:
         doc = {
             **results,
             "settings": {
-                "profile": str(args.profile), "scenarios": scenarios, "episodes": args.episodes,
+                "profile": str(args.profile), "params": profile.params.to_dict(), "variant": profile.variant,
+                "scenarios": scenarios, "episodes": args.episodes, "seeds": args.seeds,
                 "contexts": args.contexts, "seed": seed, "overrides": {k: v for k, v in overrides.items()},
+                "aggregation": "geometric mean over contexts of per-context mean log-ratios; 95 % percentile "
+                               "bootstrap over contexts (2000 resamples)",
                 "code_version": code_version(),
             },
+            "wall_s": round(wall, 2),
         }  # fmt: skip
         text = json.dumps(doc, indent=2, default=str)
         if args.json == "-":

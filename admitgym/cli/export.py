@@ -13,10 +13,20 @@ HELP = "export the best limiter parameters of a tuning run as a profile YAML"
 DESCRIPTION = """\
 Read a run directory written by `admitgym train` or `admitgym tune` (run.json, best.json, and model.zip for
 RL runs), take its best parameters, or, with --context and a trained policy, the policy's action for that
-context, evaluate them once per scenario against Table 1 and cN, and write a versioned, human-readable
-profile (schema version, robot, T, per-joint M B K V A J P H Js Jy, dead zone F, torque constants, A*,
-provenance and the evaluation figures). The file is written atomically: an interrupted export leaves any
-earlier file intact.
+context, evaluate them on the held-out grid (x --seeds replicates) against Table 1 and cN on the same
+contexts, twins and seeds, and write a versioned, human-readable profile (schema version, robot, T, per-joint
+M B K V A J P H Js Jy, dead zone F, torque constants, A*, provenance, declared use and the evaluation).
+
+The profile's declared use (contact, hand or mixed) comes from the scenarios it was tuned on (--use
+overrides it). Export prints its held-out result against Table 1 with 95 % intervals and one plain line: the
+profile is called tuned only if it is better than Table 1 on its declared use (agents/verdict.py: upper CI
+bound of the vibration ratio below 1, lower CI bound of the response ratio at most 1, no extra contact
+losses or torque-cap violations); otherwise the line says NOT TUNED and to deploy Table 1. The file is written
+atomically: an interrupted export leaves any earlier file intact.
+
+A run of `admitgym tune --method optuna` holds a Pareto front (front.csv): --front-point K picks its K-th
+point, --target "hand_lag<=1.1" (a front.csv column, <= or >=, comma-separated for several) the point with the
+least vibration among those meeting it.
 
 Context keys (--context KEY=VALUE): scenario (contact|hand|circle), dead_time (s), bandwidth_hz (Hz),
 stiffness_class (soft|medium|stiff), pole_stiffness (N/m), payload (kg).
@@ -24,6 +34,8 @@ stiffness_class (soft|medium|stiff), pole_stiffness (N/m), payload (kg).
 Examples:
   admitgym export --run runs/quick --out profiles/mine.yaml
   admitgym export --run runs/quick --out p.yaml --context dead_time=0.008 --context stiffness_class=stiff
+  admitgym export --run runs/quick --out p.yaml --calibration runs/identify/calibration.yaml
+  admitgym export --run runs/optuna --out p.yaml --target "hand_lag<=1.1"
 """
 
 
@@ -33,7 +45,17 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--context", action="append", default=[], metavar="KEY=VALUE",
                    help="the context the profile is for (uses the trained policy when the run has one)")  # fmt: skip
     p.add_argument("--dead-zone", type=float, default=6.0, help="dead zone F of eq. (38) in Nm (default 6)")
-    p.add_argument("--no-evaluate", action="store_true", help="skip the evaluation figures")
+    p.add_argument("--calibration", metavar="PATH",
+                   help="an `admitgym identify` calibration: the policy acts at its dead time and servo frequency")  # fmt: skip
+    p.add_argument("--front-point", type=int, metavar="K", help="an Optuna run: the K-th point of its front.csv")
+    p.add_argument("--target", metavar="EXPR", help='an Optuna run: e.g. "hand_lag<=1.1" (front.csv columns)')
+    p.add_argument("--use", choices=["contact", "hand", "mixed"], help="declared use (default: from the run)")
+    p.add_argument("--contexts", default="heldout", choices=["heldout", "extrapolate", "train", "default"],
+                   help="evaluation contexts (default heldout: the whole grid)")  # fmt: skip
+    p.add_argument("--seeds", type=int, default=5, help="replicates per held-out context (default 5)")
+    p.add_argument("--episodes", type=int, default=None, help="draw this many contexts instead of the whole grid")
+    p.add_argument("--evaluation-json", metavar="PATH", help="also write the full evaluation as JSON")
+    p.add_argument("--no-evaluate", action="store_true", help="skip the evaluation figures (then not called tuned)")
 
 
 def _read_json(path: Path) -> dict[str, Any]:
@@ -86,8 +108,17 @@ def run(args: argparse.Namespace) -> int:
     meta = _read_json(run_dir / "run.json")
     best = _read_json(run_dir / "best.json")
     context = parse_context(args.context) if args.context else None
+    if getattr(args, "calibration", None):
+        context = context_from_calibration(args.calibration, context)
     base = LimiterParams.paper()
-    if context is not None and (run_dir / "model.zip").exists():
+    front_pick = None
+    if getattr(args, "front_point", None) is not None or getattr(args, "target", None):
+        from agents.optuna_tuner import pick_front_point
+
+        front_pick = pick_front_point(run_dir, args.front_point, args.target)
+        params = LimiterParams.from_mapping(front_pick["params"])
+        source = f"front point {front_pick['point']} of {run_dir} (optuna trial {front_pick['trial']})"
+    elif context is not None and (run_dir / "model.zip").exists():
         from agents.sb3 import policy_action
 
         action = np.asarray(policy_action(run_dir, context.observation()), dtype=float)
@@ -127,17 +158,98 @@ def run(args: argparse.Namespace) -> int:
             },
             "seed": meta.get("seed"),
             "context": context.to_dict() if context is not None else None,
+            "front_point": front_pick,
             "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         },
     )
-    if not args.no_evaluate:
-        from agents.evaluation import evaluate, format_table, plan_episodes
+    from agents.verdict import declared_use, use_scenarios
 
-        scen = ["contact", "hand"] if n == 1 else ["circle"]
-        results = evaluate(params, plan_episodes(scen, 1, "default", 0), progress=True)
+    trained_on = env_cfg.get("scenarios") or ["contact", "hand"]
+    use = args.use or (declared_use(trained_on) if n == 1 else "circle")
+    verdict_doc: dict[str, Any] = {"use": use, "tuned": False, "line": ""}
+    if not args.no_evaluate:
+        import time
+
+        from agents.evaluation import evaluate, format_table, plan_episodes
+        from agents.verdict import summary_lines, verdict
+
+        if args.seeds < 1:
+            raise AdmitgymError(f"--seeds must be >= 1, got {args.seeds}")
+        scen = list(use_scenarios(use))
+        t0 = time.perf_counter()
+        try:
+            plan = plan_episodes(scen, args.episodes, args.contexts, 0, seeds=args.seeds)
+        except ValueError as exc:
+            raise AdmitgymError(str(exc)) from None
+        results = evaluate(params, plan, progress=True)
+        wall = time.perf_counter() - t0
         print(format_table(results))
-        evaluation = {"contexts": "default scenarios, seed 0", "results": results}
-        profile = prof.Profile(**{**profile.__dict__, "evaluation": evaluation})
+        verdict_doc = verdict(results, use)
+        print(f"declared use: {use} (tuned on {', '.join(trained_on)}); held-out result against Table 1:")
+        print("\n".join(summary_lines(results, use)))
+        print(verdict_doc["line"])
+        settings = {"contexts": args.contexts, "seeds": args.seeds, "episodes": args.episodes, "scenarios": scen,
+                    "code_version": code_version(), "params": params.to_dict(), "wall_s": round(wall, 2)}  # fmt: skip
+        evaluation = {
+            "settings": settings,
+            "declared_use": use,
+            "verdict": {k: verdict_doc[k] for k in ("tuned", "line", "checks")},
+            "summary": {s: _compact(results[s]) for s in scen},
+        }
+        if args.evaluation_json:
+            from agents.common import write_json
+
+            Path(args.evaluation_json).parent.mkdir(parents=True, exist_ok=True)
+            write_json(Path(args.evaluation_json), {**results, "settings": settings, "verdict": verdict_doc})
+    else:
+        verdict_doc["line"] = (
+            f"NOT EVALUATED: this profile (declared use {use}) is not called tuned; evaluate it with "
+            f"`admitgym evaluate --profile {args.out} --contexts heldout` before deploying it."
+        )
+        print(verdict_doc["line"])
+    desc = "Tuned by admitgym" if verdict_doc["tuned"] else "NOT TUNED (not better than Table 1 on its use) admitgym"
+    profile = prof.Profile(
+        **{
+            **profile.__dict__,
+            "description": f"{desc}: {source}. Declared use: {use}.",
+            "evaluation": evaluation,
+            "provenance": {**profile.provenance, "declared_use": use, "tuned": bool(verdict_doc["tuned"])},
+        }
+    )
     path = prof.save(profile, args.out)
     print(f"wrote {path} ({source})")
     return 0
+
+
+def _compact(scen: dict[str, Any]) -> dict[str, Any]:
+    """The figures of one scenario that go into the profile file."""
+    keys = ("vibration", "vibration_measured", "noise_floor", "response", "response_kind", "impact_ratio",
+            "contact_losses", "violations", "episodes", "contexts")  # fmt: skip
+    out = {who: {k: r[k] for k in keys if k in r} for who, r in scen.items()}
+    for who, r in scen.items():
+        if "intervals" in r:
+            out[who]["vs_table1"] = {
+                k: r["intervals"][k] for k in ("vibration", "response", "contact_losses", "violations")
+            }
+    return out
+
+
+def context_from_calibration(path: str, base=None):
+    """The context at a calibration file's measured dead time and servo PD frequency (other keys from ``base``)."""
+    from dataclasses import replace
+
+    from admitgym.envs.context import Context
+    from admitgym.errors import AdmitgymError
+    from admitgym.sim.calibration import calibration_overrides
+
+    cal = calibration_overrides(path)
+    ctx = base or Context()
+    changes: dict[str, Any] = {}
+    if "servo.dead_time" in cal:
+        changes["dead_time"] = float(cal["servo.dead_time"])
+    for key in ("servo.pd_frequency_hz", "servo.bandwidth_hz"):
+        if key in cal:
+            changes["bandwidth_hz"] = float(cal[key])
+    if not changes:
+        raise AdmitgymError(f"--calibration {path}: has neither servo.dead_time nor servo.pd_frequency_hz")
+    return replace(ctx, **changes)

@@ -6,14 +6,21 @@ import argparse
 from pathlib import Path
 
 COMMAND = "tune"
-HELP = "tune (J, Js, Jy, H) with random search, CMA-ES, PPO or SAC on the same budget, and compare them"
+HELP = "tune (J, Js, Jy, H) with random search, CMA-ES, PPO, SAC or Optuna on the same budget, and compare them"
 DESCRIPTION = """\
 Every method uses the same environment, the same reward and the same number of simulated episodes (for PPO
 and SAC, total_timesteps = episodes, since an episode is one step). One method writes its run directory
 into OUT; a comma list (e.g. random,cmaes,ppo) runs each into OUT/<method>/ and writes OUT/comparison.md,
 OUT/reward_vs_episodes.png and OUT/front.png (the vibration-responsiveness front with Table 1 and cN).
 
+--method optuna runs a constrained multi-objective study (NSGA-II; agents/optuna_tuner.py) in an SQLite file
+OUT/study.db (resumes when run again; --storage URL for a shared RDB; browse with `optuna-dashboard
+sqlite:///OUT/study.db`, pip install admitgym[dashboard]) and writes its Pareto front with intervals as
+OUT/front.csv and OUT/front.png; `admitgym export --run OUT --front-point K` or `--target "hand_lag<=1.1"`
+picks a profile from it.
+
 Examples:
+  admitgym tune --method optuna --config configs/train/quick.yaml --out runs/optuna
   admitgym tune --method cmaes --episodes 600
   admitgym tune --method random,cmaes,ppo --config configs/train/quick.yaml --out runs/compare
 """
@@ -31,6 +38,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--calibration", metavar="PATH", help="a twin calibration of `admitgym identify`: train on that servo"
     )
+    p.add_argument("--storage", metavar="URL", help="optuna: the study's storage (default sqlite:///OUT/study.db)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
@@ -48,12 +56,17 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / f"tune-{'-'.join(methods)}"
     for m in methods:
         d = out / m if len(methods) > 1 else out
-        best = agents.tune(m, cfg, d, args.episodes, args.seed, resume=args.resume, progress=not args.no_progress)
+        best = agents.tune(
+            m, cfg, d, args.episodes, args.seed, resume=args.resume, progress=not args.no_progress,
+            storage=args.storage,
+        )  # fmt: skip
         p = best["params"]
         print(
             f"{m}: best J={p['J']:.0f} Js={p['Js']:.0f} Jy={p['Jy']:.0f} H={p['H']:.0f}, reward {best['reward']:.3f}"
             f" -> {d}/best.json"
         )
+        if m == "optuna":
+            print(f"optuna: Pareto front ({best['n_trials']} trials) -> {d}/front.csv, {d}/front.png; study {d}/study.db")
     if len(methods) > 1:
         from agents.compare import compare
 
