@@ -31,8 +31,9 @@ def tune(
     """Run one tuning method into ``out``; return the content of its best.json.
 
     ``config``: a training config mapping (validated, defaults filled in) or a path; ``episodes`` and ``seed``
-    override the config's. ``storage`` (Optuna: an RDB URL) replaces the study's SQLite file. ``resume`` continues an interrupted PPO/SAC run from its newest checkpoint (random
-    search and CMA-ES are cheap and restart).
+    override the config's. ``storage`` (Optuna: an RDB URL) replaces the study's SQLite file. ``resume``
+    continues an interrupted PPO/SAC run from its newest checkpoint (random search and CMA-ES are cheap and
+    restart; an Optuna study resumes from its storage).
     """
     if method not in METHODS:
         from admitgym.errors import ConfigError

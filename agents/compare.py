@@ -17,16 +17,9 @@ from typing import Any
 import numpy as np
 
 from agents.common import read_history
+from agents.pareto import pareto_indices
 
 KEYS = ("scenario", "dead_time", "bandwidth_hz", "stiffness_class", "pole_stiffness", "payload")
-WHY_RL_LOSES = (
-    "Each episode is a one-step contextual bandit and, after normalising by Table 1 on the same context, the "
-    "reward is a smooth, low-noise function of a 4-D action, and one good set already serves most contexts. "
-    "A direct optimiser such as CMA-ES spends every episode on the parameters themselves, while PPO/SAC must first fit "
-    "a value function and a policy network over the 9-D context from the same few hundred to few thousand "
-    "samples, and explore with a Gaussian whose width decays slowly; at these budgets that costs more than "
-    "the context dependence could gain."
-)
 
 
 def _score(contexts, params, variant, cfg) -> dict[str, float]:
@@ -49,17 +42,6 @@ def _score(contexts, params, variant, cfg) -> dict[str, float]:
 
 
 _score.cache = {}  # type: ignore[attr-defined]
-
-
-def _pareto(points: np.ndarray) -> np.ndarray:
-    """Indices of the non-dominated points (both coordinates minimised), sorted by the first."""
-    order = np.argsort(points[:, 0])
-    front, best_y = [], np.inf
-    for i in order:
-        if points[i, 1] < best_y:
-            front.append(i)
-            best_y = points[i, 1]
-    return np.asarray(front, dtype=int)
 
 
 def compare(out: Path, methods: list[str], n_contexts: int = 6) -> dict[str, Any]:
@@ -141,14 +123,6 @@ def compare(out: Path, methods: list[str], n_contexts: int = 6) -> dict[str, Any
     ]
     if winner["common"]["reward"] < table1["reward"]:
         lines += ["No method beats Table 1 on the common contexts at this budget; a larger budget is needed.", ""]
-    rl = [x for x in rows if x["method"] in ("ppo", "sac")]
-    simple = [x for x in rows if x["method"] in ("random", "cmaes")]
-    if rl and simple and winner["method"] not in ("ppo", "sac"):
-        names = ", ".join(x["method"] for x in rl)
-        lines += [f"RL ({names}) loses to {winner['method']} here. Why: {WHY_RL_LOSES}", ""]
-    elif rl and simple:
-        names = ", ".join(x["method"] for x in simple)
-        lines += [f"RL ({winner['method']}) wins at this budget, ahead of {names}.", ""]
     lines += [
         "`best reward` is what each method reports for its own best set (random search: best candidate, "
         "optimistic with one episode per candidate; CMA-ES: final mean re-evaluated; RL: deterministic action on "
@@ -182,7 +156,7 @@ def compare(out: Path, methods: list[str], n_contexts: int = 6) -> dict[str, Any
         allpts.append(pts)
         ax.scatter(pts[:, 0], pts[:, 1], s=6, alpha=0.4, color=f"C{i}", label=m)
     pts = np.vstack(allpts)
-    front = pts[_pareto(pts)]
+    front = pts[pareto_indices(pts)]
     ax.plot(front[:, 0], front[:, 1], "k-", lw=1.2, label="Pareto front")
     ax.scatter([1.0], [1.0], marker="*", s=250, color="gold", edgecolor="k", zorder=5, label="Table 1")
     ax.scatter([cn["vibration_ratio"]], [cn["responsiveness_ratio"]], marker="X", s=150, color="red", zorder=5,

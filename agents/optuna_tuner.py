@@ -224,7 +224,8 @@ def run(
                 sc = _score(m, refs, ctxs)
                 margin = float(p.A) / float(p.J) - float(p.T) - float(p.P)
                 cons = [float(sc["extra_contact_losses"]), float(sc["extra_violations"]), margin]
-                tr.set_constraint(cons)  # read by the sampler and by study.best_trials (feasible: all <= 0)
+                for key, c in zip(("extra_contact_losses", "extra_violations", "eq32_margin"), cons):
+                    tr.set_constraint(key, c)  # read by the sampler and by study.best_trials (feasible: <= 0)
                 tr.set_user_attr("constraints", cons)
                 tr.set_user_attr("params", {k: float(v) for k, v in p.to_dict().items() if not isinstance(v, list)})
                 for k, v in sc.items():
@@ -345,7 +346,9 @@ def read_front(run_dir: Path) -> list[dict[str, Any]]:
     if not path.exists():
         raise ConfigError(f"{path}: missing; --front-point and --target need a run of `admitgym tune --method optuna`")
     with path.open(newline="") as fh:
-        return [{k: (int(v) if k in ("point", "trial") else float(v)) for k, v in r.items()} for r in csv.DictReader(fh)]
+        return [
+            {k: (int(v) if k in ("point", "trial") else float(v)) for k, v in r.items()} for r in csv.DictReader(fh)
+        ]
 
 
 def parse_target(expr: str) -> list[tuple[str, str, float]]:

@@ -64,14 +64,10 @@ def load_episodes(sweep_dir: Path, rows: list[dict[str, Any]]) -> dict[str, np.n
 
 
 def pareto(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Indices of the points not dominated in (x, y), both minimised, sorted by x."""
-    order = np.lexsort((y, x))
-    front, best = [], np.inf
-    for i in order:
-        if y[i] < best:
-            front.append(i)
-            best = y[i]
-    return np.asarray(front, dtype=int)
+    """Indices of the points not dominated in (x, y), both minimised, sorted by x (:mod:`agents.pareto`)."""
+    from agents.pareto import pareto_indices
+
+    return pareto_indices(np.column_stack([x, y]))
 
 
 def _select(ep: Mapping[str, np.ndarray], mask: np.ndarray) -> dict[str, np.ndarray]:

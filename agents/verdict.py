@@ -91,7 +91,8 @@ def summary_lines(results: Mapping[str, Any], use: str) -> list[str]:
         out.append(
             f"  {s}: vibration x{v['ratio']:.3f} [{v['ci_low']:.3f}, {v['ci_high']:.3f}], "
             f"{p.get('response_kind', 'response')} x{r['ratio']:.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}], "
-            f"contact losses {iv['contact_losses']['diff']:+.0f}, violations {iv['violations']['diff']:+.0f} vs Table 1 "
+            f"contact losses {iv['contact_losses']['diff']:+.0f}, "
+            f"violations {iv['violations']['diff']:+.0f} vs Table 1 "
             f"({p['contexts']} contexts, {p['episodes']} episodes)"
         )
     return out

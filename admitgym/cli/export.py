@@ -45,8 +45,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--context", action="append", default=[], metavar="KEY=VALUE",
                    help="the context the profile is for (uses the trained policy when the run has one)")  # fmt: skip
     p.add_argument("--dead-zone", type=float, default=6.0, help="dead zone F of eq. (38) in Nm (default 6)")
-    p.add_argument("--calibration", metavar="PATH",
-                   help="an `admitgym identify` calibration: the policy acts at its dead time and servo frequency")  # fmt: skip
+    p.add_argument(
+        "--calibration", metavar="PATH", help="an `admitgym identify` calibration: the policy acts at its servo values"
+    )
     p.add_argument("--front-point", type=int, metavar="K", help="an Optuna run: the K-th point of its front.csv")
     p.add_argument("--target", metavar="EXPR", help='an Optuna run: e.g. "hand_lag<=1.1" (front.csv columns)')
     p.add_argument("--use", choices=["contact", "hand", "mixed"], help="declared use (default: from the run)")

@@ -66,7 +66,9 @@ def run(args: argparse.Namespace) -> int:
             f" -> {d}/best.json"
         )
         if m == "optuna":
-            print(f"optuna: Pareto front ({best['n_trials']} trials) -> {d}/front.csv, {d}/front.png; study {d}/study.db")
+            print(
+                f"optuna: Pareto front ({best['n_trials']} trials) -> {d}/front.csv, {d}/front.png; study {d}/study.db"
+            )
     if len(methods) > 1:
         from agents.compare import compare
 

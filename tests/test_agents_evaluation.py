@@ -1,0 +1,50 @@
+"""The evaluation plan, the one aggregation rule and its intervals, on hand-made figures."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from agents.evaluation import Episode, bootstrap_mean_ci, paired_statistics, plan_episodes
+
+
+def _m(v: float, resp: float, losses: int = 0, viol: int = 0) -> dict:
+    return {"vibration": v, "vibration_measured": v, "response": resp, "response_kind": "lag_error",
+            "impact_ratio": 1.0, "settling_s": 0.0, "lag_error": resp, "contact_losses": losses,
+            "violations": viol}  # fmt: skip
+
+
+def test_heldout_plan_is_the_whole_grid_times_the_replicates_on_distinct_twins_and_seeds():
+    plan = plan_episodes(["contact", "hand"], contexts="heldout", seeds=3)
+    contact = [e for e in plan if e.scenario == "contact"]
+    hand = [e for e in plan if e.scenario == "hand"]
+    assert len(contact) == 4 * 4 * 4 * 2 * 3  # dead times x PD frequencies x stiffnesses x payloads x seeds
+    assert len(hand) == 4 * 4 * 2 * 3  # no pole: its stiffness is not a context of the hand
+    assert len({e.group for e in contact}) == 128
+    first = [e for e in contact if e.group == contact[0].group]
+    assert len({e.seed for e in first}) == 3
+    assert len({dict(e.overrides)["robot.frictionloss"][0] for e in first}) == 3  # three drawn twins
+    drawn = plan_episodes(["contact"], episodes=5, contexts="heldout", seeds=1, seed=1)
+    assert len({e.group for e in drawn}) == 5
+    with pytest.raises(ValueError, match="only 128"):
+        plan_episodes(["contact"], episodes=500, contexts="heldout")
+
+
+def test_paired_statistics_is_the_geometric_mean_over_contexts_with_a_bootstrap_interval():
+    eps = [Episode("hand", (), i, group=f"c{i // 2}") for i in range(8)]  # 4 contexts x 2 replicates
+    ref = [_m(1.0, 1.0) for _ in eps]
+    mine = [_m(0.5 if i < 4 else 2.0, 1.0, losses=int(i == 7), viol=3 * int(i == 0)) for i in range(8)]
+    st = paired_statistics(eps, mine, ref, seed=0)
+    assert st["vibration"]["ratio"] == pytest.approx(1.0)  # exp(mean(ln 0.5, ln 0.5, ln 2, ln 2))
+    assert st["vibration"]["ci_low"] < 1.0 < st["vibration"]["ci_high"]
+    assert st["response"] == {"ratio": 1.0, "ci_low": 1.0, "ci_high": 1.0}
+    assert st["contact_losses"]["diff"] == 1 and st["violations"]["diff"] == 3
+    same = paired_statistics(eps, [_m(0.5, 1.0)] * 8, ref, seed=0)["vibration"]
+    assert same == {"ratio": pytest.approx(0.5), "ci_low": pytest.approx(0.5), "ci_high": pytest.approx(0.5)}
+
+
+def test_bootstrap_interval_is_seeded_and_covers_the_mean():
+    x = np.random.default_rng(3).normal(1.0, 0.2, 40)
+    a, b = bootstrap_mean_ci(x, seed=5), bootstrap_mean_ci(x, seed=5)
+    assert a == b and a[0] < x.mean() < a[1]
+    assert np.isnan(bootstrap_mean_ci(np.array([1.0]))[0])

@@ -1,0 +1,81 @@
+"""The Optuna tuner: its search space gives only valid sets, its study resumes, its front is picked from."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from admitgym.control.params import LimiterParams
+from admitgym.errors import ConfigError
+from agents.optuna_tuner import UNIT_KEYS, params_from_unit, parse_target, unit_from_params
+from agents.pareto import pareto_indices
+
+
+def test_every_point_of_the_unit_space_is_a_valid_set_and_table1_is_inside():
+    rng = np.random.default_rng(0)
+    corners = [np.array([(k >> b) & 1 for b in range(4)], float) for k in range(16)]
+    for u in [*corners, *rng.uniform(0, 1, (500, 4))]:
+        p = params_from_unit(dict(zip(UNIT_KEYS, u)))  # LimiterParams validates Jy < J < Js and eq. (32)
+        assert p.Jy < p.J < p.Js and p.P >= p.A / p.J - p.T and p.H >= 1 / p.P
+    u = unit_from_params(LimiterParams.paper())
+    assert all(0 < v < 1 for v in u.values())
+    q = params_from_unit(u)
+    assert (q.J, q.Js, q.Jy, q.H, q.P) == pytest.approx((300.0, 500.0, 30.0, 3000.0, 0.015))
+    low = params_from_unit(dict(zip(UNIT_KEYS, [0.0, 0.5, 0.5, 0.5])))
+    assert low.J == pytest.approx(100.0) and low.P > 0.015  # below Table 1's J floor, P grows to keep eq. (32)
+
+
+def test_targets_parse_or_name_the_bad_part():
+    assert parse_target("hand_lag<=1.1, contact_vibration>=0.2") == [
+        ("hand_lag", "<=", 1.1), ("contact_vibration", ">=", 0.2)]  # fmt: skip
+    for bad, msg in [("hand_lag<1.1", "expected"), ("nope<=1", "unknown column"), ("hand_lag<=x", "not a number")]:
+        with pytest.raises(ConfigError, match=msg):
+            parse_target(bad)
+
+
+def test_pareto_helper_keeps_the_non_dominated_points():
+    pts = np.array([[1.0, 3.0], [2.0, 2.0], [3.0, 1.0], [2.5, 2.5], [1.0, 3.0], [np.nan, 0.0]])
+    assert pareto_indices(pts).tolist() == [0, 4, 1, 2]
+
+
+def _tiny_config(tmp_path):
+    return {
+        "seed": 0, "episodes": 12, "n_envs": 1,
+        "env": {"scenarios": ["contact", "hand"],
+                "episode_overrides": {"contact": {"duration": 2.2}, "hand": {"duration": 2.8}}},
+        "optuna": {"contexts": 2, "batch": 2, "population": 4},
+    }  # fmt: skip
+
+
+def test_a_study_writes_its_front_resumes_and_export_picks_from_it(tmp_path):
+    import optuna
+
+    import agents
+    from admitgym.cli import main as cli
+
+    out = tmp_path / "opt"
+    best = agents.tune("optuna", _tiny_config(tmp_path), out, progress=False)
+    for f in ("front.csv", "front.png", "study.db", "history.csv", "best.json", "run.json"):
+        assert (out / f).exists(), f
+    assert best["n_trials"] == 6
+    rows = list(csv.DictReader((out / "front.csv").open()))
+    assert rows and all(float(r["vibration_ci_low"]) <= float(r["vibration"]) <= float(r["vibration_ci_high"])
+                        for r in rows)  # fmt: skip
+    study = optuna.load_study(study_name=best["study"]["name"], storage=f"sqlite:///{out / 'study.db'}")
+    assert study.trials[0].user_attrs.get("table1") and study.trials[0].params == pytest.approx(
+        unit_from_params(LimiterParams.paper()))  # fmt: skip
+    again = agents.tune("optuna", _tiny_config(tmp_path), out, episodes=16, progress=False)  # resumes
+    assert again["n_trials"] == 8
+    assert sum(bool(t.user_attrs.get("table1")) for t in optuna.load_study(
+        study_name=best["study"]["name"], storage=f"sqlite:///{out / 'study.db'}").trials) == 1  # fmt: skip
+    prof = tmp_path / "p.yaml"
+    assert cli(["export", "--run", str(out), "--out", str(prof), "--front-point", "0", "--no-evaluate"]) == 0
+    from admitgym import profile
+
+    p = profile.load(prof)
+    assert p.provenance["front_point"]["point"] == 0 and not p.provenance["tuned"]
+    assert json.loads((out / "run.json").read_text())["code_version"]
+    assert cli(["export", "--run", str(out), "--out", str(prof), "--front-point", "99", "--no-evaluate"]) == 2
