@@ -67,3 +67,59 @@ def test_export_writes_a_loadable_profile_with_provenance(tmp_path):
     r = admitgym("export", "--run", str(tmp_path / "nope"), "--out", str(out))
     assert r.returncode == 2 and "no such run directory" in r.stderr
     assert prof.load(out) == p  # the earlier file is intact
+
+
+def test_evaluate_heldout_carries_intervals_and_table1_against_itself_is_one(tmp_path):
+    out = tmp_path / "ev.json"
+    r = admitgym(
+        "evaluate", "--profile", str(ROOT / "configs/profiles/paper-table1.yaml"), "--scenario", "hand",
+        "--contexts", "heldout", "--episodes", "2", "--seeds", "2", "--set", "duration=4.0", "--json", str(out),
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "95 % bootstrap CI" in r.stdout and "rollouts in" in r.stdout
+    doc = json.loads(out.read_text())
+    iv = doc["hand"]["profile"]["intervals"]
+    assert iv["vibration"] == {"ratio": 1.0, "ci_low": 1.0, "ci_high": 1.0}
+    assert iv["contact_losses"]["diff"] == 0
+    assert doc["hand"]["paper"]["contexts"] == 2 and doc["hand"]["paper"]["episodes"] == 4
+    c = doc["hand"]["cN"]["intervals"]["vibration"]
+    assert c["ci_low"] <= c["ratio"] <= c["ci_high"]
+    assert doc["settings"]["seeds"] == 2 and doc["settings"]["code_version"]
+
+
+def test_export_states_the_declared_use_and_does_not_call_table1_tuned(tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "best.json").write_text(json.dumps({"params": LimiterParams.paper().to_dict(), "method": "cmaes"}))
+    cfg = {"env": {"scenarios": ["hand"]}}
+    (run / "run.json").write_text(json.dumps({"method": "cmaes", "config": cfg, "seed": 0}))
+    out = tmp_path / "p.yaml"
+    r = admitgym("export", "--run", str(run), "--out", str(out), "--episodes", "2", "--seeds", "1")
+    assert r.returncode == 0, r.stderr
+    assert "declared use: hand" in r.stdout
+    # Table 1 against itself: vibration ratio exactly 1, so its upper bound is not below 1
+    assert "NOT TUNED" in r.stdout and "vibration ratio CI high < 1" in r.stdout
+    p = prof.load(out)
+    assert p.provenance["declared_use"] == "hand" and p.provenance["tuned"] is False
+    assert p.evaluation["verdict"]["tuned"] is False and "hand" in p.evaluation["summary"]
+
+
+@pytest.mark.slow
+def test_quickstart_on_a_tiny_budget_applies_the_rule_and_says_what_to_deploy(tmp_path):
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text(
+        "algo: ppo\nseed: 0\nepisodes: 16\nn_envs: 1\ncheckpoint_every: 8\n"
+        "env: {scenarios: [contact, hand], episode_overrides: {contact: {duration: 2.5}, hand: {duration: 4.0}}}\n"
+        "ppo: {n_steps: 8, batch_size: 8, n_epochs: 1}\n"
+    )
+    out = tmp_path / "qs"
+    r = admitgym("quickstart", "--out", str(out), "--config", str(cfg), "--contexts", "2", "--seeds", "1")
+    assert r.returncode == 0, r.stderr[-2000:]
+    p = prof.load(out / "profile.yaml")
+    deployed = prof.load(out / "deploy.yaml")
+    line = p.evaluation["verdict"]["line"]
+    assert line in r.stdout and "declared use: mixed" in r.stdout
+    if p.provenance["tuned"]:
+        assert line.startswith("TUNED") and deployed.params == p.params
+    else:
+        assert line.startswith("NOT TUNED") and deployed.params.joint(0) == LimiterParams.paper()
