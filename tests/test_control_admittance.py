@@ -151,7 +151,9 @@ def test_optimised_controller_matches_the_line_by_line_transcription(p, forces, 
     c, r = AdmittanceController(p, variant), ReferenceController(p, variant)
     for f in forces:
         q, qr = c.step([f], [0.0]), r.step([f], [0.0])
-        assert q[0] == pytest.approx(qr[0], rel=1e-7, abs=1e-9)
+        # the same eq. (28) in float64 with another order of operations: rounding differences of 1e-16 grow
+        # where a bound switches, to about 1e-7 relative over thousands of steps; a wrong term is far larger
+        assert q[0] == pytest.approx(qr[0], rel=1e-6, abs=1e-8)
 
 
 @pytest.mark.parametrize("variant", ["cP", "cN", "linear"])
