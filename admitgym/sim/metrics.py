@@ -6,8 +6,13 @@
 - :func:`highpass_std`: Table 4: the signal through a 4th-order Butterworth high-pass at 15 Hz, applied
   forwards and backwards over the whole run (``scipy.signal.sosfiltfilt``, zero phase, so the window sees
   no filter delay), then the standard deviation over the window, per joint.
-- :func:`contact_losses`: the number of contact-to-no-contact transitions after the first contact (bounces),
-  on the per-tick contact flag.
+- :func:`contact_losses`: the number of contact-to-no-contact transitions after the first contact, on the
+  per-tick contact flag (any gap counts, one tick included).
+- :func:`separations` and :func:`bounces`: the lengths (ticks) of the no-contact runs after the first contact,
+  and the number of them at least ``min_gap_ticks`` long: the bounces of the ensemble's claims, which ignore
+  the few-tick gaps of a contact that chatters.
+- :func:`physical_stats`: the fraction of ticks with any joint at its torque cap, the mean distance from the
+  end effector to the hand's anchor and the largest hand force: the ensemble's physical validity checks.
 - :func:`responsiveness`: over the free-motion ticks (before contact; period A of the hand; the whole guided
   circle), the RMS difference between the measured joint velocity actual_qd and the velocity of the ideal
   linear admittance eq. (5) driven by the same force estimate (rad/s, mean over the controlled joints), and
@@ -63,6 +68,57 @@ def contact_losses(contact: np.ndarray) -> int:
         return 0
     c = c[hit[0] :]
     return int(np.sum(c[:-1] & ~c[1:]))
+
+
+def separations(contact: np.ndarray) -> list[int]:
+    """Lengths in ticks of the runs of no contact after the first contact, in order. A run still open at the
+    end of the rollout is included with the length it has there. ``len(separations(c)) == contact_losses(c)``.
+    """
+    c = np.asarray(contact, dtype=bool)
+    hit = np.flatnonzero(c)
+    if hit.size == 0:
+        return []
+    c = c[hit[0] :]
+    edges = np.diff(np.concatenate(([1], c.astype(np.int8), [1])))
+    starts, ends = np.flatnonzero(edges == -1), np.flatnonzero(edges == 1)
+    return [int(x) for x in ends - starts]
+
+
+def bounces(contact: np.ndarray, min_gap_ticks: int) -> int:
+    """Number of separations after the first contact that last at least ``min_gap_ticks`` ticks (a run of
+    no contact still open at the end counts if it is that long already); ``bounces(c, 1) ==
+    contact_losses(c)``."""
+    if min_gap_ticks < 1:
+        raise ValueError(f"min_gap_ticks must be at least 1, got {min_gap_ticks}")
+    return sum(1 for g in separations(contact) if g >= min_gap_ticks)
+
+
+def physical_stats(
+    saturated: np.ndarray,
+    ee: np.ndarray | None = None,
+    anchor: np.ndarray | None = None,
+    hand_force: np.ndarray | None = None,
+) -> dict[str, float | None]:
+    """Whether a run stayed physical: ``saturated_fraction``, the fraction of ticks with any joint's motor
+    torque at its cap (``saturated`` (n, 6) bool); ``anchor_distance_mean``, the mean of |ee - anchor| (m)
+    over the ticks the hand holds the arm (anchor not NaN; None if it never does); ``hand_force_max``, the
+    largest |hand_force| (N; None without a hand force series)."""
+    sat = np.asarray(saturated, dtype=bool)
+    sat = sat.reshape(sat.shape[0], -1)
+    out: dict[str, float | None] = {
+        "saturated_fraction": float(np.any(sat, axis=1).mean()) if sat.shape[0] else 0.0,
+        "anchor_distance_mean": None,
+        "hand_force_max": None,
+    }
+    if ee is not None and anchor is not None:
+        ee, anchor = np.asarray(ee, dtype=float), np.asarray(anchor, dtype=float)
+        held = ~np.isnan(anchor).any(axis=1)
+        if held.any():
+            out["anchor_distance_mean"] = float(np.linalg.norm(ee[held] - anchor[held], axis=1).mean())
+    if hand_force is not None:
+        f = np.asarray(hand_force, dtype=float)
+        out["hand_force_max"] = float(np.linalg.norm(f, axis=1).max()) if f.shape[0] else 0.0
+    return out
 
 
 def responsiveness(
