@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from admitgym.cli import main
 
 
@@ -45,31 +47,47 @@ def test_bad_set_value_exits_2_naming_the_key(capsys):
 
 def test_reproduce_ensemble_end_to_end(capsys, tmp_path):
     out = tmp_path / "ens.json"
-    argv = ["reproduce", "--ensemble", "3", "--seed", "5", "--workers", "2", "--json", str(out),
-            "--set", "duration=1.0"]  # fmt: skip
+    argv = ["reproduce", "--ensemble", "3", "--seeds-per-twin", "2", "--seed", "5", "--workers", "2",
+            "--json", str(out), "--set", "duration=1.0"]  # fmt: skip
     assert main(argv) == 0
     text = capsys.readouterr().out
-    assert "95 % interval" in text and "(a) cN bounces where cP holds" in text
+    assert "95 % bootstrap" in text and "Clopper-Pearson" in text and "(a) cN bounces where cP holds" in text
     doc = json.loads(out.read_text())
     assert doc["kind"] == "twin-ensemble-result" and doc["n"] == 3 and doc["seed"] == 5
+    assert doc["seeds_per_twin"] == 2 and len(doc["noise_seeds"]) == 2
+    assert doc["settings"]["bounce_min_gap_ticks"] == 5 and "--seeds-per-twin 2" in doc["command"]
     assert "code_version" in doc and doc["unknowns"]["parameters"] and doc["fixed"] == {"duration": "1.0"}
-    for c in doc["claims"].values():
+    valid = [t for t in doc["twins"] if t["valid"]]
+    assert doc["valid_twins"] == len(valid) == 3 - doc["unstable_twins"]
+    assert doc["unstable_twins"] == len(doc["diverged_twins"]) + len(doc["physically_unstable_twins"])
+    for name, c in doc["claims"].items():
         lo, hi = c["interval95"]
-        assert 0 <= lo <= c["fraction"] <= hi <= 1 and c["n"] + doc["unstable_twins"] == 3  # diverged: left out
-        assert c["holds"] == sum(t["outcomes"][next(k for k, v in doc["claims"].items() if v is c)]
-                                 for t in doc["twins"] if not t["unstable"])  # fmt: skip
-    assert len(doc["twins"]) == 3 and all(t["dead_times"]["contact_zero"] == 0.0 for t in doc["twins"])
+        assert 0 <= lo <= c["fraction"] <= hi <= 1 and c["n"] == len(valid)  # invalid twins: left out
+        assert c["holds"] == sum(t["p"][name] >= 0.5 for t in valid)
+        assert c["mean_p"] == pytest.approx(sum(t["p"][name] for t in valid) / len(valid))
+    for t in doc["twins"]:
+        assert t["noise_seeds"] == doc["noise_seeds"]  # common seeds across twins
+        assert len(t["outcomes_per_seed"]) == len(t["stats_per_seed"]) == 2
+        for name, p in t["p"].items():
+            assert p == sum(o[name] for o in t["outcomes_per_seed"]) / 2 and t["outcomes"][name] == (p >= 0.5)
+        st = t["stats_per_seed"][0]["contact"]["cN"]
+        assert isinstance(st["contact_gaps"], list) and "saturated_fraction" in st
+        assert t["stats_per_seed"][0]["circle"]["cP"]["anchor_distance_mean"] is not None
+    assert all(t["dead_times"]["contact_zero"] == 0.0 for t in doc["twins"])
     assert {len(t["parameters"]) for t in doc["twins"]} == {len(doc["unknowns"]["parameters"])}
     # the same seed gives the same twins, in one process or two
     again = tmp_path / "again.json"
-    assert main([*argv[:5], "--workers", "1", "--json", str(again), "--set", "duration=1.0"]) == 0
+    assert main([*argv[:7], "--workers", "1", "--json", str(again), "--set", "duration=1.0"]) == 0
     capsys.readouterr()
-    strip = lambda d: [{k: t[k] for k in ("parameters", "noise_seed", "outcomes", "stats")} for t in d["twins"]]  # noqa: E731
+    keys = ("parameters", "noise_seeds", "outcomes_per_seed", "stats_per_seed", "p")
+    strip = lambda d: [{k: t[k] for k in keys} for t in d["twins"]] + [d["claims"]]  # noqa: E731
     assert strip(json.loads(again.read_text())) == strip(doc)
 
 
 def test_reproduce_ensemble_refuses_what_it_cannot_do(capsys):
     assert main(["reproduce", "--ensemble", "0"]) == 2
     assert main(["reproduce", "--ensemble", "2", "--experiment", "hand"]) == 2
+    assert main(["reproduce", "--ensemble", "2", "--seeds-per-twin", "0"]) == 2
+    assert main(["reproduce", "--ensemble", "2", "--min-gap", "0"]) == 2
     assert main(["reproduce", "--ensemble", "2", "--set", "servo.dead_tim=0"]) == 2
     assert "servo.dead_tim" in capsys.readouterr().err

@@ -24,13 +24,21 @@ the paper's cN and cP figures beside the twin's, with the cP/cN ratios of both.
 
 Ensemble (the paper's claims over the twin's unknowns, admitgym.sim.ensemble):
   --ensemble N            draw N plausible twins from the ranges of --ensemble-config (default
-                          configs/twin/ensemble.yaml) and report, per claim of the paper (cN bounces where cP
-                          holds; cP lower on every Table 2, 3 and 4 signal; cN's vibration grows with dead
-                          time; no bounce without dead time), the fraction of twins in which it holds with its
-                          95 % Clopper-Pearson interval. --set and --calibration fix values for every twin (a
-                          fixed key is not drawn). --json adds per-twin parameters and outcomes.
-  --seed S                seeds the draws and the twins' noise seeds (default 0): same S, same result
-  --workers W             twins in parallel processes (default 2)
+                          configs/twin/ensemble.yaml), run each on S noise seeds, and report per claim of the
+                          paper (cN bounces where cP holds; cP lower on every Table 2, 3 and 4 signal; cN's
+                          vibration grows with dead time; no bounce without dead time): the mean over twins of
+                          p (the fraction of a twin's seeds in which the claim holds) with a 95 % bootstrap
+                          interval resampling twins, and the twins with p >= 0.5 with their 95 %
+                          Clopper-Pearson interval. Twins that diverge in MuJoCo or are physically unstable
+                          (torque at the cap, the hand's anchor far away, a hand force too large: the config's
+                          validity section) are left out, counted and listed. --set and --calibration fix
+                          values for every twin (a fixed key is not drawn). --json adds per-twin parameters,
+                          per-seed outcomes and statistics.
+  --seeds-per-twin S      noise seeds per twin (default 4), the same S seeds for every twin
+  --min-gap SECONDS       a bounce is a separation of at least this long after first contact (default: the
+                          config's claims.bounce_min_gap, 0.010 s = 5 ticks)
+  --seed S                seeds the draws, the noise seeds and the bootstrap (default 0): same S, same result
+  --workers W             runs in parallel processes (default 2)
 
 Examples:
   admitgym reproduce
@@ -60,6 +68,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "--ensemble-config", metavar="PATH", help="the unknowns' ranges (default configs/twin/ensemble.yaml)"
     )
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the ensemble's draws (default 0)")
+    parser.add_argument(
+        "--seeds-per-twin", type=int, default=4, metavar="S", help="noise seeds per twin in the ensemble (default 4)"
+    )
+    parser.add_argument(
+        "--min-gap", type=float, metavar="SECONDS",
+        help="shortest separation that is a bounce in the ensemble's claims (default: the config's, 0.010 s)",
+    )  # fmt: skip
     parser.add_argument(
         "--workers", type=int, default=2, metavar="W", help="parallel processes for the ensemble (default 2)"
     )
@@ -230,7 +245,10 @@ def _write_json(doc: dict[str, Any], dest: str) -> None:
 
 
 def _ensemble_command(args: argparse.Namespace) -> str:
-    parts = ["admitgym reproduce", f"--ensemble {args.ensemble}", f"--seed {args.seed}", f"--workers {args.workers}"]
+    parts = ["admitgym reproduce", f"--ensemble {args.ensemble}", f"--seeds-per-twin {args.seeds_per_twin}",
+             f"--seed {args.seed}", f"--workers {args.workers}"]  # fmt: skip
+    if args.min_gap is not None:
+        parts.append(f"--min-gap {args.min_gap:g}")
     for flag, v in (("--ensemble-config", args.ensemble_config), ("--calibration", args.calibration)):
         if v:
             parts.append(f"{flag} {v}")
@@ -241,7 +259,7 @@ def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> i
     """``--ensemble N``: the claims table (stdout, or stderr with ``--json -``) and the JSON document."""
     from admitgym._version import code_version
     from admitgym.errors import ConfigError
-    from admitgym.sim.ensemble import claims_table, run_ensemble
+    from admitgym.sim.ensemble import claims_table, invalid_footer, load_settings, run_ensemble
     from admitgym.sim.scenario import load_scenario, parse_overrides
     from admitgym.sim.unknowns import load_unknowns
 
@@ -251,7 +269,12 @@ def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> i
         raise ConfigError("--ensemble runs the experiments its claims need: drop --experiment and --plots")
     if args.workers < 1:
         raise ConfigError(f"--workers {args.workers}: needs at least 1")
+    if args.seeds_per_twin < 1:
+        raise ConfigError(f"--seeds-per-twin {args.seeds_per_twin}: needs at least 1")
+    if args.min_gap is not None and not args.min_gap > 0:
+        raise ConfigError(f"--min-gap {args.min_gap}: needs a positive duration in seconds")
     unknowns = load_unknowns(args.ensemble_config)
+    settings = load_settings(args.ensemble_config, bounce_min_gap=args.min_gap)
     fixed = dict(calibration)
     parse_overrides(args.overrides)  # names a bad key first
     for item in args.overrides:
@@ -261,15 +284,21 @@ def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> i
         load_scenario(name, fixed)  # validates every value before the twins start
     version = code_version()  # of the code that runs, before any later edit
     t0 = time.perf_counter()
-    result = run_ensemble(unknowns, args.ensemble, args.seed, fixed, args.workers)
+    result = run_ensemble(unknowns, args.ensemble, args.seed, fixed, args.workers,
+                          seeds_per_twin=args.seeds_per_twin, settings=settings)  # fmt: skip
     elapsed = time.perf_counter() - t0
     out = sys.stderr if args.json == "-" else sys.stdout
-    print(f"The paper's claims over {args.ensemble} twins drawn from {unknowns.path} "
-          f"({unknowns.sampling}, seed {args.seed}; {elapsed:.0f} s):", file=out)  # fmt: skip
+    n_runs = args.ensemble * args.seeds_per_twin
+    print(f"The paper's claims over {args.ensemble} twins drawn from {unknowns.path} ({unknowns.sampling}, seed "
+          f"{args.seed}), each on {args.seeds_per_twin} noise seeds; a bounce is a separation of at least "
+          f"{settings.bounce_min_gap * 1000:g} ms ({settings.min_gap_ticks} ticks); {result['valid_twins']} valid "
+          f"twins; {elapsed:.0f} s for {n_runs} twin-seeds on {args.workers} workers:", file=out)  # fmt: skip
     print(claims_table(result["claims"]), file=out)
-    if result["unstable_twins"]:
-        print(f"{result['unstable_twins']} of {args.ensemble} twins diverged in MuJoCo and are left out of the "
-              "fractions (see 'unstable' in --json)", file=out)  # fmt: skip
+    print("mean p: mean over twins of p, the fraction of a twin's seeds in which the claim holds (percentile "
+          "bootstrap over twins); p>=0.5: twins in which it holds on at least half of the seeds", file=out)  # fmt: skip
+    footer = invalid_footer(result)
+    if footer:
+        print(footer, file=out)
     if args.json:
         doc = {"kind": "twin-ensemble-result", **result, "elapsed_s": round(elapsed, 1),
                "command": _ensemble_command(args), "code_version": version}  # fmt: skip

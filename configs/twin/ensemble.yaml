@@ -14,6 +14,16 @@
 schema_version: 1
 kind: twin-ensemble
 sampling: latin-hypercube   # latin-hypercube | random
+# `admitgym reproduce --ensemble`: how the claims count a bounce, and when a twin is physically unstable
+# (admitgym/sim/ensemble.py; docs/twin.md "Conclusions over the unknowns"). `admitgym calibrate` ignores both.
+claims:
+  bounce_min_gap: 0.010     # s: a bounce is a separation of at least this long after first contact (5 ticks
+                            # at 500 Hz; shorter gaps are the chatter of a held contact); --min-gap overrides
+validity:                   # a run failing any of these makes its twin physically unstable (left out, listed)
+  max_saturated_fraction: 0.05  # of the ticks with any joint's motor torque at its cap
+  anchor_distance_radii: 3.0    # circle: mean |end effector - hand anchor| above 3 circle radii ...
+  anchor_distance_floor: 0.10   # ... and above 0.10 m (the nominal twin: about 0.02 m)
+  max_hand_force: 300.0         # N, the largest hand force of a run (the nominal twin: about 90 N)
 parameters:
   - key: servo.dead_time
     range: [0.004, 0.008]   # s
