@@ -44,6 +44,7 @@ from typing import Any
 
 import yaml
 
+from admitgym import ur3e
 from admitgym.control.admittance import VARIANTS
 from admitgym.control.params import SYMBOLS, UNITS, LimiterParams
 from admitgym.errors import ProfileError
@@ -56,11 +57,11 @@ CYCLE_S = 0.002
 #: Torque constants of the paper's UR3e, eq. (38), Nm/A.
 PAPER_TORQUE_CONSTANTS = (18.0, 18.0, 9.5, 4.0, 4.0, 4.0)
 #: Position limits of the UR3e, rad (UR3E.md).
-UR3E_JOINT_LIMITS = tuple((-2 * math.pi, 2 * math.pi) for _ in range(ROBOT_JOINTS))
+UR3E_JOINT_LIMITS = ur3e.JOINT_LIMITS
 #: Joint speed limits of the UR3e, rad/s (UR3E.md): pi for base, shoulder, elbow; 2 pi for the wrists.
-UR3E_SPEED_LIMITS = (math.pi, math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi)
+UR3E_SPEED_LIMITS = ur3e.SPEED_LIMITS
 #: Joint torque limits of the UR3e, Nm (UR3E.md, UR's "max joint torques"): the largest a motor can give.
-UR3E_TORQUE_LIMITS = (56.0, 56.0, 28.0, 12.0, 12.0, 12.0)
+UR3E_TORQUE_LIMITS = ur3e.TORQUE_LIMITS
 #: Acceleration bound, rad/s^2, for the limiter's A and speedJ's A*. UR publishes no joint acceleration limit
 #: for the UR3e (UR3E.md); 40 rad/s^2 is the largest acceleration ur_rtde's speedJ accepts (UR3E.md, ur_rtde).
 ACCEL_MAX = 40.0

@@ -17,8 +17,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: Modules every layer may use: the package root (its version only), errors, the YAML reader, the config paths.
-BOTTOM = {"admitgym", "admitgym._version", "admitgym.errors", "admitgym.yamlfile", "admitgym.paths"}
+#: Modules every layer may use: the package root (its version only), errors, the YAML reader, the config paths,
+#: the UR3e's published figures.
+BOTTOM = {"admitgym", "admitgym._version", "admitgym.errors", "admitgym.yamlfile", "admitgym.paths", "admitgym.ur3e"}
 
 #: Layer name -> the layers it may import (besides itself and BOTTOM).
 ALLOWED: dict[str, set[str]] = {
@@ -150,10 +151,6 @@ def _edges() -> dict[str, set[str]]:
     return graph
 
 
-@pytest.mark.xfail(
-    reason="known: the merged emulator twin_physics imports physics, which imports it lazily (a cycle to break)",
-    strict=False,
-)
 def test_no_import_cycles():
     graph = _edges()
     # Tarjan's strongly connected components: any component of more than one module is a cycle.

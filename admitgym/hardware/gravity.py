@@ -13,14 +13,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-#: Standard DH parameters of the UR3e: a (m), d (m), alpha (rad).
-DH_A = (0.0, -0.24355, -0.2132, 0.0, 0.0, 0.0)
-DH_D = (0.15185, 0.0, 0.0, 0.13105, 0.08535, 0.0921)
-DH_ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
-#: Link masses (kg) and centres of mass in the DH link frames (m).
-LINK_MASS = (1.98, 3.4445, 1.437, 0.871, 0.805, 0.261)
-LINK_COM = ((0.0, -0.02, 0.0), (0.13, 0.0, 0.1157), (0.05, 0.0, 0.0238), (0.0, 0.0, 0.01), (0.0, 0.0, 0.01),
-            (0.0, 0.0, -0.02))  # fmt: skip
+from admitgym.ur3e import DH_A, DH_ALPHA, DH_D, LINK_COM, LINK_MASS
+
 GRAVITY = 9.81
 
 

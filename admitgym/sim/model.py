@@ -43,16 +43,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
-#: (a [m], d [m], alpha [rad]) per joint, UR3e.
-DH_A = (0.0, -0.24355, -0.2132, 0.0, 0.0, 0.0)
-DH_D = (0.15185, 0.0, 0.0, 0.13105, 0.08535, 0.0921)
-DH_ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
-LINK_MASS = (1.98, 3.4445, 1.437, 0.871, 0.805, 0.261)
-LINK_COM = ((0, -0.02, 0), (0.13, 0, 0.1157), (0.05, 0, 0.0238), (0, 0, 0.01), (0, 0, 0.01), (0, 0, -0.02))
+from admitgym.ur3e import DH_A, DH_ALPHA, DH_D, JOINT_NAMES, LINK_COM, LINK_MASS, TORQUE_LIMITS
+
 LINK_RADIUS = (0.06, 0.054, 0.045, 0.04, 0.04, 0.04)
 
-#: Joint torque caps by joint size (2, 2, 1, 0, 0, 0), Nm (UR's figures as quoted in 2020).
-TORQUE_LIMITS = (56.0, 56.0, 28.0, 12.0, 12.0, 12.0)
 #: Reflected rotor inertia, kg m^2 (estimates: rotor inertia times the square of a ~100:1 gear ratio).
 #: The nominal joint values below are the centres of the ranges in configs/twin/ensemble.yaml, which gives
 #: the reasoning and sources; docs/twin.md discusses them. They are starting points, not identifications.
@@ -72,7 +66,6 @@ GEAR_DAMPING = (5.0, 5.0, 2.0, 0.5, 0.5, 0.5)
 COULOMB_FRICTION = (2.0, 2.0, 1.0, 0.4, 0.4, 0.4)
 #: Viscous friction at the joint, Nm s/rad.
 VISCOUS_FRICTION = (2.0, 2.0, 1.0, 0.3, 0.3, 0.3)
-JOINT_NAMES = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 #: The flange sphere that touches the pole and where the hand grasps, m.
 EE_RADIUS = 0.03
 

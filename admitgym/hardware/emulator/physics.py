@@ -20,18 +20,18 @@ from typing import Any
 import numpy as np
 
 from admitgym.errors import ConfigError
+from admitgym.hardware.emulator.arm import (
+    EMULATED_CURRENT_OFFSET,
+    EMULATED_PAYLOAD_COM,
+    EMULATED_PAYLOAD_KG,
+    EMULATED_TORQUE_CONSTANTS,
+)
 from admitgym.hardware.gravity import GravityModel
 
 PERIOD_S = 0.002
 SUBSTEPS = 4
 H = PERIOD_S / SUBSTEPS
 PAPER_TORQUE_CONSTANTS = (18.0, 18.0, 9.5, 4.0, 4.0, 4.0)
-#: The emulated arm's torque constants, Nm/A: 3-6 % off the paper's (which profiles use), either way.
-EMULATED_TORQUE_CONSTANTS = (18.9, 17.1, 9.9, 4.2, 3.8, 4.2)
-#: A payload at the flange that the runner's gravity model does not know of (kg, centre of mass in m).
-EMULATED_PAYLOAD_KG, EMULATED_PAYLOAD_COM = 0.3, (0.0, 0.0, 0.03)
-#: Current sensor offsets, A.
-EMULATED_CURRENT_OFFSET = (0.02, -0.02, 0.02, 0.01, -0.01, 0.01)
 #: The q the emulator starts at unless ``robot.q0`` says otherwise (joint 0 as in Experiment II).
 DEFAULT_Q0 = (-2.67, -1.5708, 1.5708, -1.5708, -1.5708, 0.0)
 

@@ -2,7 +2,7 @@
 
 actual_q and actual_qd come from MuJoCo, target_qd is the servo's v_r after the dead time and the A* ramp,
 actual_current is the twin's motor torque over the emulated arm's own torque constants
-(:data:`~admitgym.hardware.emulator.physics.EMULATED_TORQUE_CONSTANTS`, not the paper's that profiles use)
+(:data:`~admitgym.hardware.emulator.arm.EMULATED_TORQUE_CONSTANTS`, not the paper's that profiles use)
 plus the current offsets, and the twin's gravity (MuJoCo's) is not the runner's DH model: the force estimate
 has a bias. ``--scenario contact`` puts the pole of Experiment II there; ``--set KEY=VALUE`` are the twin's
 dotted scenario keys.
@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from admitgym.errors import ConfigError
-from admitgym.hardware.emulator.physics import EMULATED_CURRENT_OFFSET, EMULATED_TORQUE_CONSTANTS
+from admitgym.hardware.emulator.arm import EMULATED_CURRENT_OFFSET, EMULATED_TORQUE_CONSTANTS
 
 
 class TwinPhysics:
