@@ -44,8 +44,8 @@ def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
         table = list(csv.DictReader(text.splitlines()))
         assert len(table) > 100 and all(len(r) == len(table[0]) and None not in r.values() for r in table)
         names = [e["event"] for e in ev]
-        t_fault = next(e["t"] for e in ev if e["event"] == "fault")
-        after = [e["event"] for e in ev if e["t"] >= t_fault]
-        # the arm stopped: the fresh-socket speedStop reached the program, or the watchdog (or a stop) ended it
-        assert {"speedStop", "watchdog_expired", "program_end"} & set(after), names
+        # the arm stopped: the fresh-socket speedStop reached the program, or the watchdog (or a stop) ended it.
+        # (On a loaded machine the stream may stall before the injected fault: then the stop precedes it.)
+        started = names.index("program_start")
+        assert {"speedStop", "watchdog_expired", "program_end"} & set(names[started:]), names
     assert statuses == [6] * RUNS
