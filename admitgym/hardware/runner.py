@@ -13,7 +13,7 @@ current, joint limits, the excursion box with its braking margin V^2 / (2 A)); :
 :class:`~admitgym.control.AdmittanceController` as everywhere (q_k checked against the tracking-error bound,
 the joint limits and the box); :meth:`Runner._command` speedJ, v_k clipped to V, zero for the other joints;
 :meth:`Runner._log` a row. A stale sample (the same robot timestamp again) commands zero velocity at once
-and faults after ``stall_s``.
+(after polling up to 0.8 ms into the cycle for a new one) and faults after ``stall_s``.
 
 On a fault (:data:`FAULTS`), SIGINT, SIGTERM, SIGHUP, SIGQUIT or any exception: a one-line message, the
 robot's stop (speedStop and stopScript; over fresh sockets if the stream is dead), the log flushed, a
@@ -60,6 +60,7 @@ STILL_DQ = 0.002  # rad: the largest spread of q during zeroing that counts as s
 PD_TOLERANCE = 0.01  # rad: the largest distance between a --pd file's first sample and the measured start
 JUMP_FACTOR = 1.5  # a q step larger than 1.5 x the joint speed limit x the robot time step (+1 mrad) is a jump
 CURRENT_FACTOR = 2.0  # |k_t c| above twice the joint torque limit is not a real current
+RESYNC_S = 0.0008  # s into the cycle that a repeated timestamp is polled for a new one
 SCALING_MIN = 0.999  # speed scaling below this: the controller would not get the velocity it commands
 
 #: What ends a run, with its exit status.
@@ -647,6 +648,10 @@ class Runner:
             if (self.duration_s is not None and t >= self.duration_s) or k == total:
                 return
             s = self._read()
+            # the next state is usually only a fraction of a cycle late (two unsynchronised 500 Hz clocks): poll
+            # for it, never past RESYNC_S into the cycle (a sleep could overrun it on a loaded machine)
+            while s.ts == prev.ts and perf() - c0 < RESYNC_S:
+                s = self._read()
             w0 = perf()
             self._check_state(s)
             stale = s.ts == prev.ts
