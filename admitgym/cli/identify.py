@@ -24,6 +24,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sine-amp", type=float, default=0.1, help="sine amplitude (rad/s, default 0.1)")
     parser.add_argument("--sine-hz", type=float, default=1.0, help="sine frequency (Hz, default 1)")
     parser.add_argument("--connect-timeout", type=float, default=2.0, metavar="S")
+    parser.add_argument("--watchdog-hz", type=float, default=100.0, help="as for `admitgym run` (default 100)")
+    parser.add_argument("--stall-timeout", type=float, default=0.01, metavar="S",
+                        help="as for `admitgym run` (default 0.01)")  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
@@ -50,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     # the same machinery as `admitgym run`: gate, child process, handlers, watchdog, checks, the stop
     prof = paper_profile(joints=(args.joint,), dead_zone=(6.0,))
     prof = replace(prof, speedj_acceleration=float(args.accel))
-    settings = RunSettings()
+    settings = RunSettings(watchdog_hz=args.watchdog_hz, stall_s=args.stall_timeout)
     check_run(prof, [args.joint], settings)
     fd, result_path = tempfile.mkstemp(prefix="admitgym-identify-", suffix=".json")
     os.close(fd)

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 PERIOD_S = 0.002
+MAX_DEAD_TIME_S = 0.1  # s: no UR servo answers later than this; a longer estimate is a disturbed ramp
 
 
 @dataclass
@@ -75,6 +76,9 @@ def dead_times(rec: Record, lo: float = 0.1, hi: float = 0.9) -> list[float]:
         # a step edge: the next command stays equal for a while
         if any(rec.cmd[m] != after for m in range(k, min(k + 25, len(rec.cmd)))):
             continue
+        # and the one before it held for a while: an edge just after a zero sent for a stale sample is skipped
+        if any(rec.cmd[m] != before for m in range(max(0, k - 10), k)):
+            continue
         level, size = rec.target[k], after - before
         xs, ys = [], []
         for m in range(k + 1, min(k + 250, len(rec.t))):
@@ -92,7 +96,11 @@ def dead_times(rec: Record, lo: float = 0.1, hi: float = 0.9) -> list[float]:
         if slope == 0:
             continue
         t0 = (level - icpt) / slope
-        out.append(t0 - rec.t[k])
+        d = t0 - rec.t[k]
+        # a ramp disturbed by a zero-velocity command (the runner's answer to a stale sample) can fit a line
+        # anywhere: only a delay in [0, MAX_DEAD_TIME_S] is physical
+        if -1e-9 <= d <= MAX_DEAD_TIME_S:  # (rounding may make an exact zero slightly negative)
+            out.append(d)
     return out
 
 

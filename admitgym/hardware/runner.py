@@ -250,6 +250,7 @@ class _Sample:
     mode: int
     runtime: int
     scaling: float
+    tqd: list[float]  # target qd (v_r), rad/s, read with the rest: identify compares it with the commands
 
 
 class Runner:
@@ -392,7 +393,7 @@ class Runner:
         try:
             return _Sample(list(rb.actual_q()), list(rb.actual_qd()), list(rb.actual_current()),
                            float(rb.timestamp()), int(rb.safety_bits()), int(rb.robot_mode()),
-                           int(rb.runtime_state()), float(rb.speed_scaling()))  # fmt: skip
+                           int(rb.runtime_state()), float(rb.speed_scaling()), list(rb.target_qd()))  # fmt: skip
         except RuntimeError as exc:
             self._stop("connection_lost", f"reading the robot state failed: {exc}", alive=False)
             raise  # unreachable
@@ -466,7 +467,8 @@ class Runner:
         """One controller step; q_k checked against the tracking bound, the joint limits and the box."""
         ctrl = self.controller
         if self.open_loop is not None:
-            v = self.open_loop[k]
+            v = self.open_loop[self._ol_k]  # advanced on fresh samples only: each command follows a new state
+            self._ol_k += 1
             self._q_ol += v * PERIOD_S
             qk, vk = [self._q_ol], [v]
         else:
@@ -639,13 +641,16 @@ class Runner:
         qk = [prev.q[j] for j in joints]
         vk = [0.0] * n
         pd = list(self.reference(0.0))
-        total = self.max_cycles if self.open_loop is None else len(self.open_loop)
+        total = self.max_cycles
+        self._ol_k = 0
         while True:
             t_cycle = rb.init_period()
             c0 = perf()
             self._signalled()
             t = time.monotonic() - t_start
             if (self.duration_s is not None and t >= self.duration_s) or k == total:
+                return
+            if self.open_loop is not None and self._ol_k == len(self.open_loop):
                 return
             s = self._read()
             # the next state is usually only a fraction of a cycle late (two unsynchronised 500 Hz clocks): poll
@@ -699,9 +704,9 @@ class Runner:
                     d = r - t_mean[i]
                     t_mean[i] += d * inv
                     t_m2[i] += d * (r - t_mean[i])
-            if self.record is not None and not stale:
+            if self.record is not None:  # every cycle, stale ones too: what was sent after which state
                 j0 = joints[0]
-                self.record(s.ts, v6[j0], float(rb.target_qd()[j0]), s.qd[j0])
+                self.record(s.ts, v6[j0], s.tqd[j0], s.qd[j0])
             ctrl = self.controller
             a_k = ctrl.acceleration.tolist() if self.open_loop is None else [0.0] * n
             j_k = ctrl.jerk.tolist() if self.open_loop is None else [0.0] * n
