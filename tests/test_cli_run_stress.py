@@ -1,5 +1,9 @@
 """Stress (slow): dropped and frozen links in a row. The runner never dies by a signal, always exits with its
-own status after speedStop was attempted, and its log is intact."""
+own status after speedStop was attempted, and its log is intact.
+
+ur_rtde's client can still crash (SIGSEGV) when a speedJ meets the dropped link and reconnects in the caller's
+thread while its receive thread reconnects too (about 1 drop in 50 here). That happens in the runner's child
+process; the supervisor then stops the arm itself and exits with status 19. Both endings count as stopped."""
 
 from __future__ import annotations
 
@@ -35,9 +39,12 @@ def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
         out, ev = _one(f"127.0.60.{1 + i}" if kind == "drop" else f"127.0.61.{1 + i}", f"{kind}@{at:.3f}", log)
         statuses.append(out.returncode)
         assert out.returncode >= 0, f"run {i}: died by signal {-out.returncode}\n{out.stderr[-2000:]}"
-        assert out.returncode == 6, f"run {i}: status {out.returncode}\n{out.stderr[-2000:]}"
-        assert "died by" not in out.stderr, f"run {i}: the client crashed\n{out.stderr[-2000:]}"
-        assert "speedStop" in out.stdout.split("stop (state stream dead")[1].splitlines()[0], out.stdout
+        crashed = "ur_rtde client process died by" in out.stderr
+        assert out.returncode == (19 if crashed else 6), f"run {i}: status {out.returncode}\n{out.stderr[-2000:]}"
+        if crashed:  # the supervisor's own stop, over fresh sockets
+            assert "supervisor stop: speedStop" in out.stdout, out.stdout
+        else:
+            assert "speedStop" in out.stdout.split("stop (state stream dead")[1].splitlines()[0], out.stdout
         with open(log) as fh:
             text = fh.read()
         assert text.endswith("\n")
@@ -48,4 +55,5 @@ def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
         # (On a loaded machine the stream may stall before the injected fault: then the stop precedes it.)
         started = names.index("program_start")
         assert {"speedStop", "watchdog_expired", "program_end"} & set(names[started:]), names
-    assert statuses == [6] * RUNS
+    assert len(statuses) == RUNS and set(statuses) <= {6, 19}
+    print(f"{kind}: {statuses.count(6)} ended by the runner, {statuses.count(19)} by the supervisor after a crash")
