@@ -2,8 +2,9 @@
 own status after speedStop was attempted, and its log is intact.
 
 ur_rtde's client can still crash (SIGSEGV) when a speedJ meets the dropped link and reconnects in the caller's
-thread while its receive thread reconnects too (about 1 drop in 50 here). That happens in the runner's child
-process; the supervisor then stops the arm itself and exits with status 19. Both endings count as stopped."""
+thread while its receive thread reconnects too, and its receive thread can crash on its own after the
+runner's stop (about 1 drop in 50 here). That happens in the runner's child process; the supervisor then stops
+the arm itself and exits with the fault's status, or 19. Both endings count as stopped."""
 
 from __future__ import annotations
 
@@ -32,7 +33,7 @@ def _one(host, fault, log):
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["drop", "freeze"])
 def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
-    statuses = []
+    statuses, crashes = [], []
     for i in range(RUNS):
         log = tmp_path / f"run{i}.csv"
         at = 0.4 + 0.013 * (i % 20)  # the fault lands at a different phase of the cycle each time
@@ -40,8 +41,10 @@ def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
         statuses.append(out.returncode)
         assert out.returncode >= 0, f"run {i}: died by signal {-out.returncode}\n{out.stderr[-2000:]}"
         crashed = "ur_rtde client process died by" in out.stderr
-        assert out.returncode == (19 if crashed else 6), f"run {i}: status {out.returncode}\n{out.stderr[-2000:]}"
+        # 6: the runner's own ending; after a crash, the fault's status if the child had said it, else 19
+        assert out.returncode in ((6, 19) if crashed else (6,)), f"run {i}: {out.returncode}\n{out.stderr[-2000:]}"
         if crashed:  # the supervisor's own stop, over fresh sockets
+            crashes.append(i)
             assert "supervisor stop: speedStop" in out.stdout, out.stdout
         else:
             assert "speedStop" in out.stdout.split("stop (state stream dead")[1].splitlines()[0], out.stdout
@@ -56,4 +59,7 @@ def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
         started = names.index("program_start")
         assert {"speedStop", "watchdog_expired", "program_end"} & set(names[started:]), names
     assert len(statuses) == RUNS and set(statuses) <= {6, 19}
-    print(f"{kind}: {statuses.count(6)} ended by the runner, {statuses.count(19)} by the supervisor after a crash")
+    print(
+        f"{kind}: {RUNS - len(crashes)} ended by the runner alone, {len(crashes)} with the supervisor's stop after "
+        f"a crash of the client (runs {crashes})"
+    )
