@@ -41,13 +41,14 @@ def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
         statuses.append(out.returncode)
         assert out.returncode >= 0, f"run {i}: died by signal {-out.returncode}\n{out.stderr[-2000:]}"
         crashed = "ur_rtde client process died by" in out.stderr
-        # 6: the runner's own ending; after a crash, the fault's status if the child had said it, else 19
-        assert out.returncode in ((6, 19) if crashed else (6,)), f"run {i}: {out.returncode}\n{out.stderr[-2000:]}"
+        # 6: the link's loss seen; 13: the program seen stopped first (ur_rtde's own reconnect stops and re-uploads
+        # it); after a crash, the fault's status if the child had said it, else 19
+        assert out.returncode in ((6, 13, 19) if crashed else (6, 13)), f"run {i}: {out.returncode}\n{out.stderr}"
+        stop_lines = [ln for ln in out.stdout.splitlines() if ln.startswith(("stop", "supervisor stop"))]
+        assert any("speedStop" in ln for ln in stop_lines), f"run {i}: no speedStop attempted\n{out.stdout}"
         if crashed:  # the supervisor's own stop, over fresh sockets
             crashes.append(i)
             assert "supervisor stop: speedStop" in out.stdout, out.stdout
-        else:
-            assert "speedStop" in out.stdout.split("stop (state stream dead")[1].splitlines()[0], out.stdout
         with open(log) as fh:
             text = fh.read()
         assert text.endswith("\n")
@@ -58,7 +59,7 @@ def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
         # (On a loaded machine the stream may stall before the injected fault: then the stop precedes it.)
         started = names.index("program_start")
         assert {"speedStop", "watchdog_expired", "program_end"} & set(names[started:]), names
-    assert len(statuses) == RUNS and set(statuses) <= {6, 19}
+    assert len(statuses) == RUNS and set(statuses) <= {6, 13, 19}
     print(
         f"{kind}: {RUNS - len(crashes)} ended by the runner alone, {len(crashes)} with the supervisor's stop after "
         f"a crash of the client (runs {crashes})"
