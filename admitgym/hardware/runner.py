@@ -61,7 +61,11 @@ PD_TOLERANCE = 0.01  # rad: the largest distance between a --pd file's first sam
 JUMP_FACTOR = 1.5  # a q step larger than 1.5 x the joint speed limit x the robot time step (+1 mrad) is a jump
 CURRENT_FACTOR = 2.0  # |k_t c| above twice the joint torque limit is not a real current
 RESYNC_S = 0.0008  # s into the cycle that a repeated timestamp is polled for a new one
-SCALING_MIN = 0.999  # speed scaling below this: the controller would not get the velocity it commands
+SCALING_MIN = 0.999
+RUNTIME_PAUSED = (
+    3,
+    4,
+)  # pausing, paused  # speed scaling below this: the controller would not get the velocity it commands
 
 #: What ends a run, with its exit status.
 FAULTS = {
@@ -507,15 +511,17 @@ class Runner:
         if ok:
             return
         # the control stream may have seen a safety stop before the state stream: wait up to 20 ms to say which
-        bits = 0
+        bits, runtime = 0, RUNTIME_PLAYING
         for _ in range(10):
             try:
-                bits = int(rb.safety_bits())
+                bits, runtime = int(rb.safety_bits()), int(rb.runtime_state())
             except RuntimeError:
                 break
-            if bits & (SAFETY_ESTOP_BITS | SAFETY_PROTECTIVE_BIT | SAFETY_STOP_BITS):
+            if bits & (SAFETY_ESTOP_BITS | SAFETY_PROTECTIVE_BIT | SAFETY_STOP_BITS) or runtime in RUNTIME_PAUSED:
                 break
             time.sleep(PERIOD_S)
+        if runtime in RUNTIME_PAUSED:
+            self._stop("robot_mode", f"program state {runtime} (paused), PLAYING ({RUNTIME_PLAYING}) required")
         if bits & SAFETY_ESTOP_BITS:
             self._stop("emergency_stop", f"the robot reports an emergency stop ({_bits(bits)})")
         if bits & SAFETY_PROTECTIVE_BIT:
