@@ -1,5 +1,10 @@
 """Stress (slow): dropped and frozen links in a row. The runner never dies by a signal, always exits with its
-own status after speedStop was attempted, and its log is intact."""
+own status after speedStop was attempted, and its log is intact.
+
+ur_rtde's client can still crash (SIGSEGV) when a speedJ meets the dropped link and reconnects in the caller's
+thread while its receive thread reconnects too, and its receive thread can crash on its own after the
+runner's stop (about 1 drop in 50 here). That happens in the runner's child process; the supervisor then stops
+the arm itself and exits with the fault's status, or 19. Both endings count as stopped."""
 
 from __future__ import annotations
 
@@ -28,24 +33,34 @@ def _one(host, fault, log):
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["drop", "freeze"])
 def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
-    statuses = []
+    statuses, crashes = [], []
     for i in range(RUNS):
         log = tmp_path / f"run{i}.csv"
         at = 0.4 + 0.013 * (i % 20)  # the fault lands at a different phase of the cycle each time
         out, ev = _one(f"127.0.60.{1 + i}" if kind == "drop" else f"127.0.61.{1 + i}", f"{kind}@{at:.3f}", log)
         statuses.append(out.returncode)
         assert out.returncode >= 0, f"run {i}: died by signal {-out.returncode}\n{out.stderr[-2000:]}"
-        assert out.returncode == 6, f"run {i}: status {out.returncode}\n{out.stderr[-2000:]}"
-        assert "died by" not in out.stderr, f"run {i}: the client crashed\n{out.stderr[-2000:]}"
-        assert "speedStop" in out.stdout.split("stop (state stream dead")[1].splitlines()[0], out.stdout
+        crashed = "ur_rtde client process died by" in out.stderr
+        # 6: the link's loss seen; 13: the program seen stopped first (ur_rtde's own reconnect stops and re-uploads
+        # it); after a crash, the fault's status if the child had said it, else 19
+        assert out.returncode in ((6, 13, 19) if crashed else (6, 13)), f"run {i}: {out.returncode}\n{out.stderr}"
+        stop_lines = [ln for ln in out.stdout.splitlines() if ln.startswith(("stop", "supervisor stop"))]
+        assert any("speedStop" in ln for ln in stop_lines), f"run {i}: no speedStop attempted\n{out.stdout}"
+        if crashed:  # the supervisor's own stop, over fresh sockets
+            crashes.append(i)
+            assert "supervisor stop: speedStop" in out.stdout, out.stdout
         with open(log) as fh:
             text = fh.read()
         assert text.endswith("\n")
         table = list(csv.DictReader(text.splitlines()))
         assert len(table) > 100 and all(len(r) == len(table[0]) and None not in r.values() for r in table)
         names = [e["event"] for e in ev]
-        t_fault = next(e["t"] for e in ev if e["event"] == "fault")
-        after = [e["event"] for e in ev if e["t"] >= t_fault]
-        # the arm stopped: the fresh-socket speedStop reached the program, or the watchdog (or a stop) ended it
-        assert {"speedStop", "watchdog_expired", "program_end"} & set(after), names
-    assert statuses == [6] * RUNS
+        # the arm stopped: the fresh-socket speedStop reached the program, or the watchdog (or a stop) ended it.
+        # (On a loaded machine the stream may stall before the injected fault: then the stop precedes it.)
+        started = names.index("program_start")
+        assert {"speedStop", "watchdog_expired", "program_end"} & set(names[started:]), names
+    assert len(statuses) == RUNS and set(statuses) <= {6, 13, 19}
+    print(
+        f"{kind}: {RUNS - len(crashes)} ended by the runner alone, {len(crashes)} with the supervisor's stop after "
+        f"a crash of the client (runs {crashes})"
+    )

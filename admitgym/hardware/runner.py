@@ -13,7 +13,7 @@ current, joint limits, the excursion box with its braking margin V^2 / (2 A)); :
 :class:`~admitgym.control.AdmittanceController` as everywhere (q_k checked against the tracking-error bound,
 the joint limits and the box); :meth:`Runner._command` speedJ, v_k clipped to V, zero for the other joints;
 :meth:`Runner._log` a row. A stale sample (the same robot timestamp again) commands zero velocity at once
-and faults after ``stall_s``.
+(after polling up to 0.8 ms into the cycle for a new one) and faults after ``stall_s``.
 
 On a fault (:data:`FAULTS`), SIGINT, SIGTERM, SIGHUP, SIGQUIT or any exception: a one-line message, the
 robot's stop (speedStop and stopScript; over fresh sockets if the stream is dead), the log flushed, a
@@ -60,7 +60,12 @@ STILL_DQ = 0.002  # rad: the largest spread of q during zeroing that counts as s
 PD_TOLERANCE = 0.01  # rad: the largest distance between a --pd file's first sample and the measured start
 JUMP_FACTOR = 1.5  # a q step larger than 1.5 x the joint speed limit x the robot time step (+1 mrad) is a jump
 CURRENT_FACTOR = 2.0  # |k_t c| above twice the joint torque limit is not a real current
-SCALING_MIN = 0.999  # speed scaling below this: the controller would not get the velocity it commands
+RESYNC_S = 0.0008  # s into the cycle that a repeated timestamp is polled for a new one
+SCALING_MIN = 0.999
+RUNTIME_PAUSED = (
+    3,
+    4,
+)  # pausing, paused  # speed scaling below this: the controller would not get the velocity it commands
 
 #: What ends a run, with its exit status.
 FAULTS = {
@@ -249,6 +254,7 @@ class _Sample:
     mode: int
     runtime: int
     scaling: float
+    tqd: list[float]  # target qd (v_r), rad/s, read with the rest: identify compares it with the commands
 
 
 class Runner:
@@ -391,7 +397,7 @@ class Runner:
         try:
             return _Sample(list(rb.actual_q()), list(rb.actual_qd()), list(rb.actual_current()),
                            float(rb.timestamp()), int(rb.safety_bits()), int(rb.robot_mode()),
-                           int(rb.runtime_state()), float(rb.speed_scaling()))  # fmt: skip
+                           int(rb.runtime_state()), float(rb.speed_scaling()), list(rb.target_qd()))  # fmt: skip
         except RuntimeError as exc:
             self._stop("connection_lost", f"reading the robot state failed: {exc}", alive=False)
             raise  # unreachable
@@ -465,7 +471,8 @@ class Runner:
         """One controller step; q_k checked against the tracking bound, the joint limits and the box."""
         ctrl = self.controller
         if self.open_loop is not None:
-            v = self.open_loop[k]
+            v = self.open_loop[self._ol_k]  # advanced on fresh samples only: each command follows a new state
+            self._ol_k += 1
             self._q_ol += v * PERIOD_S
             qk, vk = [self._q_ol], [v]
         else:
@@ -504,15 +511,17 @@ class Runner:
         if ok:
             return
         # the control stream may have seen a safety stop before the state stream: wait up to 20 ms to say which
-        bits = 0
+        bits, runtime = 0, RUNTIME_PLAYING
         for _ in range(10):
             try:
-                bits = int(rb.safety_bits())
+                bits, runtime = int(rb.safety_bits()), int(rb.runtime_state())
             except RuntimeError:
                 break
-            if bits & (SAFETY_ESTOP_BITS | SAFETY_PROTECTIVE_BIT | SAFETY_STOP_BITS):
+            if bits & (SAFETY_ESTOP_BITS | SAFETY_PROTECTIVE_BIT | SAFETY_STOP_BITS) or runtime in RUNTIME_PAUSED:
                 break
             time.sleep(PERIOD_S)
+        if runtime in RUNTIME_PAUSED:
+            self._stop("robot_mode", f"program state {runtime} (paused), PLAYING ({RUNTIME_PLAYING}) required")
         if bits & SAFETY_ESTOP_BITS:
             self._stop("emergency_stop", f"the robot reports an emergency stop ({_bits(bits)})")
         if bits & SAFETY_PROTECTIVE_BIT:
@@ -638,7 +647,8 @@ class Runner:
         qk = [prev.q[j] for j in joints]
         vk = [0.0] * n
         pd = list(self.reference(0.0))
-        total = self.max_cycles if self.open_loop is None else len(self.open_loop)
+        total = self.max_cycles
+        self._ol_k = 0
         while True:
             t_cycle = rb.init_period()
             c0 = perf()
@@ -646,7 +656,13 @@ class Runner:
             t = time.monotonic() - t_start
             if (self.duration_s is not None and t >= self.duration_s) or k == total:
                 return
+            if self.open_loop is not None and self._ol_k == len(self.open_loop):
+                return
             s = self._read()
+            # the next state is usually only a fraction of a cycle late (two unsynchronised 500 Hz clocks): poll
+            # for it, never past RESYNC_S into the cycle (a sleep could overrun it on a loaded machine)
+            while s.ts == prev.ts and perf() - c0 < RESYNC_S:
+                s = self._read()
             w0 = perf()
             self._check_state(s)
             stale = s.ts == prev.ts
@@ -694,9 +710,9 @@ class Runner:
                     d = r - t_mean[i]
                     t_mean[i] += d * inv
                     t_m2[i] += d * (r - t_mean[i])
-            if self.record is not None and not stale:
+            if self.record is not None:  # every cycle, stale ones too: what was sent after which state
                 j0 = joints[0]
-                self.record(s.ts, v6[j0], float(rb.target_qd()[j0]), s.qd[j0])
+                self.record(s.ts, v6[j0], s.tqd[j0], s.qd[j0])
             ctrl = self.controller
             a_k = ctrl.acceleration.tolist() if self.open_loop is None else [0.0] * n
             j_k = ctrl.jerk.tolist() if self.open_loop is None else [0.0] * n
