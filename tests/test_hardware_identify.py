@@ -41,10 +41,6 @@ def test_servo_bandwidth(bw):
 
 
 @pytest.mark.parametrize(("dead_time", "host"), [(0.006, "127.0.41.1"), (0.012, "127.0.41.2")])
-@pytest.mark.xfail(
-    reason="known: identify's dead-time fit not yet redone for the two-mass twin with the continuous servo target",
-    strict=False,
-)
 def test_identify_against_the_emulator(tmp_path, dead_time, host):
     out_path = tmp_path / "cal.yaml"
     with EmulatorProcess(host, settings=[f"servo.dead_time={dead_time}", "servo.bandwidth_hz=20"], duration_s=40):
