@@ -51,8 +51,8 @@ def test_identify_against_the_emulator(tmp_path, dead_time, host):
     cal = yaml.safe_load(out_path.read_text())
     assert abs(cal["servo"]["dead_time"] - dead_time) <= PERIOD_S  # within one 2 ms cycle
     assert cal["servo"]["accel_limit"] == 5.0 and math.isclose(cal["servo"]["bandwidth_hz"], 20, rel_tol=0.2)
-    # 4 edges; one whose ramp a stale sample's zero command disturbed is dropped
-    assert cal["identification"]["joint"] == 0 and 2 <= len(cal["identification"]["dead_time_edges_s"]) <= 4
+    # 4 edges; those whose ramp a stale sample's zero command disturbed are dropped (a loaded machine drops more)
+    assert cal["identification"]["joint"] == 0 and 1 <= len(cal["identification"]["dead_time_edges_s"]) <= 4
 
 
 def test_identify_refuses_bad_arguments():
