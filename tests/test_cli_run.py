@@ -320,16 +320,17 @@ def test_repeated_overruns_end_the_run():
     host = "127.0.38.1"
     with EmulatorProcess(host, duration_s=30) as emu:
         argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--duration", "10",
-                "--max-overruns", "2"]  # fmt: skip
+                "--max-overruns", "2", "--stall-timeout", "0.05", "--watchdog-hz", "20"]  # fmt: skip
         proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         deadline = time.monotonic() + 15
         while time.monotonic() < deadline and not emu.events("watchdog"):
             time.sleep(0.05)
         time.sleep(0.1)
+        (child,) = _children(proc.pid)  # the loop runs in the supervisor's child
         for _ in range(4):  # stall the loop for 10 ms, four times within a second
-            proc.send_signal(signal.SIGSTOP)
+            os.kill(child, signal.SIGSTOP)
             time.sleep(0.01)
-            proc.send_signal(signal.SIGCONT)
+            os.kill(child, signal.SIGCONT)
             time.sleep(0.1)
         _, err = proc.communicate(timeout=15)
     assert proc.returncode == 7 and "cycle overruns within 1 s (bound 2)" in err
