@@ -83,23 +83,9 @@ def ideal_admittance(
     return q, v
 
 
-def run_scenario(
-    scenario: Scenario | Mapping[str, Any] | str,
-    params: LimiterParams | None = None,
-    variant: str = "cP",
-    seed: int | None = None,
-    twin: Twin | None = None,
-) -> Rollout:
-    """Run ``scenario`` with the controller ``variant`` (cP, cN, linear) and ``params`` (default: Table 1).
-
-    ``controller.K`` in the scenario, when set, replaces the profile's K. ``seed`` (default: the scenario's)
-    seeds the current noise. Pass a ``twin`` built from the same scenario to skip its construction.
-    """
-    if isinstance(scenario, str):
-        scenario = load_scenario(scenario)
-    elif not isinstance(scenario, Scenario):
-        scenario = load_scenario(scenario)
-    cfg = scenario.config
+def controller_params(cfg: dict[str, Any], params: LimiterParams | None) -> LimiterParams:
+    """The limiter parameters a scenario's controller runs with: ``params`` (default: Table 1) with the
+    scenario's ``controller.K`` when set, and a six-joint set sliced to the controlled joints."""
     params = LimiterParams.paper() if params is None else params
     if cfg["controller"]["K"] is not None:
         params = params.replace(K=cfg["controller"]["K"])
@@ -113,13 +99,98 @@ def run_scenario(
             val = getattr(params, s)
             sliced[s] = tuple(val[i] for i in joints) if isinstance(val, tuple) else val
         params = params.replace(**sliced)
+    return params
+
+
+def as_scenario(scenario: Scenario | Mapping[str, Any] | str) -> Scenario:
+    """A :class:`Scenario` from a scenario, a name or a mapping of overrides."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    return load_scenario(scenario)
+
+
+#: The series a rollout loop records, one row per tick (see :func:`finish_rollout`).
+RECORDED = ("q", "f", "current", "q_meas", "qd_meas", "target_qd", "motor_torque", "servo_torque", "ncon", "ee",
+            "hand_force", "anchor")  # fmt: skip
+
+
+def finish_rollout(
+    scenario: Scenario,
+    variant: str,
+    params: LimiterParams,
+    q0: np.ndarray,
+    pd: np.ndarray,
+    rec: Mapping[str, np.ndarray],
+    torque_constants: np.ndarray,
+    torque_limits: np.ndarray,
+    T: float = 0.002,
+) -> Rollout:
+    """The :class:`Rollout` of a finished run from the series its loop recorded (:data:`RECORDED`, one row per
+    tick, n ticks): q (commanded q_k), f (force fed to the controller), current (actual_current after the tick),
+    q_meas, qd_meas, target_qd, motor_torque, servo_torque (the servo's actuator force on each motor-side dof),
+    ncon, ee, hand_force, anchor (NaN when the hand is off). ``q0`` and ``pd`` are the controlled joints' start
+    and desired positions. Shared by :func:`run_scenario` and :func:`admitgym.sim.batch.run_batch`, so a
+    derived series added here reaches both."""
+    cfg = scenario.config
+    joints = list(cfg["controller"]["joints"])
+    q_cmd, f_log = rec["q"], rec["f"]
+    n = len(q_cmd)
+    t = (np.arange(n) + 1) * T
+    contact = rec["ncon"] > 0
+    f_c = rec["current"] * torque_constants  # row k: the estimate read after tick k
+    sat = np.abs(rec["servo_torque"]) >= torque_limits * (1.0 - 1e-9)  # the servo's torque at its cap
+    # commanded v, a, j from the q_k series (the controller's own definitions, eqs. 11, 13, 15)
+    qh = np.vstack([np.repeat(q0[None, :], 3, axis=0), q_cmd])
+    v = np.diff(qh, axis=0)[2:] / T
+    a = np.diff(qh, 2, axis=0)[1:] / T**2
+    j = np.diff(qh, 3, axis=0) / T**3
+    q_ideal, v_ideal = ideal_admittance(params, f_log, pd, q0, T)
+    out = {"q": q_cmd, "v": v, "a": a, "j": j, "f": f_log, "q_ideal": q_ideal, "v_ideal": v_ideal}
+    w0, w1 = cfg["metrics"]["window"]
+    if w0 is None:
+        hit = np.flatnonzero(contact)
+        w0 = float(t[hit[0]]) if hit.size else 0.0
+    w1 = float(t[-1]) if w1 is None else float(w1)
+    h = cfg["world"]["hand"]
+    if h["path"] == "push_hold_release":
+        free = (t >= h["t_attach"]) & (t < h["t_push_end"])
+    elif h["path"] == "circle":
+        free = t >= h["t_attach"]
+    else:
+        hit = np.flatnonzero(contact)
+        free = t < (t[hit[0]] if hit.size else np.inf)
+    return Rollout(
+        scenario=scenario.name, variant=variant, joints=joints, t=t, pd=pd, q_meas=rec["q_meas"],
+        qd_meas=rec["qd_meas"], target_qd=rec["target_qd"], f_c=f_c, motor_torque=rec["motor_torque"],
+        contact=contact, ee=rec["ee"], hand_force=rec["hand_force"], anchor=rec["anchor"], saturated=sat,
+        window=(float(w0), w1), free=free, settings=scenario.settings(), **out,
+    )  # fmt: skip
+
+
+def run_scenario(
+    scenario: Scenario | Mapping[str, Any] | str,
+    params: LimiterParams | None = None,
+    variant: str = "cP",
+    seed: int | None = None,
+    twin: Twin | None = None,
+) -> Rollout:
+    """Run ``scenario`` with the controller ``variant`` (cP, cN, linear) and ``params`` (default: Table 1).
+
+    ``controller.K`` in the scenario, when set, replaces the profile's K. ``seed`` (default: the scenario's)
+    seeds the current noise. Pass a ``twin`` built from the same scenario to skip its construction.
+    :func:`admitgym.sim.batch.run_batch` runs many of these in lockstep, with the same results.
+    """
+    scenario = as_scenario(scenario)
+    cfg = scenario.config
+    params = controller_params(cfg, params)
+    joints = list(cfg["controller"]["joints"])
+    nc = len(joints)
     seed = cfg["seed"] if seed is None else int(seed)
     if twin is None:
         twin = Twin(scenario, seed=seed)
     twin.reset(seed=seed)
     T = twin.period
     n = round(cfg["duration"] / T)
-    t = (np.arange(n) + 1) * T
     pd = desired_position(cfg, np.arange(n) * T)
     ctrl = AdmittanceController(params, variant, nc)
     q0 = twin.q[joints]
@@ -140,7 +211,6 @@ def run_scenario(
     servo = twin.servo
     c = twin.current
     qpos, qvel, grav = d.qpos[:6], d.qvel[:6], d.qfrc_gravcomp[:6]
-    cap = twin.torque_limits * (1.0 - 1e-9)
     for k in range(n):
         x = (grav - kt * c)[joints]
         f = x - np.minimum(np.maximum(x, nF), F)  # dzn_[-F, F](x), eq. (38b)
@@ -163,31 +233,8 @@ def run_scenario(
                 anchor[k] = hand.anchor
     if hand is None:
         hf[:] = 0.0
-    contact = ncon > 0
-    f_c = cur * kt  # row k: the estimate read after tick k
-    sat = np.abs(servo_tau) >= cap  # the servo's torque at its cap
-    # commanded v, a, j from the q_k series (the controller's own definitions, eqs. 11, 13, 15)
-    qh = np.vstack([np.repeat(q0[None, :], 3, axis=0), q_cmd])
-    v = np.diff(qh, axis=0)[2:] / T
-    a = np.diff(qh, 2, axis=0)[1:] / T**2
-    j = np.diff(qh, 3, axis=0) / T**3
-    q_ideal, v_ideal = ideal_admittance(params, f_log, pd, q0, T)
-    out = {"q": q_cmd, "v": v, "a": a, "j": j, "f": f_log, "q_ideal": q_ideal, "v_ideal": v_ideal}
-    w0, w1 = cfg["metrics"]["window"]
-    if w0 is None:
-        hit = np.flatnonzero(contact)
-        w0 = float(t[hit[0]]) if hit.size else 0.0
-    w1 = float(t[-1]) if w1 is None else float(w1)
-    h = cfg["world"]["hand"]
-    if h["path"] == "push_hold_release":
-        free = (t >= h["t_attach"]) & (t < h["t_push_end"])
-    elif h["path"] == "circle":
-        free = t >= h["t_attach"]
-    else:
-        hit = np.flatnonzero(contact)
-        free = t < (t[hit[0]] if hit.size else np.inf)
-    return Rollout(
-        scenario=scenario.name, variant=variant, joints=joints, t=t, pd=pd, q_meas=q_meas, qd_meas=qd_meas,
-        target_qd=tqd, f_c=f_c, motor_torque=tau, contact=contact, ee=ee, hand_force=hf, anchor=anchor,
-        saturated=sat, window=(float(w0), w1), free=free, settings=scenario.settings(), **out,
-    )  # fmt: skip
+    rec = {
+        "q": q_cmd, "f": f_log, "current": cur, "q_meas": q_meas, "qd_meas": qd_meas, "target_qd": tqd,
+        "motor_torque": tau, "servo_torque": servo_tau, "ncon": ncon, "ee": ee, "hand_force": hf, "anchor": anchor,
+    }  # fmt: skip
+    return finish_rollout(scenario, variant, params, q0, pd, rec, kt, twin.torque_limits, T)

@@ -215,6 +215,17 @@ class Twin:
                 self._noise_i = 0
         self._hand_force = hand_force
 
+    def _noise_rows(self, n_ticks: int) -> np.ndarray:
+        """The current-noise samples (A, shape (n_ticks + 1, 6)) of the reading at reset and after each of the
+        next ``n_ticks`` ticks, drawn from the twin's stream in the same blocks as :meth:`tick` draws them (call
+        right after :meth:`reset`; it advances the stream, so do not tick this twin afterwards without a reset)."""
+        if self.current_noise <= 0:
+            return np.zeros((n_ticks + 1, 6))
+        blocks = [self._noise]
+        while sum(len(b) for b in blocks) < n_ticks + 1:
+            blocks.append(self._rng.normal(0.0, self.current_noise, size=(1024, 6)))
+        return np.concatenate(blocks)[: n_ticks + 1]
+
     @property
     def hand_force(self) -> np.ndarray:
         """The hand's force on the end effector during the last tick, world frame, N."""
@@ -302,26 +313,7 @@ class Twin:
         v = np.array(v_cmd, dtype=float)
         if v.shape != (6,) or not math.isfinite(v.sum()):
             raise ValueError(f"v_cmd must be 6 finite joint velocities (rad/s), got {v_cmd!r}")
-        hf = _ZERO3
-        if self.hand is not None:
-            hand, T = self.hand, self.period
-            hb = self._hand_body
-            p = d.xpos[hb].tolist()
-            e = self._hand_prev
-            fa = hand.force(d.time, p, ((p[0] - e[0]) / T, (p[1] - e[1]) / T, (p[2] - e[2]) / T))
-            if hand.attached != self._hand_on:
-                self._attach(hand.attached)
-                p = d.xpos[hb].tolist() if hand.attached else p
-            d.xfrc_applied[hb, :3] = fa
-            if self._hand_on:
-                hf = self._palm_force()
-            if hand.grips:
-                xfrc = d.xfrc_applied[self._ee_body]
-                R = d.xmat[self._ee_body].tolist()
-                w = rotation_vector9(self._R_prev, R)
-                xfrc[3:] = hand.torque(R, (w[0] / T, w[1] / T, w[2] / T))
-                self._R_prev = R
-            self._hand_prev = p
+        hf = _ZERO3 if self.hand is None else self._hand_push()
         rem = servo.delay_substeps
         if rem:
             mujoco.mj_step(m, d, rem)
@@ -330,14 +322,45 @@ class Twin:
         d.ctrl[6:] = servo.v_r
         mujoco.mj_step(m, d, self.substeps - rem)
         if self.hand is not None and not self._hand_on:
-            d.qpos[self._hand_qpos] = 0.0  # detached: the hand follows the flange
-            d.qvel[self._hand_dof] = 0.0
-            mujoco.mj_kinematics(m, d)
+            self._hand_follow()
         self._latch_torque()
         if self.current_noise > 0:
             self._read(hf)
         else:
             self._hand_force = hf
+
+    # ------------------------------------------------------------------ the hand's part of a tick
+    def _hand_push(self) -> tuple[float, float, float]:
+        """Before a tick's physics: the hand's force (and grip torque) from the state at the tick's start, the
+        palm attached or released as the hand's script says; returns the palm's force on the flange (N)."""
+        d = self.data
+        hf = _ZERO3
+        hand, T = self.hand, self.period
+        hb = self._hand_body
+        p = d.xpos[hb].tolist()
+        e = self._hand_prev
+        fa = hand.force(d.time, p, ((p[0] - e[0]) / T, (p[1] - e[1]) / T, (p[2] - e[2]) / T))
+        if hand.attached != self._hand_on:
+            self._attach(hand.attached)
+            p = d.xpos[hb].tolist() if hand.attached else p
+        d.xfrc_applied[hb, :3] = fa
+        if self._hand_on:
+            hf = self._palm_force()
+        if hand.grips:
+            xfrc = d.xfrc_applied[self._ee_body]
+            R = d.xmat[self._ee_body].tolist()
+            w = rotation_vector9(self._R_prev, R)
+            xfrc[3:] = hand.torque(R, (w[0] / T, w[1] / T, w[2] / T))
+            self._R_prev = R
+        self._hand_prev = p
+        return hf
+
+    def _hand_follow(self) -> None:
+        """After a tick's physics with the hand detached: the hand follows the flange."""
+        m, d = self.model, self.data
+        d.qpos[self._hand_qpos] = 0.0
+        d.qvel[self._hand_dof] = 0.0
+        mujoco.mj_kinematics(m, d)
 
     # ------------------------------------------------------------------ helpers
     def _palm_force(self) -> tuple[float, float, float]:
