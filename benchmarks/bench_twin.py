@@ -1,73 +1,105 @@
-"""Speed of the twin: simulated seconds per wall second of a whole rollout per scenario and controller
-(twin construction, controller, recording and metrics' inputs included), the cost of one 2 ms control tick, and
-both against the raw ``mj_step`` calls they contain, measured side by side on the same model.
+"""Speed of the twin: the whole rollout per robot against its raw physics, for one robot through
+``run_scenario`` and for B = 1, 8, 64 robots in lockstep through ``admitgym.sim.batch.run_batch``.
 
-Run: ``python benchmarks/bench_twin.py`` (one core; each figure is the best of a few repeats).
+"Whole rollout" is what a tuner pays per episode: the twin's construction, the controller, servo, force
+estimate and recording, the post-processing into a ``Rollout`` and the episode's metrics
+(``admitgym.envs.scoring.episode_metrics``). "Raw physics" is the ``mj_step`` calls of the same trajectory and
+nothing else: each robot's recorded servo targets replayed into its own model (the ctrl assignment and the
+``mj_step`` calls of every tick, split at the fractional dead time as the twin splits them), so contact and
+free motion cost what they cost in the rollout. The robots are held-out contexts (dead time, PD frequency,
+pole stiffness, payload drawn from ``configs/envs/limiter_tuning.yaml``'s ``heldout`` set), one core, the
+figures interleaved (raw, single, batch of each B in turn) and the best of ``--repeats``.
+
+Run: ``python benchmarks/bench_twin.py [--scenario contact] [--repeats 3] [--sizes 1 8 64]``
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import mujoco
 import numpy as np
 
 from admitgym.control.params import LimiterParams
+from admitgym.envs.context import context_set, load_env_config
+from admitgym.envs.scoring import episode_metrics
 from admitgym.sim import Twin, load_scenario, run_scenario
+from admitgym.sim.batch import run_batch
 
 
-def tick_cost(scenario: str, n: int = 2000, repeats: int = 7) -> tuple[float, float]:
-    """(best seconds per tick, best seconds per raw physics of one tick) on the scenario's model."""
-    twin = Twin(load_scenario(scenario))
+def contexts(scenario: str, n: int, seed: int = 0) -> list:
+    cs = context_set({**load_env_config(), "scenarios": [scenario]}, "heldout")
+    rng = np.random.default_rng(seed)
+    return [cs.sample(rng) for _ in range(n)]
+
+
+def replay(scenario, target_qd: np.ndarray) -> float:
+    """Seconds of the raw physics of a rollout: its servo targets replayed, the mj_step calls alone."""
+    twin = Twin(scenario)
+    twin.reset()
     m, d = twin.model, twin.data
-    v = np.zeros(6)
-    v[0] = 1e-3
-    best_tick = best_raw = np.inf
-    for _ in range(repeats):
-        twin.reset()
-        t0 = time.perf_counter()
-        for _ in range(n):
-            twin.tick(v)
-        best_tick = min(best_tick, (time.perf_counter() - t0) / n)
-        twin.reset()
-        t0 = time.perf_counter()
-        for _ in range(n):
-            mujoco.mj_step(m, d, twin.substeps)
-        best_raw = min(best_raw, (time.perf_counter() - t0) / n)
-    return best_tick, best_raw
+    rem, rest = twin.servo.delay_substeps, twin.substeps - twin.servo.delay_substeps
+    ctrl = d.ctrl
+    targets = np.hstack([target_qd, target_qd])
+    t0 = time.perf_counter()
+    for row in targets:
+        if rem:
+            mujoco.mj_step(m, d, rem)
+        ctrl[:] = row
+        mujoco.mj_step(m, d, rest)
+    return time.perf_counter() - t0
 
 
-def realtime_factor(scenario: str, variant: str = "cP", repeats: int = 3) -> float:
-    """Simulated seconds per wall second of a whole rollout (twin construction included)."""
-    sc = load_scenario(scenario)
-    params = LimiterParams.paper()
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        run_scenario(sc, params, variant)
-        best = min(best, time.perf_counter() - t0)
-    return sc.config["duration"] / best
+def whole_single(scenarios, params) -> float:
+    t0 = time.perf_counter()
+    for sc in scenarios:
+        episode_metrics(run_scenario(sc, params, "cP"))
+    return time.perf_counter() - t0
+
+
+def whole_batch(scenarios, params) -> float:
+    t0 = time.perf_counter()
+    for r in run_batch(scenarios, params, "cP"):
+        episode_metrics(r)
+    return time.perf_counter() - t0
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenarios", nargs="*", default=["contact", "hand", "circle"])
-    args = parser.parse_args()
-    print(f"mujoco {mujoco.__version__}, physics step 0.5 ms, 4 substeps per 2 ms tick")
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default="contact")
+    ap.add_argument("--sizes", type=int, nargs="*", default=[1, 8, 64])
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    params = LimiterParams.paper()
+    ctx = contexts(args.scenario, max(args.sizes))
+    scen = [load_scenario(args.scenario, c.overrides()) for c in ctx]
+    dur = scen[0].config["duration"]
+    targets = [r.target_qd for r in run_batch(scen, params, "cP")]  # the trajectories to replay
+    best: dict[tuple[str, int], float] = {}
+
+    def keep(key, seconds):
+        best[key] = min(best.get(key, np.inf), seconds)
+
+    for _ in range(args.repeats):
+        for b in args.sizes:
+            keep(("raw", b), sum(replay(sc, tq) for sc, tq in zip(scen[:b], targets[:b])))
+            keep(("single", b), whole_single(scen[:b], params))
+            keep(("batch", b), whole_batch(scen[:b], params))
+    load = os.getloadavg()[0]
+    print(f"mujoco {mujoco.__version__}; {args.scenario}, {dur:g} s per rollout, cP, held-out contexts; one core;")
+    print(f"best of {args.repeats} interleaved repeats; load average {load:.2f} on {os.cpu_count()} cores")
     print(
-        f"{'scenario':<10}{'ctrl':<6}{'sim s / wall s':>16}{'rollout/tick [us]':>19}{'tick [us]':>11}"
-        f"{'raw mj_step [us]':>18}{'rollout / raw':>15}{'tick / raw':>12}"
+        f"{'B':>4}{'raw [ms/robot]':>16}{'run_scenario [ms]':>19}{'run_batch [ms]':>16}"
+        f"{'single / raw':>14}{'batch / raw':>13}{'sim s / wall s':>16}"
     )
-    for name in args.scenarios:
-        tick, raw = tick_cost(name)
-        for variant in ("cN", "cP"):
-            rt = realtime_factor(name, variant)
-            per_tick = 0.002 / rt
-            print(
-                f"{name:<10}{variant:<6}{rt:>16.1f}{per_tick * 1e6:>19.1f}{tick * 1e6:>11.1f}{raw * 1e6:>18.1f}"
-                f"{per_tick / raw:>15.2f}{tick / raw:>12.2f}"
-            )
+    for b in args.sizes:
+        raw, one, bat = best[("raw", b)] / b, best[("single", b)] / b, best[("batch", b)] / b
+        print(
+            f"{b:>4}{raw * 1e3:>16.1f}{one * 1e3:>19.1f}{bat * 1e3:>16.1f}{one / raw:>14.2f}{bat / raw:>13.2f}"
+            f"{dur / bat:>16.1f}"
+        )
 
 
 if __name__ == "__main__":

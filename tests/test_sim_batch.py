@@ -37,9 +37,10 @@ def assert_same(a, b):
             assert va == vb, k
 
 
-def test_a_mixed_batch_equals_single_rollouts_bit_for_bit():
+@pytest.mark.parametrize("max_batch", [32, 3])  # one lockstep chunk, or several
+def test_a_mixed_batch_equals_single_rollouts_bit_for_bit(max_batch):
     scs = [load_scenario(name, ov) for name, ov, *_ in MIXED]
-    batch = run_batch(scs, [c[2] for c in MIXED], [c[3] for c in MIXED], [c[4] for c in MIXED])
+    batch = run_batch(scs, [c[2] for c in MIXED], [c[3] for c in MIXED], [c[4] for c in MIXED], max_batch=max_batch)
     assert len(batch) == len(MIXED)
     for sc, (_, _, p, v, seed), b in zip(scs, MIXED, batch):
         assert_same(run_scenario(sc, p, v, seed), b)

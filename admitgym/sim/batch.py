@@ -37,7 +37,12 @@ from admitgym.sim.scenario import Scenario
 from admitgym.sim.servo import ACCEL_RANGE
 from admitgym.sim.twin import Twin
 
-# columns of a robot's readings in the batch buffer (after each tick)
+#: Robots per lockstep chunk: the per-tick numpy work is shared by the chunk, while the robots' MuJoCo models
+#: and data (about 60 kB each) stay within a core's L2 cache between ticks; 64 arms in lockstep measured 18 %
+#: slower physics than 64 arms one after the other, 8 arms 4 % (``benchmarks/bench_twin.py``).
+MAX_BATCH = 32
+
+# columns of a robot's readings in the batch buffer (after each tick); the last column stays 0
 _Q, _QD, _G, _EE, _ACT = slice(0, 6), slice(6, 12), slice(12, 18), slice(18, 21), 21
 
 
@@ -80,6 +85,7 @@ def run_batch(
     variants: Sequence[str] | str = "cP",
     seeds: Sequence[int | None] | int | None = None,
     twins: Sequence[Twin | None] | None = None,
+    max_batch: int = MAX_BATCH,
 ) -> list[Rollout]:
     """Run B scenarios in lockstep; robot i is ``run_scenario(scenarios[i], params_list[i], variants[i],
     seeds[i])``, and its :class:`~admitgym.sim.rollout.Rollout` is the same, bit for bit.
@@ -87,7 +93,8 @@ def run_batch(
     ``params_list``, ``variants`` and ``seeds`` are one value per robot or one value for all (``None``: Table 1,
     the scenario's seed). ``twins`` (optional, one per robot, each built from its robot's scenario and used by
     no other robot of the batch) skips the twins' construction: a caller that runs the same contexts again
-    (other profiles, other seeds) can keep them.
+    (other profiles, other seeds) can keep them. At most ``max_batch`` robots step in lockstep; more run as
+    consecutive lockstep chunks (see :data:`MAX_BATCH`).
     """
     scenarios = list(scenarios)
     b = len(scenarios)
@@ -108,11 +115,25 @@ def run_batch(
     if len({id(t) for t in tlist if t is not None}) != sum(t is not None for t in tlist):
         raise ValueError("twins: each robot of a batch needs its own twin")
     robots = [_robot(i, *args) for i, args in enumerate(zip(scenarios, plist, vlist, slist, tlist))]
-    return _Lockstep(robots).run()
+    # lockstep chunks of robots of similar length and the same controller, small enough that their models and
+    # data stay in the core's cache between ticks
+    order = sorted(robots, key=lambda r: (-r.n, r.variant, r.joints))
+    out: list[Rollout | None] = [None] * b
+    for start in range(0, b, max_batch):
+        chunk = order[start : start + max_batch]
+        for r, rollout in zip(chunk, _Lockstep(chunk).run()):
+            out[r.index] = rollout
+    return out  # type: ignore[return-value]
 
 
 class _Lockstep:
-    """The batch's loop state (arrays over the B robots) and the loop itself."""
+    """The loop state of robots stepped in lockstep (arrays over the robots) and the loop itself.
+
+    Per tick only the controlled joints enter the arithmetic (force estimate, controller, servo): a joint that
+    is not controlled gets v = 0, so its servo target stays 0. The full readings of every tick are kept in one
+    buffer per tick and turned into the motor torque and current series after the loop, with the same
+    arithmetic as :class:`~admitgym.sim.twin.Twin` (tau = link + rotor actuator force, c = tau / k_t + noise).
+    """
 
     def __init__(self, robots: list[_Robot]) -> None:
         self.robots = robots
@@ -127,104 +148,110 @@ class _Lockstep:
         for r in robots:
             r.pd = desired_position(r.scenario.config, t_ticks)
         self.kt = np.array([tw.torque_constants for tw in twins])
-        self.delay = np.array([tw.servo.delay_ticks for tw in twins])
-        accel = [float(r.scenario.config["servo"]["accel_limit"]) for r in robots]
-        self.step = np.array([a * tw.servo.T for a, tw in zip(accel, twins)])  # A* T
-        self.flex = np.array([tw.flexible for tw in twins], dtype=bool)
-        self.motor = np.array([tw._motor_dof for tw in twins])
+        flex = np.array([tw.flexible for tw in twins], dtype=bool)
+        motor = np.array([tw._motor_dof for tw in twins])
         nv = max(tw.model.nv for tw in twins)
-        self.buf = np.zeros((B, _ACT + nv))  # the readings after the last tick, one row per robot
+        self.width = w = _ACT + nv + 1
+        zero = w - 1
+        self.buf = np.zeros((B, w))  # the readings after the last tick, one row per robot
+        # columns of buf: the motor-side dof's actuator force (the servo's torque), and the rotor's actuator force
+        # that adds to the link's in the motor torque (the zero column for a rigid joint)
+        self.col_motor = _ACT + motor
+        self.col_rotor = np.where(flex, _ACT + motor, zero)
+        rows = np.arange(B)[:, None]
+        self.i_link = rows * w + _ACT + np.arange(6)  # flat indices into buf
+        self.i_motor = rows * w + self.col_rotor
         # noise of every reading (reset and after each tick), drawn from each twin's stream as tick() draws it
         self.noise = np.stack([tw._noise_rows(n_max) for tw in twins], axis=1)  # (n_max + 1, B, 6)
+        delay = np.array([tw.servo.delay_ticks for tw in twins])
+        accel = [float(r.scenario.config["servo"]["accel_limit"]) for r in robots]
+        step = np.array([a * tw.servo.T for a, tw in zip(accel, twins)])  # A* T
         # controller groups: same variant and controlled joints
         keys: dict[tuple[str, tuple[int, ...]], list[int]] = {}
-        for r in robots:
-            keys.setdefault((r.variant, r.joints), []).append(r.index)
+        for i, r in enumerate(robots):
+            keys.setdefault((r.variant, r.joints), []).append(i)
         self.groups = []
-        for (variant, joints), rows in keys.items():
-            idx = np.array(rows)
-            ctrl = BatchAdmittanceController([robots[i].params for i in rows], variant, len(joints), len(rows))
-            ctrl.reset(np.array([robots[i].q0 for i in rows]), np.array([robots[i].pd[0] for i in rows]))
-            F = np.array([np.asarray(robots[i].scenario.config["sensor"]["dead_zone"], dtype=float) for i in rows])
-            F = F[:, list(joints)]
-            pd = np.stack([robots[i].pd for i in rows], axis=1)  # (n_max, len(rows), nc)
-            self.groups.append((idx, list(joints), ctrl, F, -F, pd))
+        for (variant, joints), idx in keys.items():
+            g = np.array(idx)
+            jl = list(joints)
+            ctrl = BatchAdmittanceController([robots[i].params for i in idx], variant, len(jl), len(idx))
+            ctrl.reset(np.array([robots[i].q0 for i in idx]), np.array([robots[i].pd[0] for i in idx]))
+            F = np.array([np.asarray(robots[i].scenario.config["sensor"]["dead_zone"], dtype=float) for i in idx])
+            F = F[:, jl]
+            gr = g[:, None]
+            self.groups.append(
+                _Group(
+                    rows=g, joints=jl, ctrl=ctrl, F=F, nF=-F, pd=np.stack([robots[i].pd for i in idx], axis=1),
+                    i_link=self.i_link[gr, jl], i_motor=self.i_motor[gr, jl], i_grav=gr * w + _G.start + np.array(jl),
+                    i_ctrl=(gr * 12 + np.array(jl), gr * 12 + 6 + np.array(jl)), kt=self.kt[gr, jl],
+                    noise=np.ascontiguousarray(self.noise[:, g][:, :, jl]), delay=delay[g], step=step[g],
+                )
+            )  # fmt: skip
 
-    def _physics(self):
+    def _physics(self) -> list[tuple]:
         """Per robot: (row, model, data, fractional dead-time substeps, the rest, ctrl view, the twin if a hand
-        acts on it, the (buffer view, MjData view) pairs to copy after the tick)."""
+        acts on it, the (buffer view, MjData view) pairs to copy after each tick)."""
         out = []
-        for r in self.robots:
+        for i, r in enumerate(self.robots):
             tw = r.twin
             m, d = tw.model, tw.data
             rem = tw.servo.delay_substeps
-            row = self.buf[r.index]
-            nv = m.nv
+            row = self.buf[i]
             copies = (
                 (row[_Q], d.qpos[:6]), (row[_QD], d.qvel[:6]), (row[_G], d.qfrc_gravcomp[:6]),
-                (row[_EE], d.site_xpos[0]), (row[_ACT : _ACT + nv], d.qfrc_actuator),
+                (row[_EE], d.site_xpos[0]), (row[_ACT : _ACT + m.nv], d.qfrc_actuator),
             )  # fmt: skip
-            out.append((r.index, m, d, rem, tw.substeps - rem, d.ctrl, tw if tw.hand is not None else None, copies))
+            out.append((i, m, d, rem, tw.substeps - rem, d.ctrl, tw if tw.hand is not None else None, copies))
         return out
 
-    def _read(self, phys) -> None:
-        for _, _, _, _, _, _, _, copies in phys:
+    def run(self) -> list[Rollout]:
+        robots, buf, n_max = self.robots, self.buf, self.n_max
+        B = len(robots)
+        phys = self._physics()
+        for *_, copies in phys:
             for dst, src in copies:
                 dst[:] = src
-
-    def run(self) -> list[Rollout]:
-        robots, buf, n_max, T = self.robots, self.buf, self.n_max, self.T
-        B = len(robots)
-        rows = np.arange(B)
-        phys = self._physics()
-        self._read(phys)
-        kt, flex, motor, delay, step = self.kt, self.flex, self.motor, self.delay, self.step
-        act_motor = _ACT + motor
-        dmax = int(delay.max())
-        hist = np.zeros((n_max + dmax, B, 6))  # hist[k + dmax]: the command v_k of tick k
-        v_r = np.zeros((B, 6))  # the servos' target velocities
-        ctrl12 = np.zeros((B, 12))
-        # the recorded series, (n_max, B, ...)
-        cur = np.empty((n_max, B, 6))
-        tau_rec, servo_tau, tqd = np.empty((n_max, B, 6)), np.empty((n_max, B, 6)), np.empty((n_max, B, 6))
-        reads = np.empty((n_max, B, _EE.stop))
+        flat = buf.ravel()
+        ctrl12 = np.zeros((B, 12))  # the servos' targets (v_r, twice: position and velocity actuator)
+        ctrl_flat = ctrl12.ravel()
+        reads = np.empty((n_max + 1, B, self.width))  # reads[k]: the readings after k ticks
+        reads[0] = buf
         ncon = np.zeros((n_max, B), dtype=int)
         hf = np.zeros((n_max, B, 3))
         anchor = np.full((n_max, B, 3), np.nan)
-        q_rec = [np.empty((n_max, len(g[0]), len(g[1]))) for g in self.groups]
-        f_rec = [np.empty_like(x) for x in q_rec]
-
-        def latch() -> np.ndarray:
-            # motor torque: the link's actuator force plus the rotor's servo of a two-mass joint (Twin._latch_torque)
-            a_motor = buf[rows[:, None], act_motor]
-            return buf[:, _ACT : _ACT + 6] + np.where(flex, a_motor, 0.0), a_motor
-
-        tau, _ = latch()
-        c = tau / kt + self.noise[0]  # actual_current at reset
+        groups = self.groups
+        for g in groups:
+            g.start(n_max)
         ends = sorted({r.n for r in robots})
         active = phys
         for k in range(n_max):
             if k == ends[0]:
                 ends.pop(0)
                 active = [p for p in active if robots[p[0]].n > k]
-            x_all = buf[:, _G] - kt * c
-            v_cmd = hist[k + dmax]
-            for gi, (idx, joints, ctrl, F, nF, pd) in enumerate(self.groups):
-                x = x_all[idx][:, joints]
-                f = x - np.minimum(np.maximum(x, nF), F)  # dzn_[-F, F](x), eq. (38b)
-                q_rec[gi][k] = ctrl.step(f, pd[k])
-                f_rec[gi][k] = f
-                v_cmd[idx[:, None], joints] = ctrl.velocity
-            # the servo: the command of tick k - D reaches it; A* ramp on the leading axis (SpeedJServo.update)
-            dv = hist[k + dmax - delay, rows] - v_r
-            m = np.abs(dv).max(axis=1)
-            big = m > step
-            if big.any():
-                dv[big] = dv[big] * (step[big] / m[big])[:, None]
-            v_r += dv
-            ctrl12[:, :6] = v_r
-            ctrl12[:, 6:] = v_r
-            tqd[k] = v_r
+            for g in groups:
+                # the force estimate from the readings after tick k - 1: eq. (38), as Twin.current and run_scenario
+                c = flat.take(g.i_link)
+                c += flat.take(g.i_motor)  # tau
+                c /= g.kt
+                c += g.noise[k]  # actual_current
+                x = flat.take(g.i_grav)
+                x -= g.kt * c
+                f = x - np.minimum(np.maximum(x, g.nF), g.F)  # dzn_[-F, F](x), eq. (38b)
+                g.q_rec[k] = g.ctrl.step(f, g.pd[k])
+                g.f_rec[k] = f
+                kd = k + g.dmax
+                g.hist[kd] = g.ctrl.velocity
+                # the servo: the command of tick k - D reaches it; A* ramp on the leading axis (SpeedJServo.update)
+                v_r = g.v_r
+                dv = g.hist[kd - g.delay, g.ar] - v_r
+                m = np.abs(dv).max(axis=1)
+                big = m > g.step
+                if big.any():
+                    dv[big] = dv[big] * (g.step[big] / m[big])[:, None]
+                v_r += dv
+                g.vr_rec[k] = v_r
+                ctrl_flat.put(g.i_ctrl[0], v_r)
+                ctrl_flat.put(g.i_ctrl[1], v_r)
             for i, mdl, d, rem, rest, ctrl_view, tw, copies in active:
                 if tw is not None:
                     hf[k, i] = tw._hand_push()
@@ -240,22 +267,28 @@ class _Lockstep:
                 for dst, src in copies:
                     dst[:] = src
                 ncon[k, i] = d.ncon
-            tau, a_motor = latch()
-            c = tau / kt + self.noise[k + 1]
-            cur[k] = c
-            tau_rec[k] = tau
-            servo_tau[k] = a_motor
-            reads[k] = buf[:, : _EE.stop]
-        out: list[Rollout | None] = [None] * B
-        for gi, (idx, _, _, _, _, pd) in enumerate(self.groups):
-            for col, i in enumerate(idx):
-                r = robots[i]
+            reads[k + 1] = buf
+        return self._finish(reads, ncon, hf, anchor)
+
+    def _finish(self, reads: np.ndarray, ncon: np.ndarray, hf: np.ndarray, anchor: np.ndarray) -> list[Rollout]:
+        after = reads[1:]  # (n_max, B, width): the readings after each tick
+        n_max, B = after.shape[:2]
+        servo_tau = np.take_along_axis(after, self.col_motor[None], axis=2)
+        tau = after[:, :, _ACT : _ACT + 6] + np.take_along_axis(after, self.col_rotor[None], axis=2)  # motor torque
+        cur = tau / self.kt  # actual_current (Twin.current)
+        cur += self.noise[1:]
+        tqd = np.zeros((n_max, B, 6))
+        out: list[Rollout] = [None] * B  # type: ignore[list-item]
+        for g in self.groups:
+            tqd[:, g.rows[:, None], g.joints] = g.vr_rec
+            for col, i in enumerate(g.rows):
+                r = self.robots[i]
                 n = r.n
                 rec = {
-                    "q": q_rec[gi][:n, col].copy(), "f": f_rec[gi][:n, col].copy(), "current": cur[:n, i].copy(),
-                    "q_meas": reads[:n, i, _Q].copy(), "qd_meas": reads[:n, i, _QD].copy(),
-                    "target_qd": tqd[:n, i].copy(), "motor_torque": tau_rec[:n, i].copy(),
-                    "servo_torque": servo_tau[:n, i].copy(), "ncon": ncon[:n, i].copy(), "ee": reads[:n, i, _EE].copy(),
+                    "q": g.q_rec[:n, col].copy(), "f": g.f_rec[:n, col].copy(), "current": cur[:n, i].copy(),
+                    "q_meas": after[:n, i, _Q].copy(), "qd_meas": after[:n, i, _QD].copy(),
+                    "target_qd": tqd[:n, i].copy(), "motor_torque": tau[:n, i].copy(),
+                    "servo_torque": servo_tau[:n, i].copy(), "ncon": ncon[:n, i].copy(), "ee": after[:n, i, _EE].copy(),
                     "hand_force": hf[:n, i].copy(), "anchor": anchor[:n, i].copy(),
                 }  # fmt: skip
                 out[i] = finish_rollout(
@@ -263,10 +296,40 @@ class _Lockstep:
                     r.variant,
                     r.params,
                     r.q0,
-                    pd[:n, col].copy(),
+                    g.pd[:n, col].copy(),
                     rec,
                     r.twin.torque_constants,
                     r.twin.torque_limits,
-                    T,
+                    self.T,
                 )
-        return out  # type: ignore[return-value]
+        return out
+
+
+@dataclass
+class _Group:
+    """Robots of a lockstep chunk with the same controller variant and controlled joints (nc of them): their
+    controller, dead zones, desired positions, servos and records; the index arrays pick their controlled joints
+    out of the chunk's buffers."""
+
+    rows: np.ndarray  # the robots' rows in the chunk
+    joints: list[int]
+    ctrl: BatchAdmittanceController
+    F: np.ndarray  # dead zone, Nm, (Bg, nc)
+    nF: np.ndarray
+    pd: np.ndarray  # (n_max, Bg, nc)
+    i_link: np.ndarray  # flat indices into the readings: the link's actuator force
+    i_motor: np.ndarray  # the rotor's (or the zero column)
+    i_grav: np.ndarray  # f_g
+    i_ctrl: tuple[np.ndarray, np.ndarray]  # flat indices into the chunk's ctrl (position, velocity actuator)
+    kt: np.ndarray  # torque constants (Bg, nc)
+    noise: np.ndarray  # current noise of every reading, (n_max + 1, Bg, nc)
+    delay: np.ndarray  # dead time in whole ticks (Bg,)
+    step: np.ndarray  # A* T (Bg,)
+
+    def start(self, n_max: int) -> None:
+        bg, nc = self.kt.shape
+        self.dmax = int(self.delay.max())
+        self.hist = np.zeros((n_max + self.dmax, bg, nc))  # hist[k + dmax]: the command v_k
+        self.ar = np.arange(bg)
+        self.v_r = np.zeros((bg, nc))  # the servos' target velocities (the other joints' stay 0)
+        self.q_rec, self.f_rec, self.vr_rec = (np.empty((n_max, bg, nc)) for _ in range(3))
