@@ -43,7 +43,7 @@ def test_same_rewards_and_infos_as_single_environments_with_the_same_seeds():
         o, _ = env.reset(seed=11 + i)
         assert np.array_equal(o, got_obs[0][i])
         for k in range(steps):
-            final, r, _, _, info = env.step(actions[k, i])
+            _, r, _, _, info = env.step(actions[k, i])
             assert r == got_r[k][i]  # bit for bit: the same rollouts, the same metrics
             assert info["metrics"]["vibration"] == got_info[k]["metrics"]["vibration"][i]
             assert info["reference"]["responsiveness"] == got_info[k]["reference"]["responsiveness"][i]
@@ -97,7 +97,7 @@ def test_stable_baselines3_vecenv():
     assert np.array_equal(obs[1], single.reset(seed=6)[0])
     checked = VecCheckNan(VecMonitor(venv), raise_exception=True)
     checked.reset()
-    obs2, rewards, dones, infos = checked.step(np.zeros((2, 4), dtype=np.float32))
+    _, rewards, dones, infos = checked.step(np.zeros((2, 4), dtype=np.float32))
     assert dones.all() and rewards.dtype == np.float32
     for info in infos:
         assert info["terminal_observation"].shape == (9,) and not info["TimeLimit.truncated"]

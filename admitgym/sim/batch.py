@@ -32,14 +32,22 @@ import numpy as np
 
 from admitgym.control.admittance import BatchAdmittanceController, _check_variant
 from admitgym.control.params import LimiterParams
-from admitgym.sim.rollout import Rollout, as_scenario, controller_params, desired_position, finish_rollout
+from admitgym.sim.rollout import (
+    Rollout,
+    as_scenario,
+    controller_params,
+    desired_position,
+    finish_rollout,
+    run_scenario,
+)
 from admitgym.sim.scenario import Scenario
 from admitgym.sim.servo import ACCEL_RANGE
 from admitgym.sim.twin import Twin
 
-#: Robots per lockstep chunk: the per-tick numpy work is shared by the chunk, while the robots' MuJoCo models
-#: and data (about 60 kB each) stay within a core's L2 cache between ticks; 64 arms in lockstep measured 18 %
-#: slower physics than 64 arms one after the other, 8 arms 4 % (``benchmarks/bench_twin.py``).
+#: Robots per lockstep chunk. The per-tick numpy work is shared by the chunk, but the chunk's MuJoCo models and
+#: data (about 60 kB per robot) must come back into the core's cache every tick: measured on the 2-core machine,
+#: the raw physics of 64 arms in lockstep was 18 % slower than of 64 arms one after the other (8 arms: 4 %).
+#: The two balance: at B = 64, chunks of 8 to 64 ran within 5 % of one another.
 MAX_BATCH = 32
 
 # columns of a robot's readings in the batch buffer (after each tick); the last column stays 0
@@ -121,6 +129,10 @@ def run_batch(
     out: list[Rollout | None] = [None] * b
     for start in range(0, b, max_batch):
         chunk = order[start : start + max_batch]
+        if len(chunk) == 1:  # nothing to share: the scalar loop is faster, and gives the same numbers
+            r = chunk[0]
+            out[r.index] = run_scenario(r.scenario, plist[r.index], r.variant, slist[r.index], r.twin)
+            continue
         for r, rollout in zip(chunk, _Lockstep(chunk).run()):
             out[r.index] = rollout
     return out  # type: ignore[return-value]
@@ -188,35 +200,37 @@ class _Lockstep:
                 )
             )  # fmt: skip
 
-    def _physics(self) -> list[tuple]:
-        """Per robot: (row, model, data, fractional dead-time substeps, the rest, ctrl view, the twin if a hand
-        acts on it, the (buffer view, MjData view) pairs to copy after each tick)."""
+    def _physics(self, ctrl12: np.ndarray) -> list[tuple]:
+        """Per robot: (row, model, data, fractional dead-time substeps, the rest, its ctrl and its row of ``ctrl12``,
+        the twin if a hand acts on it, then five (buffer view, MjData view) pairs to copy after each tick)."""
         out = []
         for i, r in enumerate(self.robots):
             tw = r.twin
             m, d = tw.model, tw.data
             rem = tw.servo.delay_substeps
             row = self.buf[i]
-            copies = (
-                (row[_Q], d.qpos[:6]), (row[_QD], d.qvel[:6]), (row[_G], d.qfrc_gravcomp[:6]),
-                (row[_EE], d.site_xpos[0]), (row[_ACT : _ACT + m.nv], d.qfrc_actuator),
-            )  # fmt: skip
-            out.append((i, m, d, rem, tw.substeps - rem, d.ctrl, tw if tw.hand is not None else None, copies))
+            hand = tw if tw.hand is not None else None
+            out.append((
+                i, m, d, rem, tw.substeps - rem, d.ctrl, ctrl12[i], hand,
+                row[_Q], d.qpos[:6], row[_QD], d.qvel[:6], row[_G], d.qfrc_gravcomp[:6], row[_EE], d.site_xpos[0],
+                row[_ACT : _ACT + m.nv], d.qfrc_actuator,
+            ))  # fmt: skip
         return out
 
     def run(self) -> list[Rollout]:
         robots, buf, n_max = self.robots, self.buf, self.n_max
         B = len(robots)
-        phys = self._physics()
-        for *_, copies in phys:
-            for dst, src in copies:
-                dst[:] = src
-        flat = buf.ravel()
         ctrl12 = np.zeros((B, 12))  # the servos' targets (v_r, twice: position and velocity actuator)
         ctrl_flat = ctrl12.ravel()
+        phys = self._physics(ctrl12)
+        for p in phys:
+            for dst, src in zip(p[8::2], p[9::2]):
+                dst[:] = src
+        flat = buf.ravel()
         reads = np.empty((n_max + 1, B, self.width))  # reads[k]: the readings after k ticks
         reads[0] = buf
         ncon = np.zeros((n_max, B), dtype=int)
+        nc = [0] * B  # this tick's contact counts
         hf = np.zeros((n_max, B, 3))
         anchor = np.full((n_max, B, 3), np.nan)
         groups = self.groups
@@ -228,6 +242,7 @@ class _Lockstep:
             if k == ends[0]:
                 ends.pop(0)
                 active = [p for p in active if robots[p[0]].n > k]
+                nc = [0] * B
             for g in groups:
                 # the force estimate from the readings after tick k - 1: eq. (38), as Twin.current and run_scenario
                 c = flat.take(g.i_link)
@@ -252,21 +267,25 @@ class _Lockstep:
                 g.vr_rec[k] = v_r
                 ctrl_flat.put(g.i_ctrl[0], v_r)
                 ctrl_flat.put(g.i_ctrl[1], v_r)
-            for i, mdl, d, rem, rest, ctrl_view, tw, copies in active:
+            for i, mdl, d, rem, rest, ctrl, c12, tw, dq, sq, dv_, sv, dg, sg, de, se, da, sa in active:
                 if tw is not None:
                     hf[k, i] = tw._hand_push()
                 if rem:
                     mujoco.mj_step(mdl, d, rem)
-                ctrl_view[:] = ctrl12[i]
+                ctrl[:] = c12
                 mujoco.mj_step(mdl, d, rest)
                 if tw is not None:
                     if not tw._hand_on:
                         tw._hand_follow()
                     if tw.hand.attached:
                         anchor[k, i] = tw.hand.anchor
-                for dst, src in copies:
-                    dst[:] = src
-                ncon[k, i] = d.ncon
+                dq[:] = sq
+                dv_[:] = sv
+                dg[:] = sg
+                de[:] = se
+                da[:] = sa
+                nc[i] = d.ncon
+            ncon[k] = nc
             reads[k + 1] = buf
         return self._finish(reads, ncon, hf, anchor)
 
