@@ -1,106 +1,75 @@
-"""Throughput of the tuning environment: episodes per second for 1 and 2 parallel environments.
+"""Throughput of the tuning environment: episodes per second per core of one ``LimiterTuning-v0`` environment
+(``gymnasium.make``) against the native vector environment (``gymnasium.make_vec(...,
+vectorization_mode="vector_entry_point")``, every step one lockstep batch on the batched twin) with N = 8 and
+64 sub-environments, all in this one process (one core).
 
-Also the share of the time spent in the twin's rollout (``admitgym.sim.rollout.run_scenario``, reference
-rollouts included) against the whole episode (reset, action map, scenario loading, metrics, reward). Goal: at
-least 80 %, i.e. the throughput is limited by the physics, not by the environment.
+Every variant starts from a fresh environment (construction included) and draws its contexts from the config's
+``train`` set (with its twins) with the same seed and the same random actions; each pays the Table 1 reference
+rollouts of the contexts it has not seen (the reward's normalisation): their number is printed beside. The
+variants are interleaved, repeated, and the best of the repeats is reported. (That the vector environment
+gives the rewards of single environments is ``tests/test_envs_vector.py``'s.)
 
-    python benchmarks/bench_env.py [--episodes 60] [--config configs/train/quick.yaml]
+    python benchmarks/bench_env.py [--episodes 64] [--repeats 3] [--sizes 8 64]
 """
 
 from __future__ import annotations
 
 import argparse
-import functools
+import os
 import time
 
 import gymnasium as gym
 import numpy as np
 
-
-def _timed_env(cfg):
-    """An environment whose rollouts are timed (module-level, so SubprocVecEnv can pickle it)."""
-    import admitgym.sim.rollout as rollout
-    from agents.common import make_env
-
-    if not hasattr(rollout, "_bench_time"):
-        original = rollout.run_scenario
-
-        def timed(*a, **k):
-            t = time.perf_counter()
-            try:
-                return original(*a, **k)
-            finally:
-                rollout._bench_time += time.perf_counter() - t
-
-        rollout._bench_time = 0.0
-        rollout.run_scenario = timed
-    return _Timed(make_env(cfg))
+import admitgym.envs  # noqa: F401  (registers the environment)
 
 
-class _Timed(gym.Wrapper):
-    """Forwards to the environment; ``physics_time()`` reads this process's rollout clock."""
-
-    def physics_time(self) -> float:
-        return _physics_time()
-
-
-def _physics_time() -> float:
-    import admitgym.sim.rollout as rollout
-
-    return getattr(rollout, "_bench_time", 0.0)
-
-
-def bench_single(cfg, episodes: int, seed: int) -> dict[str, float]:
-    env = _timed_env(cfg)
-    rng = np.random.default_rng(seed)
-    env.reset(seed=seed)
-    p0, t0 = _physics_time(), time.perf_counter()
-    for i in range(episodes):
-        if i:
-            env.reset()
-        env.step(rng.uniform(-1, 1, 4).astype(np.float32))
-    wall = time.perf_counter() - t0
-    return {"eps": episodes / wall, "wall": wall, "physics": (_physics_time() - p0) / wall}
-
-
-def bench_parallel(cfg, episodes: int, n_envs: int, seed: int) -> dict[str, float]:
-    from stable_baselines3.common.vec_env import SubprocVecEnv
-
-    venv = SubprocVecEnv([functools.partial(_timed_env, cfg) for _ in range(n_envs)])
-    venv.seed(seed)
-    venv.reset()
-    rng = np.random.default_rng(seed)
-    venv.step(rng.uniform(-1, 1, (n_envs, 4)).astype(np.float32))  # warm-up: imports in the workers
-    steps = max(1, episodes // n_envs)
-    p0 = sum(venv.env_method("physics_time"))
+def single(episodes: int, actions: np.ndarray, seed: int, kwargs: dict) -> tuple[float, int]:
+    """Seconds of ``episodes`` episodes of one environment (construction included), and its reference rollouts."""
     t0 = time.perf_counter()
-    for _ in range(steps):
-        venv.step(rng.uniform(-1, 1, (n_envs, 4)).astype(np.float32))
-    wall = time.perf_counter() - t0
-    physics = (sum(venv.env_method("physics_time")) - p0) / (n_envs * wall)
-    venv.close()
-    return {"eps": steps * n_envs / wall, "wall": wall, "physics": physics}
+    env = gym.make("admitgym/LimiterTuning-v0", **kwargs)
+    env.reset(seed=seed)
+    for a in actions[:episodes]:
+        env.step(a)
+        env.reset()
+    return time.perf_counter() - t0, env.unwrapped.references.misses
+
+
+def vector(n: int, episodes: int, actions: np.ndarray, seed: int, kwargs: dict) -> tuple[float, int]:
+    """Seconds of ``episodes`` episodes of the vector environment with ``n`` sub-environments."""
+    t0 = time.perf_counter()
+    venv = gym.make_vec("admitgym/LimiterTuning-v0", num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+    venv.reset(seed=seed)
+    for k in range(episodes // n):
+        venv.step(actions[k * n : (k + 1) * n])
+    return time.perf_counter() - t0, len(venv.references)
 
 
 def main() -> None:
-    import agents
-
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--episodes", type=int, default=60)
-    ap.add_argument("--config", default="configs/train/quick.yaml")
+    ap.add_argument("--episodes", type=int, default=64)
+    ap.add_argument("--sizes", type=int, nargs="*", default=[8, 64])
+    ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    cfg = agents.load_config(args.config)
-    one = bench_single(cfg, args.episodes, args.seed)
-    two = bench_parallel(cfg, args.episodes, 2, args.seed)
-    print(f"config {args.config}, {args.episodes} episodes each (random actions, new contexts as drawn)")
-    print(f"{'':28s}{'1 env (in process)':>20s}{'2 envs (SubprocVecEnv)':>26s}")
-    print(f"{'episodes / s':28s}{one['eps']:>20.2f}{two['eps']:>26.2f}")
-    print(f"{'wall s':28s}{one['wall']:>20.1f}{two['wall']:>26.1f}")
-    print(f"{'speed-up':28s}{1.0:>20.2f}{two['eps'] / one['eps']:>26.2f}")
-    print(f"{'time in twin rollout':28s}{one['physics']:>20.1%}{two['physics']:>26.1%}")
-    ok = min(one["physics"], two["physics"]) >= 0.8
-    print("goal: >= 80 % of the time in the twin's rollout:", "met" if ok else "NOT met")
+    kwargs: dict = {}
+    actions = np.random.default_rng(args.seed).uniform(-1, 1, (args.episodes, 4)).astype(np.float32)
+    runs = {"single env": (args.episodes, lambda: single(args.episodes, actions, args.seed, kwargs))}
+    for n in args.sizes:
+        e = args.episodes // n * n
+        runs[f"vector env N={n}"] = (e, lambda n=n, e=e: vector(n, e, actions, args.seed, kwargs))
+    best: dict[str, float] = {}
+    refs: dict[str, int] = {}
+    for _ in range(args.repeats):
+        for name, (episodes, run) in runs.items():
+            wall, refs[name] = run()
+            best[name] = max(best.get(name, 0.0), episodes / wall)
+    load = os.getloadavg()[0]
+    print(f"{args.episodes} episodes of LimiterTuning-v0's default config (contact and hand, train contexts, twins),")
+    print(f"random actions; one core; best of {args.repeats} interleaved repeats; load {load:.2f} on {os.cpu_count()}")
+    print(f"{'':20s}{'episodes / s / core':>20s}{'x single':>10s}{'reference rollouts':>20s}")
+    for name in runs:
+        print(f"{name:20s}{best[name]:>20.2f}{best[name] / best['single env']:>10.2f}{refs[name]:>20d}")
 
 
 if __name__ == "__main__":
