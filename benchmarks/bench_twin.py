@@ -89,6 +89,8 @@ def main() -> None:
             keep(("batch", b), whole_batch(scen[:b], params))
     load = os.getloadavg()[0]
     print(f"mujoco {mujoco.__version__}; {args.scenario}, {dur:g} s per rollout, cP, held-out contexts; one core;")
+    if scen[0].config["world"]["hand"]["path"] != "none":
+        print("(raw: the servo targets replayed without the hand's forces, which are Python; an estimate)")
     print(f"best of {args.repeats} interleaved repeats; load average {load:.2f} on {os.cpu_count()} cores")
     print(
         f"{'B':>4}{'raw [ms/robot]':>16}{'run_scenario [ms]':>19}{'run_batch [ms]':>16}"

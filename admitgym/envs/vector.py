@@ -38,12 +38,25 @@ def _key(context: Context, overrides: dict[str, Any]) -> tuple:
     return (context.key(), tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in overrides.items())))
 
 
+def _episode_metrics(context: Context, rollout: Any) -> dict[str, Any]:
+    """``rollout_metrics``' figures of a finished rollout (``admitgym.envs.scoring``)."""
+    m = episode_metrics(rollout)
+    m["ticks"] = len(rollout.t)
+    if not all(np.isfinite(m[k]) for k in ("vibration", "responsiveness")):
+        from admitgym.errors import ConfigError
+
+        raise ConfigError(
+            f"the {context.scenario} rollout has no data in its statistics window {rollout.window} s "
+            f"(duration {rollout.t[-1]:.3g} s): lengthen the episode (episode_overrides.{context.scenario}.duration)"
+        )
+    return m
+
+
 def batch_metrics(
     jobs: Sequence[tuple[Context, LimiterParams, str, dict[str, Any]]], seeds: Sequence[int | None] | None = None
 ) -> list[dict[str, Any]]:
     """``rollout_metrics(context, params, variant, overrides, seed)`` of each job, the rollouts run in lockstep
     by :func:`admitgym.sim.batch.run_batch` (the same numbers as one rollout at a time)."""
-    from admitgym.errors import ConfigError
     from admitgym.sim.batch import run_batch
     from admitgym.sim.scenario import load_scenario
 
@@ -51,17 +64,46 @@ def batch_metrics(
     scenarios = [load_scenario(ctx.scenario, {**(ov or {}), **ctx.overrides()}) for ctx, _, _, ov in jobs]
     seeds = [ctx.seed() if s is None else s for (ctx, *_), s in zip(jobs, seeds)]
     rollouts = run_batch(scenarios, [p for _, p, _, _ in jobs], [v for _, _, v, _ in jobs], seeds)
-    out = []
-    for (ctx, *_), r in zip(jobs, rollouts):
-        m = episode_metrics(r)
-        m["ticks"] = len(r.t)
-        if not all(np.isfinite(m[k]) for k in ("vibration", "responsiveness")):
-            raise ConfigError(
-                f"the {ctx.scenario} rollout has no data in its statistics window {r.window} s "
-                f"(duration {r.t[-1]:.3g} s): lengthen the episode (episode_overrides.{ctx.scenario}.duration)"
-            )
-        out.append(m)
-    return out
+    return [_episode_metrics(ctx, r) for (ctx, *_), r in zip(jobs, rollouts)]
+
+
+class _TwinPool:
+    """Scenarios and twins kept across steps, per (scenario, overrides): a context seen again (training draws
+    from a finite grid) skips the YAML, the model's set-up and the gains. A twin is lent to one robot of a batch
+    at a time; at most ``max_twins`` are kept (least recently used dropped)."""
+
+    def __init__(self, max_twins: int = 256, max_scenarios: int = 4096) -> None:
+        self.max_twins, self.max_scenarios = max_twins, max_scenarios
+        self._scenarios: OrderedDict[tuple, Any] = OrderedDict()
+        self._free: OrderedDict[tuple, list[Any]] = OrderedDict()
+
+    def scenario(self, key: tuple, context: Context, overrides: dict[str, Any]):
+        sc = self._scenarios.get(key)
+        if sc is None:
+            from admitgym.sim.scenario import load_scenario
+
+            sc = self._scenarios[key] = load_scenario(context.scenario, {**overrides, **context.overrides()})
+            if len(self._scenarios) > self.max_scenarios:
+                self._scenarios.popitem(last=False)
+        self._scenarios.move_to_end(key)
+        return sc
+
+    def take(self, key: tuple, scenario: Any):
+        free = self._free.get(key)
+        if free:
+            return free.pop()
+        from admitgym.sim.twin import Twin
+
+        return Twin(scenario)
+
+    def give_back(self, key: tuple, twin: Any) -> None:
+        self._free.setdefault(key, []).append(twin)
+        self._free.move_to_end(key)
+        while sum(len(v) for v in self._free.values()) > self.max_twins:
+            k, v = next(iter(self._free.items()))
+            v.pop()
+            if not v:
+                del self._free[k]
 
 
 class LimiterTuningVectorEnv(VectorEnv):
@@ -89,6 +131,7 @@ class LimiterTuningVectorEnv(VectorEnv):
         self.references: OrderedDict[tuple, dict[str, Any]] = OrderedDict()  # Table 1's metrics per context
         self.reference_params = LimiterParams.paper()
         self.max_references = 4096
+        self._pool = _TwinPool()
         self._obs = np.zeros(self.observation_space.shape, dtype=self.observation_space.dtype)
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
@@ -127,7 +170,7 @@ class LimiterTuningVectorEnv(VectorEnv):
         overrides = [env.overrides_for(c) for env, c in zip(self.envs, contexts)]
         keys, missing = self._reference_jobs(contexts, overrides)
         jobs = [(c, p, "cP", o) for c, p, o in zip(contexts, params, overrides)] + list(missing.values())
-        metrics = batch_metrics(jobs)
+        metrics = self._run(jobs, keys + list(missing))
         for k, m in zip(missing, metrics[self.num_envs :]):
             self.references[k] = m
         rewards = np.zeros(self.num_envs)
@@ -154,6 +197,20 @@ class LimiterTuningVectorEnv(VectorEnv):
         terminated = np.ones(self.num_envs, dtype=bool)
         truncated = np.zeros(self.num_envs, dtype=bool)
         return self._obs.copy(), rewards, terminated, truncated, infos
+
+    def _run(self, jobs: list[tuple], keys: list[tuple]) -> list[dict[str, Any]]:
+        """``batch_metrics(jobs)`` on the pool's scenarios and twins (each job's key: its context and overrides)."""
+        from admitgym.sim.batch import run_batch
+
+        scenarios = [self._pool.scenario(k, c, o) for k, (c, _, _, o) in zip(keys, jobs)]
+        twins = [self._pool.take(k, sc) for k, sc in zip(keys, scenarios)]
+        try:
+            rollouts = run_batch(scenarios, [p for _, p, _, _ in jobs], [v for _, _, v, _ in jobs],
+                                 [c.seed() for c, *_ in jobs], twins=twins)  # fmt: skip
+        finally:
+            for k, tw in zip(keys, twins):
+                self._pool.give_back(k, tw)
+        return [_episode_metrics(c, r) for (c, *_), r in zip(jobs, rollouts)]
 
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:
