@@ -107,3 +107,18 @@ def test_stable_baselines3_vecenv():
     model = PPO("MlpPolicy", venv, n_steps=2, batch_size=4, n_epochs=1, seed=0, device="cpu")
     model.learn(total_timesteps=4)
     venv.close()
+
+
+def test_a_context_seen_again_reuses_twins_with_the_same_results():
+    from admitgym.envs.context import Context
+
+    ctx = Context(scenario="contact", dead_time=0.0055)
+    venv = LimiterTuningVectorEnv(num_envs=2, context=ctx, **FAST)
+    single = LimiterTuningEnv(context=ctx, **FAST)
+    venv.reset(seed=0)
+    single.reset(seed=0)
+    actions = np.random.default_rng(1).uniform(-1, 1, (3, 2, 4)).astype(np.float32)
+    for a in actions:  # both sub-environments and the reference share one context: three twins, then reused
+        _, r, *_ = venv.step(a)
+        assert [single.step(x)[1] for x in a] == r.tolist()
+    assert sum(len(v) for v in venv._pool._free.values()) == 3
