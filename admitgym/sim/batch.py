@@ -8,9 +8,10 @@ estimate f_k = dzn_[-F, F](f_g - k_t c) (eq. 38) from the readings of tick k - 1
 and controlled joints, the dead time as an index into the command history, the A* ramp of the target velocity
 (leading axis, as :class:`~admitgym.sim.servo.SpeedJServo`); then per robot: the hand's force (hand scenarios),
 ``mj_step`` over the fractional part of the dead time, the servo's new target, ``mj_step`` over the rest of the
-tick, and five copies of its readings into the batch's buffer. The series are cut per robot and finished by
-:func:`admitgym.sim.rollout.finish_rollout`, the same post-processing as :func:`~admitgym.sim.rollout.run_scenario`,
-so ``run_batch(...)[i]`` equals ``run_scenario`` of robot i bit for bit (``tests/test_sim_batch.py``).
+tick, and one gather of its readings (a view over its MjData) into the batch's buffer. The series are cut per
+robot and finished by :func:`admitgym.sim.rollout.finish_rollout`, the same post-processing as
+:func:`~admitgym.sim.rollout.run_scenario`, so ``run_batch(...)[i]`` equals ``run_scenario`` of robot i bit for
+bit (``tests/test_sim_batch.py``).
 
 Robots with shorter scenarios stop stepping their physics at their own end; the batch arithmetic keeps running
 over them (its cost does not grow with B), and their series are cut at their own length.
@@ -23,6 +24,7 @@ is about 1 us against 15-45 us of physics per tick (``benchmarks/bench_twin.py``
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -202,19 +204,18 @@ class _Lockstep:
 
     def _physics(self, ctrl12: np.ndarray) -> list[tuple]:
         """Per robot: (row, model, data, fractional dead-time substeps, the rest, its ctrl and its row of ``ctrl12``,
-        the twin if a hand acts on it, then five (buffer view, MjData view) pairs to copy after each tick)."""
+        the twin if a hand acts on it, and the gather of its readings: a float64 view over its MjData from
+        actual_q to the last reading, the indices of the readings in it, and its row of the buffer)."""
         out = []
         for i, r in enumerate(self.robots):
             tw = r.twin
             m, d = tw.model, tw.data
             rem = tw.servo.delay_substeps
-            row = self.buf[i]
+            fields = [d.qpos[:6], d.qvel[:6], d.qfrc_gravcomp[:6], d.site_xpos[0], d.qfrc_actuator]
+            raw, idx = _span(fields)
+            row = self.buf[i, : _ACT + m.nv]
             hand = tw if tw.hand is not None else None
-            out.append((
-                i, m, d, rem, tw.substeps - rem, d.ctrl, ctrl12[i], hand,
-                row[_Q], d.qpos[:6], row[_QD], d.qvel[:6], row[_G], d.qfrc_gravcomp[:6], row[_EE], d.site_xpos[0],
-                row[_ACT : _ACT + m.nv], d.qfrc_actuator,
-            ))  # fmt: skip
+            out.append((i, m, d, rem, tw.substeps - rem, d.ctrl, ctrl12[i], hand, raw, idx, row, tw))
         return out
 
     def run(self) -> list[Rollout]:
@@ -224,8 +225,7 @@ class _Lockstep:
         ctrl_flat = ctrl12.ravel()
         phys = self._physics(ctrl12)
         for p in phys:
-            for dst, src in zip(p[8::2], p[9::2]):
-                dst[:] = src
+            p[8].take(p[9], out=p[10])
         flat = buf.ravel()
         reads = np.empty((n_max + 1, B, self.width))  # reads[k]: the readings after k ticks
         reads[0] = buf
@@ -267,7 +267,7 @@ class _Lockstep:
                 g.vr_rec[k] = v_r
                 ctrl_flat.put(g.i_ctrl[0], v_r)
                 ctrl_flat.put(g.i_ctrl[1], v_r)
-            for i, mdl, d, rem, rest, ctrl, c12, tw, dq, sq, dv_, sv, dg, sg, de, se, da, sa in active:
+            for i, mdl, d, rem, rest, ctrl, c12, tw, raw, idx, row, _ in active:
                 if tw is not None:
                     hf[k, i] = tw._hand_push()
                 if rem:
@@ -279,11 +279,7 @@ class _Lockstep:
                         tw._hand_follow()
                     if tw.hand.attached:
                         anchor[k, i] = tw.hand.anchor
-                dq[:] = sq
-                dv_[:] = sv
-                dg[:] = sg
-                de[:] = se
-                da[:] = sa
+                raw.take(idx, out=row)  # the readings, one gather
                 nc[i] = d.ncon
             ncon[k] = nc
             reads[k + 1] = buf
@@ -322,6 +318,25 @@ class _Lockstep:
                     self.T,
                 )
         return out
+
+
+def _span(fields: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """One float64 view over the memory that holds ``fields`` (views into one MjData, whose arrays sit in one
+    allocation for its lifetime) and the indices of their elements in it, in order: one ``take`` reads them all,
+    for a third of the time of one copy per field. The view is checked against the fields; use it only while the
+    MjData lives."""
+    addrs = [f.ctypes.data for f in fields]
+    lo = min(addrs)
+    hi = max(a + f.nbytes for a, f in zip(addrs, fields))
+    if any(f.dtype != np.float64 or not f.flags.c_contiguous or (a - lo) % 8 for a, f in zip(addrs, fields)):
+        raise RuntimeError("the readings are not contiguous float64 arrays")  # pragma: no cover
+    if hi - lo > 1 << 20:  # pragma: no cover - MuJoCo keeps mjData's arrays in one buffer
+        raise RuntimeError(f"the readings span {hi - lo} bytes of MjData: not one buffer")
+    raw = np.ctypeslib.as_array((ctypes.c_double * ((hi - lo) // 8)).from_address(lo))
+    idx = np.concatenate([(a - lo) // 8 + np.arange(f.size) for a, f in zip(addrs, fields)])
+    if not np.array_equal(raw[idx], np.concatenate([f.ravel() for f in fields])):  # pragma: no cover
+        raise RuntimeError("the view over MjData does not hold the readings")
+    return raw, idx
 
 
 @dataclass
