@@ -49,8 +49,9 @@ from admitgym.sim.twin import Twin
 #: Robots per lockstep chunk. The per-tick numpy work is shared by the chunk, but the chunk's MuJoCo models and
 #: data (about 60 kB per robot) must come back into the core's cache every tick: measured on the 2-core machine,
 #: the raw physics of 64 arms in lockstep was 18 % slower than of 64 arms one after the other (8 arms: 4 %).
-#: The two balance: at B = 64, chunks of 8 to 64 ran within 5 % of one another.
-MAX_BATCH = 32
+#: At B = 64 (contact, twins built), chunks of 8, 12, 16, 24, 32, 64 ran at 1.25, 1.20, 1.15-1.20, 1.17,
+#: 1.21-1.22 and 1.23x the raw physics (two runs, best of 4 each).
+MAX_BATCH = 16
 
 # columns of a robot's readings in the batch buffer (after each tick); the last column stays 0
 _Q, _QD, _G, _EE, _ACT = slice(0, 6), slice(6, 12), slice(12, 18), slice(18, 21), 21
