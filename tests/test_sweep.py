@@ -88,7 +88,9 @@ def test_tiny_sweep_table(tiny_sweep):
     for r in rows:
         assert r["status"] == "ok" and r["episodes"] == "4" and r["context_set"] == "train"
         assert float(r["contact_ratio_vibration"]) > 0 and float(r["contact_ratio_responsiveness"]) > 0
-        assert int(r["eval_episodes"]) == 2
+        from agents.evaluation import DEFAULT_SEEDS
+
+        assert int(r["eval_episodes"]) == 2 * DEFAULT_SEEDS  # 2 held-out contexts x the evaluation's seeds
         p = prof.load(out / r["profile"])
         assert p.params.J[0] == pytest.approx(float(r["J"]))
         hist = (out / r["run_dir"] / "history.csv").read_text().splitlines()
