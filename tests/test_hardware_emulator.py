@@ -111,3 +111,13 @@ def test_duration_bounds_the_emulator():
     emu = EmulatorProcess(HOST, duration_s=1.0).start()
     assert emu.proc.wait(10) == 0 and time.monotonic() - t0 < 8
     assert emu.events("duration_reached")
+
+
+def test_a_new_program_has_no_watchdog():
+    """As on a real controller: a program (re)started, e.g. by ur_rtde's reconnect, runs without a watchdog."""
+    from admitgym.hardware.emulator.server import Emulator
+
+    emu = Emulator("127.0.39.9", KinematicPhysics())
+    emu.watchdog_hz = 100.0
+    emu._start_program()
+    assert emu.watchdog_hz == 0.0

@@ -111,6 +111,7 @@ def run(prof, robot, **kw):
     kw.setdefault("max_cycles", 100)
     kw.setdefault("max_overruns", 1000)  # this shared 2-core VM stalls now and then; tested on its own below
     kw.setdefault("zero_samples", 5)
+    kw.setdefault("stall_s", 0.2)  # a loaded VM can stall 10 ms between two cycles; the stall tests set their own
     return Runner(prof, robot, kw.pop("reference", HoldReference()), **kw).run()
 
 
@@ -161,7 +162,7 @@ def test_push_moves_the_joint_the_right_way(prof):
         ("protective", lambda k, r: setattr(r, "bits", 1 << 2) if k == 20 else None, "protective_stop", True),
         ("estop", lambda k, r: setattr(r, "bits", 1 << 7) if k == 20 else None, "emergency_stop", True),
         ("limit", lambda k, r: r.q.__setitem__(1, 6.27) if k == 20 else None, "implausible_reading", True),
-        ("stalled", lambda k, r: setattr(r, "ts", 1.0) if k >= 20 else None, "connection_lost", False),
+        ("stalled", lambda k, r: setattr(r, "ts", 0.04) if k >= 20 else None, "connection_lost", False),
         ("safeguard", lambda k, r: setattr(r, "bits", 1 | 1 << 4) if k == 20 else None, "safety_stop", True),
         ("violation", lambda k, r: setattr(r, "bits", 1 | 1 << 8) if k == 20 else None, "safety_stop", True),
         ("system estop", lambda k, r: setattr(r, "bits", 1 << 5) if k == 20 else None, "emergency_stop", True),
@@ -177,7 +178,7 @@ def test_push_moves_the_joint_the_right_way(prof):
 def test_faults_stop_the_arm(prof, name, script, reason, alive):
     rb = FakeRobot(script, period_s=0.001)
     messages = []
-    res = run(prof, rb, max_cycles=1000, on_fault=lambda r, m: messages.append((r, m)))
+    res = run(prof, rb, max_cycles=1000, stall_s=0.05, on_fault=lambda r, m: messages.append((r, m)))
     assert res.reason == reason and res.exit_status == FAULTS[reason] != 0
     assert messages == [(reason, res.message)] and "\n" not in res.message
     assert rb.stopped_with is alive
@@ -419,3 +420,45 @@ def test_pd_far_from_the_start_is_refused(prof, tmp_path):
 def test_watchdog_must_be_enabled(prof):
     with pytest.raises(ConfigError, match="watchdog"):
         Runner(prof, FakeRobot(), HoldReference(), watchdog_hz=0)
+
+
+def test_a_stall_inside_speedj_faults_before_the_next_command(prof):
+    """A speedJ that blocks (ur_rtde reconnecting inside it) faults at once: no speedJ goes out after it."""
+
+    class Block(FakeRobot):
+        def speed_j(self, v, a, t):
+            if len(self.sent) == 30:
+                time.sleep(0.3)
+            return super().speed_j(v, a, t)
+
+    rb = Block()
+    res = run(prof, rb, max_cycles=200, stall_s=0.1)
+    assert res.reason == "connection_lost" and "speedJ took" in res.message
+    assert len(rb.sent) == 31 and rb.stopped_with is False
+
+
+def test_a_fresh_sample_after_a_long_gap_faults(prof):
+    """The stall timer counts wall time since the last fresh sample, even when the next sample is fresh."""
+
+    class Gap(FakeRobot):
+        def wait_period(self, t0):
+            if len(self.sent) == 30 and not getattr(self, "done", False):
+                self.done = True
+                time.sleep(0.3)
+            super().wait_period(t0)
+
+    rb = Gap()
+    res = run(prof, rb, max_cycles=200, stall_s=0.1)
+    assert res.reason == "connection_lost" and "without a new robot state" in res.message
+    assert len(rb.sent) == 30 and rb.stopped_with is False
+
+
+def test_a_forward_jump_of_the_robot_clock_faults(prof):
+    def jump(k, r):
+        if k == 40:
+            r.ts += 100.0
+
+    rb = FakeRobot(jump)
+    res = run(prof, rb, max_cycles=80)
+    assert res.reason == "implausible_reading" and "jumped forward" in res.message
+    assert rb.sent[-1] == [0.0] * 6 or len(rb.sent) <= 40

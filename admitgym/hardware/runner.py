@@ -60,6 +60,7 @@ STILL_DQ = 0.002  # rad: the largest spread of q during zeroing that counts as s
 PD_TOLERANCE = 0.01  # rad: the largest distance between a --pd file's first sample and the measured start
 JUMP_FACTOR = 1.5  # a q step larger than 1.5 x the joint speed limit x the robot time step (+1 mrad) is a jump
 CURRENT_FACTOR = 2.0  # |k_t c| above twice the joint torque limit is not a real current
+SPEEDJ_MAX_S = 2 * PERIOD_S  # a speedJ call longer than this (and than the stall timeout) is a stall
 RESYNC_S = 0.0008  # s into the cycle that a repeated timestamp is polled for a new one
 SCALING_MIN = 0.999
 RUNTIME_PAUSED = (
@@ -432,6 +433,9 @@ class Runner:
             dt = s.ts - prev.ts
             if dt <= 0:
                 self._stop("implausible_reading", f"the robot timestamp went back from {prev.ts} to {s.ts}")
+            if dt > self.stall_s:
+                self._stop("implausible_reading", f"the robot timestamp jumped forward {dt * 1e3:.1f} ms, beyond the "
+                                                  f"stall timeout {self.stall_s * 1e3:.0f} ms")  # fmt: skip
             for j in range(6):
                 bound = JUMP_FACTOR * UR3E_SPEED_LIMITS[j] * max(dt, PERIOD_S) + 1e-3
                 if abs(q[j] - prev.q[j]) > bound:
@@ -505,9 +509,14 @@ class Runner:
             # reconnect, so a link already seen down is never commanded again
             if not rb.connected():
                 self._stop("connection_lost", "the connection to the robot was lost", alive=False)
+            c0 = time.monotonic()
             ok = rb.speed_j(v6, self.accel, PERIOD_S)
+            took = time.monotonic() - c0
         except RuntimeError as exc:
             self._stop("connection_lost", f"speedJ failed: {exc}", alive=False)
+        if took > max(SPEEDJ_MAX_S, self.stall_s):
+            # ur_rtde reconnects (and re-uploads its script) inside speedJ: a call this slow was not a send
+            self._stop("connection_lost", f"speedJ took {took * 1e3:.0f} ms (a stall or a reconnect)", alive=False)
         if ok:
             return
         # the control stream may have seen a safety stop before the state stream: wait up to 20 ms to say which
@@ -609,7 +618,11 @@ class Runner:
                     self._stop("refused", f"the arm is not still during the force zeroing (joint {moving[0]}: qd "
                                           f"{s.qd[moving[0]]:+.4f} rad/s, spread {hi[moving[0]] - lo[moving[0]]:.4f} "
                                           "rad)")  # fmt: skip
-                self._t_fresh = time.monotonic()
+                now = time.monotonic()
+                if k and now - self._t_fresh > self.stall_s:
+                    self._stop("connection_lost", f"{(now - self._t_fresh) * 1e3:.0f} ms without a new robot state "
+                                                  "during the force zeroing", alive=False)  # fmt: skip
+                self._t_fresh = now
                 prev = s
             elif k and time.monotonic() - self._t_fresh >= self.stall_s:
                 self._stop("connection_lost", f"no new robot state for {self.stall_s * 1e3:.0f} ms during the "
@@ -676,7 +689,14 @@ class Runner:
                     self._stop("connection_lost", f"no new robot state for {ms:.0f} ms (stream stalled or lost)",
                                alive=False)  # fmt: skip
             else:
-                self._t_fresh = time.monotonic()
+                now = time.monotonic()
+                gap = now - self._t_fresh
+                if gap > self.stall_s:
+                    # a fresh sample after a long gap (a stall inside a ur_rtde call, a reconnect that re-uploaded
+                    # the control script): the stream was not live meanwhile, whatever came back is not trusted
+                    self._stop("connection_lost", f"{gap * 1e3:.0f} ms without a new robot state (stall timeout "
+                                                  f"{self.stall_s * 1e3:.0f} ms)", alive=False)  # fmt: skip
+                self._t_fresh = now
                 self._check_motion(s, prev)
                 f = self._estimate(s)
                 pd = self.reference(t)

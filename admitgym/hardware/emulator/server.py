@@ -423,6 +423,7 @@ class Emulator:
         self.executing = False
         self.pending = None
         self.v_cmd = [0.0] * 6
+        self.watchdog_hz = 0.0  # a new program has no watchdog until it sets one, as on a real controller
         if self.program_t0 is None:
             self.program_t0 = time.monotonic()
         self.log("program_start")
