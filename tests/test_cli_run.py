@@ -154,6 +154,14 @@ def _children(pid):
         return [int(x) for x in fh.read().split()]
 
 
+def _running(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"  # a zombie is not running
+    except FileNotFoundError:
+        return False
+
+
 def test_a_crashed_client_still_stops_the_arm(tmp_path):
     host = "127.0.37.40"
     log = tmp_path / "run.csv"
@@ -335,3 +343,26 @@ def test_repeated_overruns_end_the_run():
         _, err = proc.communicate(timeout=15)
     assert proc.returncode == 7 and "cycle overruns within 1 s (bound 2)" in err
     assert "speedStop" in [e["event"] for e in emu.events()]
+
+
+def test_a_sigkilled_supervisor_leaves_no_child_driving_the_arm(tmp_path):
+    host = "127.0.37.41"
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, duration_s=40) as emu:
+        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
+                *LENIENT]  # fmt: skip
+        proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
+            time.sleep(0.05)
+        (child,) = _children(proc.pid)
+        proc.kill()
+        proc.wait(timeout=10)
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and _running(child):
+            time.sleep(0.05)
+        assert not _running(child), "the orphaned child is still running"
+        time.sleep(0.2)
+        names = [e["event"] for e in emu.events()]
+    assert "speedStop" in names and names.index("speedStop") < names.index("stopScript")
+    assert len(rows(log)) > 290

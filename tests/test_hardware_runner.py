@@ -462,3 +462,24 @@ def test_a_forward_jump_of_the_robot_clock_faults(prof):
     res = run(prof, rb, max_cycles=80)
     assert res.reason == "implausible_reading" and "jumped forward" in res.message
     assert rb.sent[-1] == [0.0] * 6 or len(rb.sent) <= 40
+
+
+def test_a_lost_supervisor_stops_the_arm(prof):
+    rb = FakeRobot()
+    res = run(prof, rb, max_cycles=500, supervisor=lambda: "gone" if rb.k > 40 else None)
+    assert res.reason == "supervisor_lost" and res.exit_status == FAULTS["supervisor_lost"] != 0
+    assert rb.stopped_with is True and res.cycles < 100
+
+
+def test_the_reporter_sees_its_parent_go(tmp_path):
+    from admitgym.hardware.supervise import Reporter
+
+    r, w = os.pipe()
+    pr, pw = os.pipe()
+    rep = Reporter(w, os.getppid(), pr)
+    assert rep.parent_gone() is None
+    os.close(pw)
+    assert "pipe" in rep.parent_gone()
+    assert "reparented" in Reporter(w, os.getppid() + 1).parent_gone()
+    for fd in (r, w, pr):
+        os.close(fd)

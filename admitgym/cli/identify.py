@@ -116,7 +116,7 @@ def _child(args, prof, cmds, settings, report, result_path: str) -> int:
 
     runner = Runner(prof, robot, HoldReference(), joints=[args.joint], watchdog_hz=settings.watchdog_hz,
                     stall_s=settings.stall_s, on_fault=on_fault, interrupts=interrupts, open_loop=cmds,
-                    record=record, max_overruns=200)  # fmt: skip
+                    record=record, max_overruns=200, supervisor=getattr(report, "parent_gone", None))  # fmt: skip
     res = runner.run()
     if res.reason != "completed":
         return res.exit_status

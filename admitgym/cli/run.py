@@ -109,7 +109,7 @@ def _child(args, prof, joints, reference, settings, report) -> int:
     runner = Runner(prof, robot, reference, duration_s=args.duration, log=log, max_overruns=args.max_overruns,
                     watchdog_hz=settings.watchdog_hz, joints=joints, on_fault=on_fault, stall_s=settings.stall_s,
                     excursion=settings.excursion, pd_tolerance=settings.pd_tolerance, interrupts=interrupts,
-                    on_event=on_event)  # fmt: skip
+                    on_event=on_event, supervisor=getattr(report, "parent_gone", None))  # fmt: skip
     result = runner.run()
     print(result.summary(joints), flush=True)
     return result.exit_status

@@ -88,6 +88,7 @@ FAULTS = {
     "implausible_reading": 17,
     "force_bound": 18,
     "client_crashed": 19,
+    "supervisor_lost": 20,
     "refused": 2,
     "sighup": 129,
     "sigint": 130,
@@ -286,6 +287,7 @@ class Runner:
         on_event: Callable[[str], None] | None = None,
         open_loop: Sequence[float] | None = None,
         record: Callable[[float, float, float, float], None] | None = None,
+        supervisor: Callable[[], str | None] | None = None,
     ) -> None:
         if not watchdog_hz > 0:
             raise ConfigError(f"watchdog_hz: the watchdog must be enabled (> 0 Hz), got {watchdog_hz!r}")
@@ -328,6 +330,7 @@ class Runner:
         self.interrupts = interrupts
         self.open_loop = list(open_loop) if open_loop is not None else None
         self.record = record
+        self.supervisor = supervisor  # every cycle: why the supervising parent is gone, or None
         self._res = RunResult()
         self._alive = True
         self._v6 = [0.0] * 6
@@ -391,6 +394,10 @@ class Runner:
         name = self.interrupts.name if self.interrupts is not None else None
         if name:
             self._stop(name, f"stopped by {name.upper()}")
+        if self.supervisor is not None:
+            gone = self.supervisor()
+            if gone:
+                self._stop("supervisor_lost", gone)
 
     # ------------------------------------------------------------------ the named steps
     def _read(self) -> _Sample:

@@ -8,12 +8,15 @@ calls no ur_rtde. It forwards SIGINT, SIGTERM, SIGHUP and SIGQUIT to the child a
 each fault and each stop step on a pipe before it acts. If the child dies by a signal or without reporting
 its end, the parent stops the arm itself over fresh sockets (speedStop through a new RTDE connection, the
 dashboard's ``stop``), mends the log's last line and exits with the fault's status, or ``client_crashed``.
-The parent never dies by a signal of the child.
+The parent never dies by a signal of the child. If the parent dies (even by SIGKILL), the child gets SIGTERM
+(``PR_SET_PDEATHSIG``) and also sees it every cycle (reparented, or the parent-to-child pipe at EOF): it
+faults ``supervisor_lost`` and stops the arm itself.
 """
 
 from __future__ import annotations
 
 import os
+import select
 import signal
 import sys
 from collections.abc import Callable
@@ -23,10 +26,31 @@ from admitgym.hardware.runner import FAULTS, SIGNALS
 
 
 class Reporter:
-    """The child's side of the pipe: one short line per event, written with a single ``os.write``."""
+    """The child's side of the pipes: one short line per event, written with a single ``os.write``; and
+    :meth:`parent_gone`, called every cycle, which tells whether the supervisor is still there."""
 
-    def __init__(self, fd: int) -> None:
+    def __init__(self, fd: int, parent_pid: int | None = None, parent_fd: int | None = None) -> None:
         self.fd = fd
+        self.parent_pid = parent_pid
+        self.parent_fd = parent_fd
+        self._poll = None
+        if parent_fd is not None:
+            self._poll = select.poll()
+            self._poll.register(parent_fd, select.POLLIN | select.POLLHUP)
+
+    def parent_gone(self) -> str | None:
+        """Why the supervisor is gone (reparented, or the parent-to-child pipe at EOF), else None."""
+        if self.parent_pid is not None and os.getppid() != self.parent_pid:
+            return f"the supervisor (pid {self.parent_pid}) is gone: this process was reparented"
+        if self._poll is not None:
+            try:
+                events = self._poll.poll(0)
+            except OSError:
+                events = []
+            for _, ev in events:
+                if ev & (select.POLLHUP | select.POLLERR) or (ev & select.POLLIN and not _drain(self.parent_fd)):
+                    return "the supervisor is gone: its pipe to this process is closed"
+        return None
 
     def __call__(self, line: str) -> None:
         try:
@@ -53,11 +77,15 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
     sys.stdout.flush()
     sys.stderr.flush()
     r, w = os.pipe()
+    pr, pw = os.pipe()  # parent -> child: nothing is written; EOF in the child means the parent is gone
+    parent = os.getpid()
     pid = os.fork()
     if pid == 0:  # the child: its own status, always through os._exit (no ur_rtde destructors)
         os.close(r)
+        os.close(pw)
+        _die_with_parent()
         status = FAULTS["internal_error"]
-        rep = Reporter(w)
+        rep = Reporter(w, parent, pr)
         try:
             status = int(child(rep))
         except BaseException as exc:
@@ -70,6 +98,7 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
             finally:
                 os._exit(status)
     os.close(w)
+    os.close(pr)
     forwarded: list[int] = []
 
     def forward(signum: int, frame: object) -> None:
@@ -104,6 +133,28 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
     if reason is None and forwarded:
         reason = SIGNALS.get(forwarded[0])
     return FAULTS.get(reason or "client_crashed", FAULTS["client_crashed"])
+
+
+def _die_with_parent() -> None:
+    """prctl(PR_SET_PDEATHSIG, SIGTERM): the kernel sends this process SIGTERM when its parent dies (the
+    runner's handlers turn it into the stop sequence). Linux only; elsewhere the per-cycle checks remain."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGTERM), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+
+
+def _drain(fd: int) -> bool:
+    """Read what is readable; False at EOF."""
+    try:
+        return bool(os.read(fd, 4096))
+    except BlockingIOError:  # pragma: no cover
+        return True
+    except OSError:
+        return False
 
 
 def _read_all(fd: int) -> list[str]:
