@@ -232,8 +232,18 @@ def check_joints_limits(p: Profile, joints: tuple[int, ...] | list[int]) -> None
                 )
 
 
+def _finite(x: Any) -> bool:
+    """A finite number that fits a float (a huge YAML integer overflows, never a traceback)."""
+    try:
+        return math.isfinite(float(x))
+    except (OverflowError, ValueError, TypeError):
+        return False
+
+
 def _floats(value: Any, name: str) -> tuple[float, ...]:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if not _finite(value):
+            raise ProfileError(f"{name}: must be a finite number, got {_short(value)}")
         return (float(value),)
     if not isinstance(value, list) or not value:
         raise ProfileError(f"{name}: must be a number or a non-empty list of numbers, got {value!r}")
@@ -241,16 +251,21 @@ def _floats(value: Any, name: str) -> tuple[float, ...]:
     for x in value:
         if isinstance(x, bool) or not isinstance(x, (int, float)):
             raise ProfileError(f"{name}: every entry must be a number, got {x!r}")
-        if not math.isfinite(float(x)):
-            raise ProfileError(f"{name}: every entry must be finite, got {x!r}")
+        if not _finite(x):
+            raise ProfileError(f"{name}: every entry must be finite, got {_short(x)}")
         out.append(float(x))
     return tuple(out)
 
 
 def _number(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
-        raise ProfileError(f"{name}: must be a finite number, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
+        raise ProfileError(f"{name}: must be a finite number, got {_short(value)}")
     return float(value)
+
+
+def _short(x: Any) -> str:
+    r = repr(x)
+    return r if len(r) <= 40 else r[:20] + f"... ({len(r)} characters)"
 
 
 def from_dict(data: Any, source: str = "profile") -> Profile:
@@ -311,8 +326,9 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
     if not isinstance(limits, list) or not all(isinstance(x, list) and len(x) == 2 for x in limits):
         raise ProfileError(f"safety.joint_limits: must be a list of [lo, hi] pairs, got {limits!r}")
     max_overruns = safety.get("max_overruns", 10)
-    if isinstance(max_overruns, bool) or not isinstance(max_overruns, int):
-        raise ProfileError(f"safety.max_overruns: must be a positive integer, got {max_overruns!r}")
+    if isinstance(max_overruns, bool) or not isinstance(max_overruns, int) or not 1 <= max_overruns <= 500:
+        raise ProfileError(f"safety.max_overruns: must be an integer in [1, 500] (overruns per second of 500 "
+                           f"cycles), got {_short(max_overruns)}")  # fmt: skip
     dead_zone = _floats(data["dead_zone"], "dead_zone")
     if not isinstance(data["dead_zone"], list):
         raise ProfileError(f"dead_zone: must be a list of {n} value(s) (Nm, one per controlled joint)")
@@ -352,6 +368,8 @@ def load(path: str | os.PathLike[str]) -> Profile:
         return from_dict(data, source=str(path))
     except ProfileError as exc:
         raise ProfileError(f"{path}: {exc}") from None
+    except OverflowError:  # a number too large for a float anywhere not checked field by field
+        raise ProfileError(f"{path}: a number is too large for a float") from None
 
 
 def dumps(profile: Profile) -> str:

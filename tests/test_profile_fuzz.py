@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 import math
 
+import pytest
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -22,7 +23,7 @@ VALUES = st.one_of(
     st.booleans(),
     st.integers(-(10**9), 10**9),
     st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from([0.0, 0.002, 0.008, -1.0, 1e6, 100.0, 3.2, 6.3, 41.0, 20001.0, 1e-9]),
+    st.sampled_from([0.0, 0.002, 0.008, -1.0, 1e6, 100.0, 3.2, 6.3, 41.0, 20001.0, 1e-9, 10**400, -(10**400)]),
     st.text(max_size=5),
     st.lists(st.floats(-1e3, 1e3), max_size=8),
     st.lists(st.lists(st.floats(-10, 10), min_size=2, max_size=2), max_size=7),
@@ -119,3 +120,24 @@ def test_alias_bomb_and_large_files_are_refused_before_parsing(tmp_path):
         assert "more than the limit" in str(exc)
     else:
         raise AssertionError("the large file was accepted")
+
+
+@pytest.mark.parametrize("where", ["V", "A", "T", "dead_zone", "excursion", "joint_limits", "max_overruns"])
+def test_a_huge_integer_is_a_profile_error(tmp_path, where):
+    """1 followed by 400 zeros does not fit a float: a ProfileError naming the file, never an OverflowError."""
+    data = prof.paper_profile().to_dict()
+    huge = 10**400
+    if where in ("V", "A"):
+        data["limiter"][where] = huge
+    elif where in ("excursion", "max_overruns"):
+        data["safety"][where] = huge
+    elif where == "joint_limits":
+        data["safety"]["joint_limits"][0] = [-huge, huge]
+    elif where == "dead_zone":
+        data["dead_zone"] = [huge]
+    else:
+        data[where] = huge
+    f = tmp_path / "p.yaml"
+    f.write_text(yaml.safe_dump(data))
+    with pytest.raises(ProfileError):
+        prof.load(f)
