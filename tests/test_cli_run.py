@@ -18,7 +18,8 @@ from admitgym.hardware.emulator.process import EmulatorProcess
 PROFILE = "configs/profiles/paper-table1.yaml"
 V_MAX = 1.5  # the profile's V
 # the shared 2-core test machine stalls now and then; overruns get their own test
-LENIENT = ["--max-overruns", "200", "--watchdog-hz", "5", "--stall-timeout", "0.5"]
+# (a 200 ms watchdog period needs a box larger than the default 0.5 rad: 0.53 rad of braking margin at V = 1.5)
+LENIENT = ["--max-overruns", "200", "--watchdog-hz", "5", "--stall-timeout", "0.5", "--excursion", "1.0"]
 
 
 def admitgym_run(host, *extra, timeout=40, log=None):
@@ -113,7 +114,8 @@ def test_a_stale_stream_commands_zero_velocity(tmp_path):
     pd_file.write_text("time,pd0\n0,-2.67\n0.05,-2.67\n1.0,-2.4\n")  # moving when the stream freezes
     with EmulatorProcess(host, faults=["freeze@0.7"], duration_s=30) as emu:
         out, _ = admitgym_run(host, "--duration", "10", "--pd", str(pd_file), "--stall-timeout", "0.05",
-                              "--watchdog-hz", "20", "--max-overruns", "200", log=log)  # fmt: skip
+                              "--watchdog-hz", "20", "--max-overruns", "200", "--excursion", "1.0",
+                              log=log)  # fmt: skip
     assert out.returncode == 6, out.stderr
     frozen = [e["qd"] for e in emu.events("input_while_frozen") if e["cmd"] == 9]
     table = rows(log)

@@ -45,7 +45,7 @@ def test_identify_against_the_emulator(tmp_path, dead_time, host):
     out_path = tmp_path / "cal.yaml"
     with EmulatorProcess(host, settings=[f"servo.dead_time={dead_time}", "servo.bandwidth_hz=20"], duration_s=40):
         out = subprocess.run([sys.executable, "-m", "admitgym", "identify", "--robot", host, "--joint", "0",
-                              "--out", str(out_path), "--watchdog-hz", "5", "--stall-timeout", "0.5"],
+                              "--out", str(out_path), "--watchdog-hz", "20", "--stall-timeout", "0.5"],
                              capture_output=True, text=True, timeout=60)  # fmt: skip
     assert out.returncode == 0, out.stderr
     cal = yaml.safe_load(out_path.read_text())

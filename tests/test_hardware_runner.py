@@ -104,7 +104,7 @@ class FakeRobot:
 
     def stop(self, stream_alive=True):
         self.stopped_with = stream_alive
-        return {"speedStop": 0.0}
+        return {"speedStop": (0.0, "ok"), "stopScript": (0.0, "ok")}
 
 
 def run(prof, robot, **kw):
@@ -322,7 +322,7 @@ def test_signal_during_the_stop_does_not_cut_it_short(prof):
         os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C while stopping
         calls.append("speedStop")
         calls.append("stopScript")
-        return {}
+        return {"speedStop": (0.0, "ok"), "stopScript": (0.0, "ok")}
 
     rb.stop = stop
     res = run(prof, rb, max_cycles=20, zero_samples=0)
@@ -375,7 +375,7 @@ def test_excursion_box_with_braking_margin(prof):
 
     rb = FakeRobot(follow)
     res = run(prof, rb, max_cycles=5000, excursion=0.3, zero_samples=0)
-    margin = 1.5**2 / (2 * 5.0)
+    margin = 1.5**2 / (2 * 5.0) + 1.5 * (0.01 + 0.004)  # V^2/(2 min(A, A*, 10)) + V (watchdog period + 2 cycles)
     assert res.reason == "excursion"
     assert abs(rb.q[0] - Q0[0]) <= 0.3 - margin + 1.5 * 0.002 + 1e-9  # stopped before the box less the margin
     with pytest.raises(ConfigError, match="braking margin"):
@@ -483,3 +483,38 @@ def test_the_reporter_sees_its_parent_go(tmp_path):
     assert "reparented" in Reporter(w, os.getppid() + 1).parent_gone()
     for fd in (r, w, pr):
         os.close(fd)
+
+
+def test_the_braking_margin_uses_the_slowest_deceleration_and_the_dead_time(prof):
+    """V = 3.14, A = 40: the arm stops at speedStop's 10 rad/s^2, not at A; the watchdog period counts too."""
+    from admitgym.hardware.runner import braking_margin
+
+    assert braking_margin(3.14, 40.0, 40.0, 500.0) == pytest.approx(3.14**2 / 20 + 3.14 * 0.006)
+    assert braking_margin(1.5, 5.0, 2.0, 100.0) == pytest.approx(1.5**2 / 4 + 1.5 * 0.014)
+    with pytest.raises(ConfigError, match="braking margin"):  # 0.24 > V^2/(2A) = 0.225 but < 0.246
+        Runner(prof, FakeRobot(), HoldReference(), excursion=0.24)
+
+
+def test_the_gate_counts_the_watchdog_period_in_the_margin(prof):
+    from admitgym.hardware.gate import RunSettings, check_run
+
+    check_run(prof, [0], RunSettings(watchdog_hz=100.0, stall_s=0.01))
+    with pytest.raises(ConfigError, match="watchdog period 2000 ms"):
+        check_run(prof, [0], RunSettings(watchdog_hz=0.5, stall_s=2.0))
+
+
+@pytest.mark.parametrize(
+    ("name", "outcome"), [("raises", None), ("refused", "False"), ("timeout", "timeout"), ("in use", "IN_USE")]
+)
+def test_a_failed_stop_never_exits_zero(prof, name, outcome):
+    rb = FakeRobot()
+
+    def stop(stream_alive=True):
+        if outcome is None:
+            raise RuntimeError("stop boom")
+        return {"speedStop": (0.5, outcome), "stopScript": (0.0, "ok")}
+
+    rb.stop = stop
+    res = run(prof, rb, max_cycles=20)
+    assert res.reason == "internal_error" and res.exit_status != 0
+    assert "the stop failed" in res.message and "THE STOP FAILED" in res.summary([0])

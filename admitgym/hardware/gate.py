@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from admitgym.errors import ConfigError, ProfileError
+from admitgym.hardware.runner import STOP_DECEL, braking_margin
 from admitgym.profile import EXCURSION_RANGE, Profile, check_joints_limits
 
 #: --stall-timeout range, s: at least two cycles; ur_rtde itself gives up after 2.5 s.
@@ -56,10 +57,11 @@ def check_run(profile: Profile, joints: Sequence[int], settings: RunSettings) ->
         raise ConfigError(f"{name}: {box!r} rad is outside ({lo:g}, {hi:g}]")
     arr = profile.params.arrays(len(joints))
     for i, j in enumerate(joints):
-        margin = float(arr["V"][i]) ** 2 / (2 * float(arr["A"][i]))
+        margin = braking_margin(arr["V"][i], arr["A"][i], profile.speedj_acceleration, s.watchdog_hz)
         if box <= margin:
             raise ConfigError(
-                f"{name}: {box:g} rad is no larger than joint {j}'s braking margin V^2/(2A) = {margin:.4f} rad"
+                f"{name}: {box:g} rad is no larger than joint {j}'s braking margin {margin:.4f} rad "
+                f"(V^2/(2 min(A, A*, {STOP_DECEL:g})) + V x (watchdog period {1e3 / s.watchdog_hz:g} ms + 2 cycles))"
             )
     try:
         check_joints_limits(profile, list(joints))

@@ -8,7 +8,7 @@ is its bias (refused beyond the profile's ``max_force_bias``).
 
 Each cycle (``initPeriod`` / ``waitPeriod``), in named steps: :meth:`Runner._read` the state;
 :meth:`Runner._check` it (safety bits, modes, speed scaling, a stale timestamp, a jump in q, an implausible
-current, joint limits, the excursion box with its braking margin V^2 / (2 A)); :meth:`Runner._estimate` f
+current, joint limits, the excursion box with its braking margin, :func:`braking_margin`); :meth:`Runner._estimate` f
 (eq. 38, minus the bias; bounded by the joint torque limits); :meth:`Runner._step` the same
 :class:`~admitgym.control.AdmittanceController` as everywhere (q_k checked against the tracking-error bound,
 the joint limits and the box); :meth:`Runner._command` speedJ, v_k clipped to V, zero for the other joints;
@@ -52,6 +52,7 @@ from admitgym.hardware.robot import (
 from admitgym.profile import UR3E_SPEED_LIMITS, UR3E_TORQUE_LIMITS
 
 PERIOD_S = 0.002
+STOP_DECEL = 10.0  # rad/s^2: speedStop's deceleration (URRobot.stop), in the braking margin
 STALL_S = 0.010  # default: stale samples for 10 ms are a stalled stream
 OVERRUN_WINDOW = 500  # cycles (1 s) over which overruns are counted against the profile's bound
 ZERO_SAMPLES = 50  # cycles (100 ms) averaged for the force-estimate bias at start
@@ -63,6 +64,7 @@ CURRENT_FACTOR = 2.0  # |k_t c| above twice the joint torque limit is not a real
 SPEEDJ_MAX_S = 2 * PERIOD_S  # a speedJ call longer than this (and than the stall timeout) is a stall
 RESYNC_S = 0.0008  # s into the cycle that a repeated timestamp is polled for a new one
 SCALING_MIN = 0.999
+STOP_OK = ("ok", "sent")  # a speedStop step's outcome that counts as done (ur_rtde's, or over a fresh socket)
 RUNTIME_PAUSED = (
     3,
     4,
@@ -96,6 +98,16 @@ FAULTS = {
     "sigterm": 143,
 }
 SIGNALS = {signal.SIGINT: "sigint", signal.SIGTERM: "sigterm", signal.SIGHUP: "sighup", signal.SIGQUIT: "sigquit"}
+
+
+def braking_margin(v: float, a: float, a_star: float, watchdog_hz: float) -> float:
+    """rad a joint at speed ``v`` may still travel once a stop is due: V^2 / (2 min(A, A*, STOP_DECEL)) (the
+    slowest of the limiter's A, speedJ's A* towards a zero command and speedStop's deceleration) plus V times the
+    dead time, the watchdog period (a dead link: the controller runs the last speedj until it fires) and two
+    cycles (detection and the stop's command)."""
+    v = float(v)
+    decel = min(float(a), float(a_star), STOP_DECEL)
+    return v * v / (2 * decel) + v * (1.0 / float(watchdog_hz) + 2 * PERIOD_S)
 
 
 class Interrupts:
@@ -200,6 +212,7 @@ class RunResult:
     fault_t: float = 0.0
     max_abs_v_cmd: float = 0.0
     max_tracking_error: float = 0.0
+    stop_failed: str = ""  # the stop steps that raised, were refused or timed out
 
     @property
     def exit_status(self) -> int:
@@ -231,7 +244,11 @@ class RunResult:
             f"cycles {self.cycles}, overruns {self.overruns}, stale samples {self.stale}, reduced mode cycles "
             f"{self.reduced_mode}, max |v_cmd| {self.max_abs_v_cmd:.4f} rad/s, max |q_k - q| "
             f"{self.max_tracking_error:.4f} rad",
-            "stop" + how + ": " + (", ".join(f"{k} {step(v)}" for k, v in self.stop_times.items()) or "none"),
+            "stop"
+            + how
+            + ": "
+            + (", ".join(f"{k} {step(v)}" for k, v in self.stop_times.items()) or "none")
+            + (f"; THE STOP FAILED ({self.stop_failed}): check that the arm is stopped" if self.stop_failed else ""),
             f"force bias removed (Nm): {', '.join(bias) or 'none'}",
             f"torque estimate std (Nm, before the dead zone): {', '.join(stds)}",
             f"runner work per cycle (us): p50 {pct(self.work_us, 50):.1f}, p99.9 {pct(self.work_us, 99.9):.1f}, "
@@ -307,14 +324,14 @@ class Runner:
         self.accel = float(profile.speedj_acceleration)
         self.limits = [tuple(map(float, lim)) for lim in profile.joint_limits]
         box = float(profile.excursion if excursion is None else excursion)
-        # the box shrunk by the braking distance V^2 / (2 A) at the profile's V and A, per controlled joint
-        self.margins = [float(v) ** 2 / (2 * float(a)) for v, a in zip(arr["V"], arr["A"])]
+        # the box shrunk by the braking margin at the profile's V, per controlled joint (see braking_margin)
+        self.margins = [braking_margin(v, a, self.accel, self.watchdog_hz) for v, a in zip(arr["V"], arr["A"])]
         self.excursion = box
         self.guard = [box - m for m in self.margins]
         if min(self.guard) <= 0:
             i = self.guard.index(min(self.guard))
             raise ConfigError(
-                f"excursion: {box:g} rad is no larger than the braking margin V^2/(2A) = {self.margins[i]:.4f} rad "
+                f"excursion: {box:g} rad is no larger than the braking margin {self.margins[i]:.4f} rad "
                 f"of joint {self.joints[i]}"
             )
         self.tracking_bound = float(profile.tracking_error)
@@ -359,9 +376,17 @@ class Runner:
             t0 = time.monotonic()
             try:
                 res.stop_times = self.robot.stop(stream_alive=self._alive)
+                bad = {k: v for k, v in res.stop_times.items() if k == "speedStop" and _outcome(v) not in STOP_OK}
+                if "speedStop" not in res.stop_times:
+                    bad = {"speedStop": (0.0, "not attempted")}
             except BaseException as exc:
-                res.stop_times = {"stop": (time.monotonic() - t0, f"{type(exc).__name__}: {exc}")}
+                res.stop_times = bad = {"stop": (time.monotonic() - t0, f"{type(exc).__name__}: {exc}")}
             res.stop_s = time.monotonic() - t0
+            if bad:
+                # a stop that raised, was refused or timed out is never a clean exit: say so, and never exit 0
+                res.stop_failed = ", ".join(f"{k}: {_outcome(v)}" for k, v in bad.items())
+                # (after a fault the summary says it: a safety-stopped or paused controller refuses speedStop)
+                self._fault("internal_error", f"the stop failed ({res.stop_failed}): check that the arm is stopped")
             res.stream_alive = self._alive
             try:
                 self.log.close()
@@ -750,6 +775,10 @@ class Runner:
             res.busy_us.append((perf() - c0) * 1e6)
             res.cycles = k = k + 1
             rb.wait_period(t_cycle)
+
+
+def _outcome(step: object) -> str:
+    return str(step[1]) if isinstance(step, tuple) else str(step)
 
 
 def _bits(bits: int) -> str:
