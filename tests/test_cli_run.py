@@ -368,3 +368,27 @@ def test_a_sigkilled_supervisor_leaves_no_child_driving_the_arm(tmp_path):
         names = [e["event"] for e in emu.events()]
     assert "speedStop" in names and names.index("speedStop") < names.index("stopScript")
     assert len(rows(log)) > 290
+
+
+@pytest.mark.parametrize(("sig", "status"), [(None, 19), (signal.SIGTERM, 143)])
+def test_a_hung_child_is_killed_and_the_supervisor_stops_the_arm(tmp_path, sig, status):
+    host = f"127.0.37.{42 + (sig is not None)}"
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, duration_s=40) as emu:
+        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
+                *LENIENT]  # fmt: skip
+        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
+            time.sleep(0.05)
+        (child,) = _children(proc.pid)
+        os.kill(child, signal.SIGSTOP)  # hung: it will never run its stop
+        if sig is not None:
+            proc.send_signal(sig)
+        out, err = proc.communicate(timeout=30)
+        time.sleep(0.2)
+        names = [e["event"] for e in emu.events()]
+    assert proc.returncode == status, err
+    assert "killing it" in err and "supervisor stop: speedStop" in out  # the independent stop was attempted
+    assert "program_end" in names or "watchdog_expired" in names  # (the hung client's watchdog fired first)
+    assert len(rows(log)) > 290

@@ -10,7 +10,9 @@ its end, the parent stops the arm itself over fresh sockets (speedStop through a
 dashboard's ``stop``), mends the log's last line and exits with the fault's status, or ``client_crashed``.
 The parent never dies by a signal of the child. If the parent dies (even by SIGKILL), the child gets SIGTERM
 (``PR_SET_PDEATHSIG``) and also sees it every cycle (reparented, or the parent-to-child pipe at EOF): it
-faults ``supervisor_lost`` and stops the arm itself.
+faults ``supervisor_lost`` and stops the arm itself. A child silent for 3 s after a forwarded signal, or once
+its heartbeat (every 0.5 s from the loop) has begun, is hung (SIGSTOPped, deadlocked): the parent SIGKILLs it
+and stops the arm itself.
 """
 
 from __future__ import annotations
@@ -19,10 +21,14 @@ import os
 import select
 import signal
 import sys
+import time
 from collections.abc import Callable
 
 from admitgym.hardware.robot import independent_stop
 from admitgym.hardware.runner import FAULTS, SIGNALS
+
+HEARTBEAT_S = 0.5  # the child's heartbeat on its pipe, from the run's loop
+SILENCE_S = 3.0  # a child silent this long after a forwarded signal, or once it beats, is hung: killed
 
 
 class Reporter:
@@ -34,12 +40,18 @@ class Reporter:
         self.parent_pid = parent_pid
         self.parent_fd = parent_fd
         self._poll = None
+        self._beat = 0.0
         if parent_fd is not None:
             self._poll = select.poll()
             self._poll.register(parent_fd, select.POLLIN | select.POLLHUP)
 
     def parent_gone(self) -> str | None:
-        """Why the supervisor is gone (reparented, or the parent-to-child pipe at EOF), else None."""
+        """Why the supervisor is gone (reparented, or the parent-to-child pipe at EOF), else None; and a
+        heartbeat line to the supervisor every ``HEARTBEAT_S``."""
+        now = time.monotonic()
+        if now - self._beat >= HEARTBEAT_S:
+            self._beat = now
+            self("beat")
         if self.parent_pid is not None and os.getppid() != self.parent_pid:
             return f"the supervisor (pid {self.parent_pid}) is gone: this process was reparented"
         if self._poll is not None:
@@ -110,7 +122,13 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
 
     old = {s: signal.signal(s, forward) for s in SIGNALS}
     try:
-        lines = _read_all(r)
+        lines, hung = _read_all(r, pid, forwarded)
+        if hung:  # stopped or hung: it will never stop the arm; the supervisor does (below)
+            print(f"admitgym run: the ur_rtde client process {hung}; killing it", file=sys.stderr, flush=True)
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:  # pragma: no cover
+                pass
         wstatus = _wait(pid)
     finally:
         for s, h in old.items():
@@ -157,18 +175,41 @@ def _drain(fd: int) -> bool:
         return False
 
 
-def _read_all(fd: int) -> list[str]:
+def _read_all(fd: int, pid: int, forwarded: list[int]) -> tuple[list[str], str | None]:
+    """The child's lines until EOF; or, with why, when it is hung: silent for ``SILENCE_S`` after a signal was
+    forwarded, or after its heartbeats began (the run's loop writes one every ``HEARTBEAT_S``)."""
     buf = b""
-    with os.fdopen(fd, "rb", buffering=0) as fh:
-        while True:
+    beating = stopping = False
+    last = time.monotonic()
+    n_forwarded = 0
+    while True:
+        try:
+            ready, _, _ = select.select([fd], [], [], 0.1)
+        except InterruptedError:  # pragma: no cover - PEP 475 retries
+            continue
+        now = time.monotonic()
+        if ready:
             try:
-                chunk = fh.read(4096)
-            except InterruptedError:  # pragma: no cover - PEP 475 retries
+                chunk = os.read(fd, 4096)
+            except InterruptedError:  # pragma: no cover
                 continue
             if not chunk:
                 break
             buf += chunk
-    return buf.decode(errors="replace").splitlines()
+            stopping = stopping or b"stop " in chunk  # its stop has begun: each step has its own deadline
+            beating = (beating or b"beat\n" in chunk) and not stopping
+            last = now
+            continue
+        if len(forwarded) != n_forwarded:  # a new signal: the child has SILENCE_S from now to say something
+            n_forwarded = len(forwarded)
+            last = now
+        if (beating or forwarded) and now - last > SILENCE_S:
+            why = "signal forwarded" if forwarded else "heartbeat lost"
+            os.close(fd)
+            lines = [ln for ln in buf.decode(errors="replace").splitlines() if ln != "beat"]
+            return lines, f"was silent for {now - last:.1f} s ({why}: stopped or hung)"
+    os.close(fd)
+    return [ln for ln in buf.decode(errors="replace").splitlines() if ln != "beat"], None
 
 
 def _wait(pid: int) -> int:
