@@ -518,3 +518,15 @@ def test_a_failed_stop_never_exits_zero(prof, name, outcome):
     res = run(prof, rb, max_cycles=20)
     assert res.reason == "internal_error" and res.exit_status != 0
     assert "the stop failed" in res.message and "THE STOP FAILED" in res.summary([0])
+
+
+def test_a_pd_file_needs_a_time_header_and_a_bounded_size(tmp_path):
+    from admitgym.hardware.runner import PD_MAX_BYTES
+
+    p = tmp_path / "pd.csv"
+    p.write_text("0,-2.67\n1,-2.67\n2,-2.68\n")  # a numeric first row was silently dropped as a header
+    with pytest.raises(ConfigError, match="header starting with 'time'"):
+        FileReference(str(p), 1)
+    p.write_text("time,pd0\n0,-2.67\n" + "#" * (PD_MAX_BYTES + 1))
+    with pytest.raises(ConfigError, match="more than the limit"):
+        FileReference(str(p), 1)

@@ -58,6 +58,7 @@ OVERRUN_WINDOW = 500  # cycles (1 s) over which overruns are counted against the
 ZERO_SAMPLES = 50  # cycles (100 ms) averaged for the force-estimate bias at start
 STILL_QD = 0.02  # rad/s: the largest |qd| during zeroing that counts as still
 STILL_DQ = 0.002  # rad: the largest spread of q during zeroing that counts as still
+PD_MAX_BYTES = 8 * 1024 * 1024  # a --pd file larger than this is refused before parsing
 PD_TOLERANCE = 0.01  # rad: the largest distance between a --pd file's first sample and the measured start
 JUMP_FACTOR = 1.5  # a q step larger than 1.5 x the joint speed limit x the robot time step (+1 mrad) is a jump
 CURRENT_FACTOR = 2.0  # |k_t c| above twice the joint torque limit is not a real current
@@ -153,9 +154,15 @@ class FileReference:
     def __init__(self, path: str, n_joints: int) -> None:
         try:
             with open(path, encoding="utf-8") as fh:
-                rows = [r for r in csv.reader(fh) if r and not r[0].startswith("#")]
+                text = fh.read(PD_MAX_BYTES + 1)
+            if len(text) > PD_MAX_BYTES:
+                raise ConfigError(f"--pd {path}: more than the limit of {PD_MAX_BYTES} bytes")
+            rows = [r for r in csv.reader(text.splitlines()) if r and not r[0].startswith("#")]
+            if not rows or rows[0][0].strip() != "time":
+                got = rows[0][0] if rows else "nothing"
+                raise ConfigError(f"--pd {path}: the first row must be a header starting with 'time', got {got!r}")
             body = [[float(x) for x in r] for r in rows[1:]]
-        except (OSError, ValueError, IndexError) as exc:
+        except (OSError, ValueError, IndexError, UnicodeDecodeError) as exc:
             raise ConfigError(f"--pd {path}: cannot read a CSV of numbers with a header row ({exc})") from None
         if not body or any(len(r) != n_joints + 1 for r in body):
             raise ConfigError(f"--pd {path}: every row needs time and {n_joints} position(s)")
