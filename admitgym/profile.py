@@ -65,6 +65,16 @@ UR3E_TORQUE_LIMITS = ur3e.TORQUE_LIMITS
 #: Acceleration bound, rad/s^2, for the limiter's A and speedJ's A*. UR publishes no joint acceleration limit
 #: for the UR3e (UR3E.md); 40 rad/s^2 is the largest acceleration ur_rtde's speedJ accepts (UR3E.md, ur_rtde).
 ACCEL_MAX = 40.0
+#: Documented ranges of the limiter's other symbols (inclusive): a virtual inertia, damping, stiffness (0
+#: allowed: Experiment III of the paper runs K = 0) and the period P that are physically meaningful on a UR3e.
+PARAM_RANGES = {
+    "M": (1e-3, 100.0, "kg m^2"),
+    "B": (0.0, 1e3, "Nm s/rad"),
+    "K": (0.0, 1e4, "Nm/rad"),
+    "P": (0.0, 1.0, "s"),
+}
+#: speedj_acceleration (A*) range, rad/s^2: below 0.5 the arm would take seconds to follow a zero command.
+SPEEDJ_ACCEL_RANGE = (0.5, ACCEL_MAX)
 #: Jerk bound for J and Jy, rad/s^3: ACCEL_MAX reached within one 2 ms cycle; a larger jerk limit is a step.
 JERK_MAX = ACCEL_MAX / CYCLE_S
 #: Bound for the intercept Js, rad/s^3 (only its projection onto [Jy, J] acts; the tuners keep Js/J <= 20).
@@ -186,11 +196,18 @@ def _check_profile(p: Profile) -> None:
             raise ProfileError(
                 f"torque_constants: joint {j} value {x!r} Nm/A is outside the plausible range [{lo:g}, {hi:g}]"
             )
+    arr = p.params.arrays(n)
+    for sym, (lo, hi, unit) in PARAM_RANGES.items():
+        for x in arr[sym]:
+            if not (math.isfinite(float(x)) and lo <= float(x) <= hi):
+                raise ProfileError(f"limiter.{sym}: {float(x)!r} {unit} is outside the documented range "
+                                   f"[{lo:g}, {hi:g}] {unit}")  # fmt: skip
     a = p.speedj_acceleration
-    if not (math.isfinite(a) and 0 < a <= ACCEL_MAX):
-        raise ProfileError(f"speedj_acceleration: must lie in (0, {ACCEL_MAX:g}] rad/s^2 (speedJ's range), got {a!r}")
-    if isinstance(p.max_overruns, bool) or not (isinstance(p.max_overruns, int) and p.max_overruns >= 1):
-        raise ProfileError(f"safety.max_overruns: must be a positive integer, got {p.max_overruns!r}")
+    lo, hi = SPEEDJ_ACCEL_RANGE
+    if not (math.isfinite(a) and lo <= a <= hi):
+        raise ProfileError(f"speedj_acceleration: must lie in [{lo:g}, {hi:g}] rad/s^2, got {a!r}")
+    if isinstance(p.max_overruns, bool) or not (isinstance(p.max_overruns, int) and 1 <= p.max_overruns <= 500):
+        raise ProfileError(f"safety.max_overruns: must be an integer in [1, 500], got {p.max_overruns!r}")
     if len(p.joint_limits) != ROBOT_JOINTS:
         raise ProfileError(f"safety.joint_limits: needs {ROBOT_JOINTS} [lo, hi] pairs, got {len(p.joint_limits)}")
     for i, (lo, hi) in enumerate(p.joint_limits):
@@ -279,7 +296,7 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
         if key not in data:
             raise ProfileError(f"{key}: missing")
     version = data["schema_version"]
-    if version != SCHEMA_VERSION:
+    if isinstance(version, bool) or not isinstance(version, int) or version != SCHEMA_VERSION:
         raise ProfileError(f"schema_version: this admitgym reads version {SCHEMA_VERSION}, the file says {version!r}")
     robot = data.get("robot", "ur3e")
     if robot != "ur3e":

@@ -23,7 +23,9 @@ VALUES = st.one_of(
     st.booleans(),
     st.integers(-(10**9), 10**9),
     st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from([0.0, 0.002, 0.008, -1.0, 1e6, 100.0, 3.2, 6.3, 41.0, 20001.0, 1e-9, 10**400, -(10**400)]),
+    st.sampled_from(
+        [0.0, 0.002, 0.008, -1.0, 1e6, 100.0, 3.2, 6.3, 41.0, 20001.0, 1e-9, 1e-12, 1e300, 10**30, 10**400, -(10**400)]
+    ),
     st.text(max_size=5),
     st.lists(st.floats(-1e3, 1e3), max_size=8),
     st.lists(st.lists(st.floats(-10, 10), min_size=2, max_size=2), max_size=7),
@@ -49,13 +51,15 @@ def _accepted_is_in_range(p: prof.Profile) -> None:
         assert 0 < arr["A"][i] <= 40.0
         assert 0 < arr["Jy"][i] < arr["J"][i] <= 20000.0 and arr["J"][i] < arr["Js"][i] <= 400000.0
         assert 0 <= p.dead_zone[i] <= TORQUE[j]
+        assert 1e-3 <= arr["M"][i] <= 100 and 0 <= arr["B"][i] <= 1e3 and 0 <= arr["K"][i] <= 1e4
+        assert 0 <= arr["P"][i] <= 1
     for k, k0 in zip(p.torque_constants, KT):
         assert 0.5 * k0 <= k <= 2 * k0
     for lo, hi in p.joint_limits:
         assert -2 * math.pi <= lo < hi <= 2 * math.pi
-    assert 0 < p.speedj_acceleration <= 40
+    assert 0.5 <= p.speedj_acceleration <= 40
     assert 0 < p.tracking_error <= 0.5 and 0 < p.excursion <= math.pi and 0 < p.max_force_bias <= 20
-    assert isinstance(p.max_overruns, int) and p.max_overruns >= 1
+    assert isinstance(p.max_overruns, int) and 1 <= p.max_overruns <= 500
 
 
 @settings(max_examples=1000, deadline=None)
@@ -141,3 +145,28 @@ def test_a_huge_integer_is_a_profile_error(tmp_path, where):
     f.write_text(yaml.safe_dump(data))
     with pytest.raises(ProfileError):
         prof.load(f)
+
+
+@pytest.mark.parametrize(
+    ("path", "value"),
+    [(("limiter", "M"), 1e-12), (("limiter", "M"), 1e300), (("limiter", "B"), 1e300), (("limiter", "P"), 1e6),
+     (("speedj_acceleration",), 1e-9), (("safety", "max_overruns"), 10**30), (("schema_version",), True)],
+)  # fmt: skip
+def test_fields_outside_their_documented_range_are_refused(tmp_path, path, value):
+    data = prof.paper_profile().to_dict()
+    node = data
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    f = tmp_path / "p.yaml"
+    f.write_text(yaml.safe_dump(data))
+    with pytest.raises(ProfileError, match=path[-1]):
+        prof.load(f)
+
+
+def test_k_zero_is_allowed(tmp_path):  # the paper's Experiment III
+    data = prof.paper_profile().to_dict()
+    data["limiter"]["K"] = 0.0
+    f = tmp_path / "p.yaml"
+    f.write_text(yaml.safe_dump(data))
+    assert prof.load(f).params.arrays(1)["K"][0] == 0.0
