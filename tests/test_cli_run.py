@@ -94,7 +94,8 @@ def test_each_fault_stops_the_arm(tmp_path, fault, status, message):
     assert len(table) > 200  # everything up to the fault was logged
     assert all(r["safety_bits"] not in (None, "") for r in table)  # every row complete
     # speedStop was attempted (it may be refused in a safety stop, or time out on a frozen stream)
-    assert any(f"speedStop {how}" in out.stdout for how in ("ok", "sent", "False", "timeout")), out.stdout
+    # (or be refused over a fresh socket: the frozen ur_rtde connection still holds the registers, IN_USE)
+    assert any(f"speedStop {how}" in out.stdout for how in ("ok", "sent", "False", "timeout", "refused")), out.stdout
 
 
 def test_reduced_mode_is_logged_and_the_run_goes_on(tmp_path):

@@ -121,3 +121,25 @@ def test_a_new_program_has_no_watchdog():
     emu.watchdog_hz = 100.0
     emu._start_program()
     assert emu.watchdog_hz == 0.0
+
+
+def test_an_input_register_held_by_another_connection_is_in_use():
+    """A second RTDE client asking for ur_rtde's command register gets IN_USE, as from a real controller; the
+    independent speedStop says so instead of claiming it was sent."""
+    from admitgym.hardware.robot import rtde_speed_stop
+
+    with EmulatorProcess("127.0.39.10", duration_s=30) as emu:
+        assert rtde_speed_stop(emu.host) == "sent"  # nobody holds it
+        import socket
+        import struct
+
+        from admitgym.hardware.robot import _recv_message
+
+        with socket.create_connection((emu.host, 30004), timeout=2) as sock:
+            sock.sendall(struct.pack(">HBH", 5, ord("V"), 2))
+            _recv_message(sock)
+            names = b"input_int_register_0,input_double_register_0"
+            sock.sendall(struct.pack(">HB", 3 + len(names), ord("I")) + names)
+            _recv_message(sock)
+            out = rtde_speed_stop(emu.host)
+    assert out.startswith("refused") and "IN_USE" in out

@@ -147,6 +147,10 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
           "stopping the arm from the supervisor", file=sys.stderr, flush=True)  # fmt: skip
     steps = independent_stop(host)
     print("supervisor stop: " + ", ".join(f"{k} {v[1]} {v[0] * 1e3:.0f} ms" for k, v in steps.items()), flush=True)
+    if steps.get("speedStop", (0.0, ""))[1] != "sent":
+        print(f"admitgym run: THE SUPERVISOR'S speedStop FAILED ({steps.get('speedStop', (0.0, 'not tried'))[1]}); "
+              f"dashboard stop: {steps.get('dashboard stop', (0.0, 'not tried'))[1]}: check that the arm is stopped",
+              file=sys.stderr, flush=True)  # fmt: skip
     mend_log(log_path)
     if reason is None and forwarded:
         reason = SIGNALS.get(forwarded[0])

@@ -280,9 +280,15 @@ class Emulator:
             conn.send(P.message(kind, bytes([len(conn.outputs)]) + (",".join(types) + tail).encode()))
         elif kind == P.SETUP_INPUTS:
             names = [n for n in payload.decode().strip("\x00").split(",") if n]
-            types = [P.rtde_type(n) for n in names]
-            conn.inputs.append((names, types, P.recipe_struct([t if t != "NOT_FOUND" else "DOUBLE" for t in types])))
+            # as on a real controller: an input another open connection has in a recipe is IN_USE (recipe id 0)
+            held = {n for c in list(self.conns) if c is not conn and not c.closed for ns, _, _ in c.inputs for n in ns}
+            types = ["IN_USE" if n in held else P.rtde_type(n) for n in names]
             tail = "," if payload.rstrip(b"\x00").endswith(b",") else ""
+            if "IN_USE" in types:
+                self.log("setup_inputs_in_use", conn=conn.index, names=[n for n in names if n in held])
+                conn.send(P.message(kind, bytes([0]) + (",".join(types) + tail).encode()))
+                return
+            conn.inputs.append((names, types, P.recipe_struct([t if t != "NOT_FOUND" else "DOUBLE" for t in types])))
             conn.send(P.message(kind, bytes([len(conn.inputs)]) + (",".join(types) + tail).encode()))
         elif kind == P.START:
             conn.streaming = True
