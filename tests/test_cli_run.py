@@ -393,3 +393,18 @@ def test_a_hung_child_is_killed_and_the_supervisor_stops_the_arm(tmp_path, sig, 
     assert "killing it" in err and "supervisor stop: speedStop" in out  # the independent stop was attempted
     assert "program_end" in names or "watchdog_expired" in names  # (the hung client's watchdog fired first)
     assert len(rows(log)) > 290
+
+
+def test_a_dropped_link_is_handed_to_the_supervisor_whose_speedstop_is_not_in_use(tmp_path):
+    """On a dead stream the child leaves at once (the kernel closes ur_rtde's sockets), so the supervisor's
+    speedStop over a fresh RTDE connection is not refused IN_USE by the connection ur_rtde still held."""
+    host = "127.0.32.30"
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, faults=["drop@0.6"], duration_s=30) as emu:
+        out, _ = admitgym_run(host, "--duration", "20", *LENIENT, log=log)
+        time.sleep(0.2)
+        ev = emu.events()
+    assert out.returncode == 6, out.stderr
+    assert "supervisor stop: speedStop sent" in out.stdout, out.stdout + out.stderr
+    assert not [e for e in ev if e["event"] == "setup_inputs_in_use"]
+    assert "died by" not in out.stderr and len(rows(log)) > 200

@@ -460,7 +460,7 @@ def test_a_forward_jump_of_the_robot_clock_faults(prof):
 
     rb = FakeRobot(jump)
     res = run(prof, rb, max_cycles=80)
-    assert res.reason == "implausible_reading" and "jumped forward" in res.message
+    assert res.reason == "connection_lost" and "jumped forward" in res.message
     assert rb.sent[-1] == [0.0] * 6 or len(rb.sent) <= 40
 
 

@@ -82,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _child(args, prof, joints, reference, settings, report) -> int:
     """The ur_rtde side (a child process): connect, run, stop; the status to exit with."""
+    import os
     import sys
 
     from admitgym.errors import AdmitgymError
@@ -110,6 +111,21 @@ def _child(args, prof, joints, reference, settings, report) -> int:
                     watchdog_hz=settings.watchdog_hz, joints=joints, on_fault=on_fault, stall_s=settings.stall_s,
                     excursion=settings.excursion, pd_tolerance=settings.pd_tolerance, interrupts=interrupts,
                     on_event=on_event, supervisor=getattr(report, "parent_gone", None))  # fmt: skip
+
+    def handoff() -> None:
+        res = runner._res
+        try:
+            log.close()
+        except BaseException:
+            pass
+        res.stop_times = {"handed to the supervisor": (0.0, "the state stream is dead")}
+        try:
+            print(res.summary(joints), flush=True)
+        finally:
+            report(f"handoff {res.reason}")
+            os._exit(res.exit_status)
+
+    robot.handoff = handoff
     result = runner.run()
     print(result.summary(joints), flush=True)
     return result.exit_status

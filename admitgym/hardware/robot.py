@@ -120,6 +120,9 @@ class URRobot:
         self.runtime_state = self.rcv.getRuntimeState
         self.speed_scaling = self.rcv.getSpeedScaling
         self.report: Callable[[str], None] | None = None  # told of each stop step before it is tried
+        # on a dead stream: leave at once (the supervisor stops the arm once ur_rtde's sockets are closed, so its
+        # fresh RTDE connection is not refused IN_USE by the one ur_rtde still holds)
+        self.handoff: Callable[[], None] | None = None
 
     def connected(self) -> bool:
         return bool(self.rcv.isConnected() and self.ctl.isConnected())
@@ -137,6 +140,8 @@ class URRobot:
         through a new RTDE connection, and the dashboard's ``stop``. ur_rtde's destructors are never run.
         """
         self.abandoned = True
+        if not stream_alive and self.handoff is not None:
+            self.handoff()  # never returns: the process leaves, the kernel closes ur_rtde's sockets
         if not stream_alive:
             return independent_stop(self.host, deceleration, timeout_s=deadline_s / 2, report=self.report)
         times: dict[str, tuple[float, str]] = {}

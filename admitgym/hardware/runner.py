@@ -472,8 +472,8 @@ class Runner:
             dt = s.ts - prev.ts
             if dt <= 0:
                 self._stop("implausible_reading", f"the robot timestamp went back from {prev.ts} to {s.ts}")
-            if dt > self.stall_s:
-                self._stop("implausible_reading", f"the robot timestamp jumped forward {dt * 1e3:.1f} ms, beyond the "
+            if dt > self.stall_s:  # a gap in the stream as seen by the robot's clock
+                self._stop("connection_lost", f"the robot timestamp jumped forward {dt * 1e3:.1f} ms, beyond the "
                                                   f"stall timeout {self.stall_s * 1e3:.0f} ms")  # fmt: skip
             for j in range(6):
                 bound = JUMP_FACTOR * UR3E_SPEED_LIMITS[j] * max(dt, PERIOD_S) + 1e-3

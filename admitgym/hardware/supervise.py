@@ -143,14 +143,21 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
         else f"exited with status {os.WEXITSTATUS(wstatus)} before finishing its stop"
     )
     attempted = [ln[5:] for ln in lines if ln.startswith("stop ")]
-    print(f"admitgym run: the ur_rtde client process {how} (stop steps tried: {', '.join(attempted) or 'none'}); "
-          "stopping the arm from the supervisor", file=sys.stderr, flush=True)  # fmt: skip
+    handoff = any(ln.startswith("handoff ") for ln in lines) and os.WIFEXITED(wstatus)
+    if not handoff:
+        print(f"admitgym run: the ur_rtde client process {how} (stop steps tried: {', '.join(attempted) or 'none'}); "
+              "stopping the arm from the supervisor", file=sys.stderr, flush=True)  # fmt: skip
     steps = independent_stop(host)
+    for _ in range(5):  # the controller may not have seen the dead client's sockets close yet: IN_USE
+        if "IN_USE" not in steps.get("speedStop", (0.0, ""))[1]:
+            break
+        time.sleep(0.05)
+        steps = independent_stop(host)
     print("supervisor stop: " + ", ".join(f"{k} {v[1]} {v[0] * 1e3:.0f} ms" for k, v in steps.items()), flush=True)
     if steps.get("speedStop", (0.0, ""))[1] != "sent":
         print(f"admitgym run: THE SUPERVISOR'S speedStop FAILED ({steps.get('speedStop', (0.0, 'not tried'))[1]}); "
               f"dashboard stop: {steps.get('dashboard stop', (0.0, 'not tried'))[1]}: check that the arm is stopped",
-              file=sys.stderr, flush=True)  # fmt: skip
+              flush=True)  # fmt: skip
     mend_log(log_path)
     if reason is None and forwarded:
         reason = SIGNALS.get(forwarded[0])
