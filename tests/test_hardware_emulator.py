@@ -140,6 +140,7 @@ def test_an_input_register_held_by_another_connection_is_in_use():
             _recv_message(sock)
             names = b"input_int_register_0,input_double_register_0"
             sock.sendall(struct.pack(">HB", 3 + len(names), ord("I")) + names)
-            _recv_message(sock)
+            while _recv_message(sock)[0] != ord("I"):
+                pass
             out = rtde_speed_stop(emu.host)
     assert out.startswith("refused") and "IN_USE" in out
