@@ -130,6 +130,7 @@ def test_an_input_register_held_by_another_connection_is_in_use():
 
     with EmulatorProcess("127.0.39.10", duration_s=30) as emu:
         assert rtde_speed_stop(emu.host) == "sent"  # nobody holds it
+        time.sleep(0.3)  # until the emulator has seen that connection close
         import socket
         import struct
 
