@@ -339,9 +339,12 @@ def test_repeated_overruns_end_the_run():
         time.sleep(0.1)
         (child,) = _children(proc.pid)  # the loop runs in the supervisor's child
         for _ in range(4):  # stall the loop for 10 ms, four times within a second
-            os.kill(child, signal.SIGSTOP)
-            time.sleep(0.01)
-            os.kill(child, signal.SIGCONT)
+            try:
+                os.kill(child, signal.SIGSTOP)
+                time.sleep(0.01)
+                os.kill(child, signal.SIGCONT)
+            except ProcessLookupError:  # it already stopped on the overruns
+                break
             time.sleep(0.1)
         _, err = proc.communicate(timeout=15)
     assert proc.returncode == 7 and "cycle overruns within 1 s (bound 2)" in err
