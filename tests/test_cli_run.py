@@ -18,7 +18,8 @@ from admitgym.hardware.emulator.process import EmulatorProcess
 PROFILE = "configs/profiles/paper-table1.yaml"
 V_MAX = 1.5  # the profile's V
 # the shared 2-core test machine stalls now and then; overruns get their own test
-LENIENT = ["--max-overruns", "200", "--watchdog-hz", "5", "--stall-timeout", "0.5"]
+# (a 200 ms watchdog period needs a box larger than the default 0.5 rad: 0.53 rad of braking margin at V = 1.5)
+LENIENT = ["--max-overruns", "200", "--watchdog-hz", "5", "--stall-timeout", "0.5", "--excursion", "1.0"]
 
 
 def admitgym_run(host, *extra, timeout=40, log=None):
@@ -93,7 +94,8 @@ def test_each_fault_stops_the_arm(tmp_path, fault, status, message):
     assert len(table) > 200  # everything up to the fault was logged
     assert all(r["safety_bits"] not in (None, "") for r in table)  # every row complete
     # speedStop was attempted (it may be refused in a safety stop, or time out on a frozen stream)
-    assert any(f"speedStop {how}" in out.stdout for how in ("ok", "sent", "False", "timeout")), out.stdout
+    # (or be refused over a fresh socket: the frozen ur_rtde connection still holds the registers, IN_USE)
+    assert any(f"speedStop {how}" in out.stdout for how in ("ok", "sent", "False", "timeout", "refused")), out.stdout
 
 
 def test_reduced_mode_is_logged_and_the_run_goes_on(tmp_path):
@@ -113,7 +115,8 @@ def test_a_stale_stream_commands_zero_velocity(tmp_path):
     pd_file.write_text("time,pd0\n0,-2.67\n0.05,-2.67\n1.0,-2.4\n")  # moving when the stream freezes
     with EmulatorProcess(host, faults=["freeze@0.7"], duration_s=30) as emu:
         out, _ = admitgym_run(host, "--duration", "10", "--pd", str(pd_file), "--stall-timeout", "0.05",
-                              "--watchdog-hz", "20", "--max-overruns", "200", log=log)  # fmt: skip
+                              "--watchdog-hz", "20", "--max-overruns", "200", "--excursion", "1.0",
+                              log=log)  # fmt: skip
     assert out.returncode == 6, out.stderr
     frozen = [e["qd"] for e in emu.events("input_while_frozen") if e["cmd"] == 9]
     table = rows(log)
@@ -152,6 +155,14 @@ def test_each_signal_stops_the_arm(tmp_path, sig, status):
 def _children(pid):
     with open(f"/proc/{pid}/task/{pid}/children") as fh:
         return [int(x) for x in fh.read().split()]
+
+
+def _running(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"  # a zombie is not running
+    except FileNotFoundError:
+        return False
 
 
 def test_a_crashed_client_still_stops_the_arm(tmp_path):
@@ -328,10 +339,75 @@ def test_repeated_overruns_end_the_run():
         time.sleep(0.1)
         (child,) = _children(proc.pid)  # the loop runs in the supervisor's child
         for _ in range(4):  # stall the loop for 10 ms, four times within a second
-            os.kill(child, signal.SIGSTOP)
-            time.sleep(0.01)
-            os.kill(child, signal.SIGCONT)
+            try:
+                os.kill(child, signal.SIGSTOP)
+                time.sleep(0.01)
+                os.kill(child, signal.SIGCONT)
+            except ProcessLookupError:  # it already stopped on the overruns
+                break
             time.sleep(0.1)
         _, err = proc.communicate(timeout=15)
     assert proc.returncode == 7 and "cycle overruns within 1 s (bound 2)" in err
     assert "speedStop" in [e["event"] for e in emu.events()]
+
+
+def test_a_sigkilled_supervisor_leaves_no_child_driving_the_arm(tmp_path):
+    host = "127.0.37.41"
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, duration_s=40) as emu:
+        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
+                *LENIENT]  # fmt: skip
+        proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
+            time.sleep(0.05)
+        (child,) = _children(proc.pid)
+        proc.kill()
+        proc.wait(timeout=10)
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and _running(child):
+            time.sleep(0.05)
+        assert not _running(child), "the orphaned child is still running"
+        time.sleep(0.2)
+        names = [e["event"] for e in emu.events()]
+    assert "speedStop" in names and names.index("speedStop") < names.index("stopScript")
+    assert len(rows(log)) > 290
+
+
+@pytest.mark.parametrize(("sig", "status"), [(None, 19), (signal.SIGTERM, 143)])
+def test_a_hung_child_is_killed_and_the_supervisor_stops_the_arm(tmp_path, sig, status):
+    host = f"127.0.37.{42 + (sig is not None)}"
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, duration_s=40) as emu:
+        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
+                *LENIENT]  # fmt: skip
+        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
+            time.sleep(0.05)
+        (child,) = _children(proc.pid)
+        os.kill(child, signal.SIGSTOP)  # hung: it will never run its stop
+        if sig is not None:
+            proc.send_signal(sig)
+        out, err = proc.communicate(timeout=30)
+        time.sleep(0.2)
+        names = [e["event"] for e in emu.events()]
+    assert proc.returncode == status, err
+    assert "killing it" in err and "supervisor stop: speedStop" in out  # the independent stop was attempted
+    assert "program_end" in names or "watchdog_expired" in names  # (the hung client's watchdog fired first)
+    assert len(rows(log)) > 290
+
+
+def test_a_dropped_link_is_handed_to_the_supervisor_whose_speedstop_is_not_in_use(tmp_path):
+    """On a dead stream the child leaves at once (the kernel closes ur_rtde's sockets), so the supervisor's
+    speedStop over a fresh RTDE connection is not refused IN_USE by the connection ur_rtde still held."""
+    host = "127.0.32.30"
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, faults=["drop@0.6"], duration_s=30) as emu:
+        out, _ = admitgym_run(host, "--duration", "20", *LENIENT, log=log)
+        time.sleep(0.2)
+        ev = emu.events()
+    assert out.returncode == 6, out.stderr
+    assert "supervisor stop: speedStop sent" in out.stdout, out.stdout + out.stderr
+    assert not [e for e in ev if e["event"] == "setup_inputs_in_use"]
+    assert "died by" not in out.stderr and len(rows(log)) > 200

@@ -111,3 +111,37 @@ def test_duration_bounds_the_emulator():
     emu = EmulatorProcess(HOST, duration_s=1.0).start()
     assert emu.proc.wait(10) == 0 and time.monotonic() - t0 < 8
     assert emu.events("duration_reached")
+
+
+def test_a_new_program_has_no_watchdog():
+    """As on a real controller: a program (re)started, e.g. by ur_rtde's reconnect, runs without a watchdog."""
+    from admitgym.hardware.emulator.server import Emulator
+
+    emu = Emulator("127.0.39.9", KinematicPhysics())
+    emu.watchdog_hz = 100.0
+    emu._start_program()
+    assert emu.watchdog_hz == 0.0
+
+
+def test_an_input_register_held_by_another_connection_is_in_use():
+    """A second RTDE client asking for ur_rtde's command register gets IN_USE, as from a real controller; the
+    independent speedStop says so instead of claiming it was sent."""
+    from admitgym.hardware.robot import rtde_speed_stop
+
+    with EmulatorProcess("127.0.39.10", duration_s=30) as emu:
+        assert rtde_speed_stop(emu.host) == "sent"  # nobody holds it
+        time.sleep(0.3)  # until the emulator has seen that connection close
+        import socket
+        import struct
+
+        from admitgym.hardware.robot import _recv_message
+
+        with socket.create_connection((emu.host, 30004), timeout=2) as sock:
+            sock.sendall(struct.pack(">HBH", 5, ord("V"), 2))
+            _recv_message(sock)
+            names = b"input_int_register_0,input_double_register_0"
+            sock.sendall(struct.pack(">HB", 3 + len(names), ord("I")) + names)
+            while _recv_message(sock)[0] != ord("I"):
+                pass
+            out = rtde_speed_stop(emu.host)
+    assert out.startswith("refused") and "IN_USE" in out

@@ -104,13 +104,14 @@ class FakeRobot:
 
     def stop(self, stream_alive=True):
         self.stopped_with = stream_alive
-        return {"speedStop": 0.0}
+        return {"speedStop": (0.0, "ok"), "stopScript": (0.0, "ok")}
 
 
 def run(prof, robot, **kw):
     kw.setdefault("max_cycles", 100)
     kw.setdefault("max_overruns", 1000)  # this shared 2-core VM stalls now and then; tested on its own below
     kw.setdefault("zero_samples", 5)
+    kw.setdefault("stall_s", 0.2)  # a loaded VM can stall 10 ms between two cycles; the stall tests set their own
     return Runner(prof, robot, kw.pop("reference", HoldReference()), **kw).run()
 
 
@@ -161,7 +162,7 @@ def test_push_moves_the_joint_the_right_way(prof):
         ("protective", lambda k, r: setattr(r, "bits", 1 << 2) if k == 20 else None, "protective_stop", True),
         ("estop", lambda k, r: setattr(r, "bits", 1 << 7) if k == 20 else None, "emergency_stop", True),
         ("limit", lambda k, r: r.q.__setitem__(1, 6.27) if k == 20 else None, "implausible_reading", True),
-        ("stalled", lambda k, r: setattr(r, "ts", 1.0) if k >= 20 else None, "connection_lost", False),
+        ("stalled", lambda k, r: setattr(r, "ts", 0.04) if k >= 20 else None, "connection_lost", False),
         ("safeguard", lambda k, r: setattr(r, "bits", 1 | 1 << 4) if k == 20 else None, "safety_stop", True),
         ("violation", lambda k, r: setattr(r, "bits", 1 | 1 << 8) if k == 20 else None, "safety_stop", True),
         ("system estop", lambda k, r: setattr(r, "bits", 1 << 5) if k == 20 else None, "emergency_stop", True),
@@ -177,7 +178,7 @@ def test_push_moves_the_joint_the_right_way(prof):
 def test_faults_stop_the_arm(prof, name, script, reason, alive):
     rb = FakeRobot(script, period_s=0.001)
     messages = []
-    res = run(prof, rb, max_cycles=1000, on_fault=lambda r, m: messages.append((r, m)))
+    res = run(prof, rb, max_cycles=1000, stall_s=0.05, on_fault=lambda r, m: messages.append((r, m)))
     assert res.reason == reason and res.exit_status == FAULTS[reason] != 0
     assert messages == [(reason, res.message)] and "\n" not in res.message
     assert rb.stopped_with is alive
@@ -321,7 +322,7 @@ def test_signal_during_the_stop_does_not_cut_it_short(prof):
         os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C while stopping
         calls.append("speedStop")
         calls.append("stopScript")
-        return {}
+        return {"speedStop": (0.0, "ok"), "stopScript": (0.0, "ok")}
 
     rb.stop = stop
     res = run(prof, rb, max_cycles=20, zero_samples=0)
@@ -374,7 +375,7 @@ def test_excursion_box_with_braking_margin(prof):
 
     rb = FakeRobot(follow)
     res = run(prof, rb, max_cycles=5000, excursion=0.3, zero_samples=0)
-    margin = 1.5**2 / (2 * 5.0)
+    margin = 1.5**2 / (2 * 5.0) + 1.5 * (0.01 + 0.004)  # V^2/(2 min(A, A*, 10)) + V (watchdog period + 2 cycles)
     assert res.reason == "excursion"
     assert abs(rb.q[0] - Q0[0]) <= 0.3 - margin + 1.5 * 0.002 + 1e-9  # stopped before the box less the margin
     with pytest.raises(ConfigError, match="braking margin"):
@@ -419,3 +420,113 @@ def test_pd_far_from_the_start_is_refused(prof, tmp_path):
 def test_watchdog_must_be_enabled(prof):
     with pytest.raises(ConfigError, match="watchdog"):
         Runner(prof, FakeRobot(), HoldReference(), watchdog_hz=0)
+
+
+def test_a_stall_inside_speedj_faults_before_the_next_command(prof):
+    """A speedJ that blocks (ur_rtde reconnecting inside it) faults at once: no speedJ goes out after it."""
+
+    class Block(FakeRobot):
+        def speed_j(self, v, a, t):
+            if len(self.sent) == 30:
+                time.sleep(0.3)
+            return super().speed_j(v, a, t)
+
+    rb = Block()
+    res = run(prof, rb, max_cycles=200, stall_s=0.1)
+    assert res.reason == "connection_lost" and "speedJ took" in res.message
+    assert len(rb.sent) == 31 and rb.stopped_with is False
+
+
+def test_a_fresh_sample_after_a_long_gap_faults(prof):
+    """The stall timer counts wall time since the last fresh sample, even when the next sample is fresh."""
+
+    class Gap(FakeRobot):
+        def wait_period(self, t0):
+            if len(self.sent) == 30 and not getattr(self, "done", False):
+                self.done = True
+                time.sleep(0.3)
+            super().wait_period(t0)
+
+    rb = Gap()
+    res = run(prof, rb, max_cycles=200, stall_s=0.1)
+    assert res.reason == "connection_lost" and "without a new robot state" in res.message
+    assert len(rb.sent) == 30 and rb.stopped_with is False
+
+
+def test_a_forward_jump_of_the_robot_clock_faults(prof):
+    def jump(k, r):
+        if k == 40:
+            r.ts += 100.0
+
+    rb = FakeRobot(jump)
+    res = run(prof, rb, max_cycles=80)
+    assert res.reason == "connection_lost" and "jumped forward" in res.message
+    assert rb.sent[-1] == [0.0] * 6 or len(rb.sent) <= 40
+
+
+def test_a_lost_supervisor_stops_the_arm(prof):
+    rb = FakeRobot()
+    res = run(prof, rb, max_cycles=500, supervisor=lambda: "gone" if rb.k > 40 else None)
+    assert res.reason == "supervisor_lost" and res.exit_status == FAULTS["supervisor_lost"] != 0
+    assert rb.stopped_with is True and res.cycles < 100
+
+
+def test_the_reporter_sees_its_parent_go(tmp_path):
+    from admitgym.hardware.supervise import Reporter
+
+    r, w = os.pipe()
+    pr, pw = os.pipe()
+    rep = Reporter(w, os.getppid(), pr)
+    assert rep.parent_gone() is None
+    os.close(pw)
+    assert "pipe" in rep.parent_gone()
+    assert "reparented" in Reporter(w, os.getppid() + 1).parent_gone()
+    for fd in (r, w, pr):
+        os.close(fd)
+
+
+def test_the_braking_margin_uses_the_slowest_deceleration_and_the_dead_time(prof):
+    """V = 3.14, A = 40: the arm stops at speedStop's 10 rad/s^2, not at A; the watchdog period counts too."""
+    from admitgym.hardware.runner import braking_margin
+
+    assert braking_margin(3.14, 40.0, 40.0, 500.0) == pytest.approx(3.14**2 / 20 + 3.14 * 0.006)
+    assert braking_margin(1.5, 5.0, 2.0, 100.0) == pytest.approx(1.5**2 / 4 + 1.5 * 0.014)
+    with pytest.raises(ConfigError, match="braking margin"):  # 0.24 > V^2/(2A) = 0.225 but < 0.246
+        Runner(prof, FakeRobot(), HoldReference(), excursion=0.24)
+
+
+def test_the_gate_counts_the_watchdog_period_in_the_margin(prof):
+    from admitgym.hardware.gate import RunSettings, check_run
+
+    check_run(prof, [0], RunSettings(watchdog_hz=100.0, stall_s=0.01))
+    with pytest.raises(ConfigError, match="watchdog period 2000 ms"):
+        check_run(prof, [0], RunSettings(watchdog_hz=0.5, stall_s=2.0))
+
+
+@pytest.mark.parametrize(
+    ("name", "outcome"), [("raises", None), ("refused", "False"), ("timeout", "timeout"), ("in use", "IN_USE")]
+)
+def test_a_failed_stop_never_exits_zero(prof, name, outcome):
+    rb = FakeRobot()
+
+    def stop(stream_alive=True):
+        if outcome is None:
+            raise RuntimeError("stop boom")
+        return {"speedStop": (0.5, outcome), "stopScript": (0.0, "ok")}
+
+    rb.stop = stop
+    res = run(prof, rb, max_cycles=20)
+    assert res.reason == "internal_error" and res.exit_status != 0
+    assert "the stop failed" in res.message and "THE STOP FAILED" in res.summary([0])
+
+
+def test_a_pd_file_needs_a_time_header_and_a_bounded_size(tmp_path):
+    from admitgym.hardware.runner import PD_MAX_BYTES
+
+    p = tmp_path / "pd.csv"
+    p.write_text("0,-2.67\n1,-2.67\n2,-2.68\n")  # a numeric first row was silently dropped as a header
+    with pytest.raises(ConfigError, match="header starting with 'time'"):
+        FileReference(str(p), 1)
+    p.write_text("time,pd0\n0,-2.67\n" + "#" * (PD_MAX_BYTES + 1))
+    with pytest.raises(ConfigError, match="more than the limit"):
+        FileReference(str(p), 1)

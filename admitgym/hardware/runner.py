@@ -8,7 +8,7 @@ is its bias (refused beyond the profile's ``max_force_bias``).
 
 Each cycle (``initPeriod`` / ``waitPeriod``), in named steps: :meth:`Runner._read` the state;
 :meth:`Runner._check` it (safety bits, modes, speed scaling, a stale timestamp, a jump in q, an implausible
-current, joint limits, the excursion box with its braking margin V^2 / (2 A)); :meth:`Runner._estimate` f
+current, joint limits, the excursion box with its braking margin, :func:`braking_margin`); :meth:`Runner._estimate` f
 (eq. 38, minus the bias; bounded by the joint torque limits); :meth:`Runner._step` the same
 :class:`~admitgym.control.AdmittanceController` as everywhere (q_k checked against the tracking-error bound,
 the joint limits and the box); :meth:`Runner._command` speedJ, v_k clipped to V, zero for the other joints;
@@ -52,16 +52,20 @@ from admitgym.hardware.robot import (
 from admitgym.profile import UR3E_SPEED_LIMITS, UR3E_TORQUE_LIMITS
 
 PERIOD_S = 0.002
+STOP_DECEL = 10.0  # rad/s^2: speedStop's deceleration (URRobot.stop), in the braking margin
 STALL_S = 0.010  # default: stale samples for 10 ms are a stalled stream
 OVERRUN_WINDOW = 500  # cycles (1 s) over which overruns are counted against the profile's bound
 ZERO_SAMPLES = 50  # cycles (100 ms) averaged for the force-estimate bias at start
 STILL_QD = 0.02  # rad/s: the largest |qd| during zeroing that counts as still
 STILL_DQ = 0.002  # rad: the largest spread of q during zeroing that counts as still
+PD_MAX_BYTES = 8 * 1024 * 1024  # a --pd file larger than this is refused before parsing
 PD_TOLERANCE = 0.01  # rad: the largest distance between a --pd file's first sample and the measured start
 JUMP_FACTOR = 1.5  # a q step larger than 1.5 x the joint speed limit x the robot time step (+1 mrad) is a jump
 CURRENT_FACTOR = 2.0  # |k_t c| above twice the joint torque limit is not a real current
+SPEEDJ_MAX_S = 2 * PERIOD_S  # a speedJ call longer than this (and than the stall timeout) is a stall
 RESYNC_S = 0.0008  # s into the cycle that a repeated timestamp is polled for a new one
 SCALING_MIN = 0.999
+STOP_OK = ("ok", "sent")  # a speedStop step's outcome that counts as done (ur_rtde's, or over a fresh socket)
 RUNTIME_PAUSED = (
     3,
     4,
@@ -87,6 +91,7 @@ FAULTS = {
     "implausible_reading": 17,
     "force_bound": 18,
     "client_crashed": 19,
+    "supervisor_lost": 20,
     "refused": 2,
     "sighup": 129,
     "sigint": 130,
@@ -94,6 +99,16 @@ FAULTS = {
     "sigterm": 143,
 }
 SIGNALS = {signal.SIGINT: "sigint", signal.SIGTERM: "sigterm", signal.SIGHUP: "sighup", signal.SIGQUIT: "sigquit"}
+
+
+def braking_margin(v: float, a: float, a_star: float, watchdog_hz: float) -> float:
+    """rad a joint at speed ``v`` may still travel once a stop is due: V^2 / (2 min(A, A*, STOP_DECEL)) (the
+    slowest of the limiter's A, speedJ's A* towards a zero command and speedStop's deceleration) plus V times the
+    dead time, the watchdog period (a dead link: the controller runs the last speedj until it fires) and two
+    cycles (detection and the stop's command)."""
+    v = float(v)
+    decel = min(float(a), float(a_star), STOP_DECEL)
+    return v * v / (2 * decel) + v * (1.0 / float(watchdog_hz) + 2 * PERIOD_S)
 
 
 class Interrupts:
@@ -139,9 +154,15 @@ class FileReference:
     def __init__(self, path: str, n_joints: int) -> None:
         try:
             with open(path, encoding="utf-8") as fh:
-                rows = [r for r in csv.reader(fh) if r and not r[0].startswith("#")]
+                text = fh.read(PD_MAX_BYTES + 1)
+            if len(text) > PD_MAX_BYTES:
+                raise ConfigError(f"--pd {path}: more than the limit of {PD_MAX_BYTES} bytes")
+            rows = [r for r in csv.reader(text.splitlines()) if r and not r[0].startswith("#")]
+            if not rows or rows[0][0].strip() != "time":
+                got = rows[0][0] if rows else "nothing"
+                raise ConfigError(f"--pd {path}: the first row must be a header starting with 'time', got {got!r}")
             body = [[float(x) for x in r] for r in rows[1:]]
-        except (OSError, ValueError, IndexError) as exc:
+        except (OSError, ValueError, IndexError, UnicodeDecodeError) as exc:
             raise ConfigError(f"--pd {path}: cannot read a CSV of numbers with a header row ({exc})") from None
         if not body or any(len(r) != n_joints + 1 for r in body):
             raise ConfigError(f"--pd {path}: every row needs time and {n_joints} position(s)")
@@ -198,6 +219,7 @@ class RunResult:
     fault_t: float = 0.0
     max_abs_v_cmd: float = 0.0
     max_tracking_error: float = 0.0
+    stop_failed: str = ""  # the stop steps that raised, were refused or timed out
 
     @property
     def exit_status(self) -> int:
@@ -229,7 +251,11 @@ class RunResult:
             f"cycles {self.cycles}, overruns {self.overruns}, stale samples {self.stale}, reduced mode cycles "
             f"{self.reduced_mode}, max |v_cmd| {self.max_abs_v_cmd:.4f} rad/s, max |q_k - q| "
             f"{self.max_tracking_error:.4f} rad",
-            "stop" + how + ": " + (", ".join(f"{k} {step(v)}" for k, v in self.stop_times.items()) or "none"),
+            "stop"
+            + how
+            + ": "
+            + (", ".join(f"{k} {step(v)}" for k, v in self.stop_times.items()) or "none")
+            + (f"; THE STOP FAILED ({self.stop_failed}): check that the arm is stopped" if self.stop_failed else ""),
             f"force bias removed (Nm): {', '.join(bias) or 'none'}",
             f"torque estimate std (Nm, before the dead zone): {', '.join(stds)}",
             f"runner work per cycle (us): p50 {pct(self.work_us, 50):.1f}, p99.9 {pct(self.work_us, 99.9):.1f}, "
@@ -285,6 +311,7 @@ class Runner:
         on_event: Callable[[str], None] | None = None,
         open_loop: Sequence[float] | None = None,
         record: Callable[[float, float, float, float], None] | None = None,
+        supervisor: Callable[[], str | None] | None = None,
     ) -> None:
         if not watchdog_hz > 0:
             raise ConfigError(f"watchdog_hz: the watchdog must be enabled (> 0 Hz), got {watchdog_hz!r}")
@@ -304,14 +331,14 @@ class Runner:
         self.accel = float(profile.speedj_acceleration)
         self.limits = [tuple(map(float, lim)) for lim in profile.joint_limits]
         box = float(profile.excursion if excursion is None else excursion)
-        # the box shrunk by the braking distance V^2 / (2 A) at the profile's V and A, per controlled joint
-        self.margins = [float(v) ** 2 / (2 * float(a)) for v, a in zip(arr["V"], arr["A"])]
+        # the box shrunk by the braking margin at the profile's V, per controlled joint (see braking_margin)
+        self.margins = [braking_margin(v, a, self.accel, self.watchdog_hz) for v, a in zip(arr["V"], arr["A"])]
         self.excursion = box
         self.guard = [box - m for m in self.margins]
         if min(self.guard) <= 0:
             i = self.guard.index(min(self.guard))
             raise ConfigError(
-                f"excursion: {box:g} rad is no larger than the braking margin V^2/(2A) = {self.margins[i]:.4f} rad "
+                f"excursion: {box:g} rad is no larger than the braking margin {self.margins[i]:.4f} rad "
                 f"of joint {self.joints[i]}"
             )
         self.tracking_bound = float(profile.tracking_error)
@@ -327,6 +354,7 @@ class Runner:
         self.interrupts = interrupts
         self.open_loop = list(open_loop) if open_loop is not None else None
         self.record = record
+        self.supervisor = supervisor  # every cycle: why the supervising parent is gone, or None
         self._res = RunResult()
         self._alive = True
         self._v6 = [0.0] * 6
@@ -355,9 +383,17 @@ class Runner:
             t0 = time.monotonic()
             try:
                 res.stop_times = self.robot.stop(stream_alive=self._alive)
+                bad = {k: v for k, v in res.stop_times.items() if k == "speedStop" and _outcome(v) not in STOP_OK}
+                if "speedStop" not in res.stop_times:
+                    bad = {"speedStop": (0.0, "not attempted")}
             except BaseException as exc:
-                res.stop_times = {"stop": (time.monotonic() - t0, f"{type(exc).__name__}: {exc}")}
+                res.stop_times = bad = {"stop": (time.monotonic() - t0, f"{type(exc).__name__}: {exc}")}
             res.stop_s = time.monotonic() - t0
+            if bad:
+                # a stop that raised, was refused or timed out is never a clean exit: say so, and never exit 0
+                res.stop_failed = ", ".join(f"{k}: {_outcome(v)}" for k, v in bad.items())
+                # (after a fault the summary says it: a safety-stopped or paused controller refuses speedStop)
+                self._fault("internal_error", f"the stop failed ({res.stop_failed}): check that the arm is stopped")
             res.stream_alive = self._alive
             try:
                 self.log.close()
@@ -390,6 +426,10 @@ class Runner:
         name = self.interrupts.name if self.interrupts is not None else None
         if name:
             self._stop(name, f"stopped by {name.upper()}")
+        if self.supervisor is not None:
+            gone = self.supervisor()
+            if gone:
+                self._stop("supervisor_lost", gone)
 
     # ------------------------------------------------------------------ the named steps
     def _read(self) -> _Sample:
@@ -432,6 +472,9 @@ class Runner:
             dt = s.ts - prev.ts
             if dt <= 0:
                 self._stop("implausible_reading", f"the robot timestamp went back from {prev.ts} to {s.ts}")
+            if dt > self.stall_s:  # a gap in the stream as seen by the robot's clock
+                self._stop("connection_lost", f"the robot timestamp jumped forward {dt * 1e3:.1f} ms, beyond the "
+                                                  f"stall timeout {self.stall_s * 1e3:.0f} ms")  # fmt: skip
             for j in range(6):
                 bound = JUMP_FACTOR * UR3E_SPEED_LIMITS[j] * max(dt, PERIOD_S) + 1e-3
                 if abs(q[j] - prev.q[j]) > bound:
@@ -505,9 +548,14 @@ class Runner:
             # reconnect, so a link already seen down is never commanded again
             if not rb.connected():
                 self._stop("connection_lost", "the connection to the robot was lost", alive=False)
+            c0 = time.monotonic()
             ok = rb.speed_j(v6, self.accel, PERIOD_S)
+            took = time.monotonic() - c0
         except RuntimeError as exc:
             self._stop("connection_lost", f"speedJ failed: {exc}", alive=False)
+        if took > max(SPEEDJ_MAX_S, self.stall_s):
+            # ur_rtde reconnects (and re-uploads its script) inside speedJ: a call this slow was not a send
+            self._stop("connection_lost", f"speedJ took {took * 1e3:.0f} ms (a stall or a reconnect)", alive=False)
         if ok:
             return
         # the control stream may have seen a safety stop before the state stream: wait up to 20 ms to say which
@@ -609,7 +657,11 @@ class Runner:
                     self._stop("refused", f"the arm is not still during the force zeroing (joint {moving[0]}: qd "
                                           f"{s.qd[moving[0]]:+.4f} rad/s, spread {hi[moving[0]] - lo[moving[0]]:.4f} "
                                           "rad)")  # fmt: skip
-                self._t_fresh = time.monotonic()
+                now = time.monotonic()
+                if k and now - self._t_fresh > self.stall_s:
+                    self._stop("connection_lost", f"{(now - self._t_fresh) * 1e3:.0f} ms without a new robot state "
+                                                  "during the force zeroing", alive=False)  # fmt: skip
+                self._t_fresh = now
                 prev = s
             elif k and time.monotonic() - self._t_fresh >= self.stall_s:
                 self._stop("connection_lost", f"no new robot state for {self.stall_s * 1e3:.0f} ms during the "
@@ -676,7 +728,14 @@ class Runner:
                     self._stop("connection_lost", f"no new robot state for {ms:.0f} ms (stream stalled or lost)",
                                alive=False)  # fmt: skip
             else:
-                self._t_fresh = time.monotonic()
+                now = time.monotonic()
+                gap = now - self._t_fresh
+                if gap > self.stall_s:
+                    # a fresh sample after a long gap (a stall inside a ur_rtde call, a reconnect that re-uploaded
+                    # the control script): the stream was not live meanwhile, whatever came back is not trusted
+                    self._stop("connection_lost", f"{gap * 1e3:.0f} ms without a new robot state (stall timeout "
+                                                  f"{self.stall_s * 1e3:.0f} ms)", alive=False)  # fmt: skip
+                self._t_fresh = now
                 self._check_motion(s, prev)
                 f = self._estimate(s)
                 pd = self.reference(t)
@@ -723,6 +782,10 @@ class Runner:
             res.busy_us.append((perf() - c0) * 1e6)
             res.cycles = k = k + 1
             rb.wait_period(t_cycle)
+
+
+def _outcome(step: object) -> str:
+    return str(step[1]) if isinstance(step, tuple) else str(step)
 
 
 def _bits(bits: int) -> str:

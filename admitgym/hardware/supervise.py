@@ -8,25 +8,61 @@ calls no ur_rtde. It forwards SIGINT, SIGTERM, SIGHUP and SIGQUIT to the child a
 each fault and each stop step on a pipe before it acts. If the child dies by a signal or without reporting
 its end, the parent stops the arm itself over fresh sockets (speedStop through a new RTDE connection, the
 dashboard's ``stop``), mends the log's last line and exits with the fault's status, or ``client_crashed``.
-The parent never dies by a signal of the child.
+The parent never dies by a signal of the child. If the parent dies (even by SIGKILL), the child gets SIGTERM
+(``PR_SET_PDEATHSIG``) and also sees it every cycle (reparented, or the parent-to-child pipe at EOF): it
+faults ``supervisor_lost`` and stops the arm itself. A child silent for 3 s after a forwarded signal, or once
+its heartbeat (every 0.5 s from the loop) has begun, is hung (SIGSTOPped, deadlocked): the parent SIGKILLs it
+and stops the arm itself.
 """
 
 from __future__ import annotations
 
 import os
+import select
 import signal
 import sys
+import time
 from collections.abc import Callable
 
 from admitgym.hardware.robot import independent_stop
 from admitgym.hardware.runner import FAULTS, SIGNALS
 
+HEARTBEAT_S = 0.5  # the child's heartbeat on its pipe, from the run's loop
+SILENCE_S = 3.0  # a child silent this long after a forwarded signal, or once it beats, is hung: killed
+
 
 class Reporter:
-    """The child's side of the pipe: one short line per event, written with a single ``os.write``."""
+    """The child's side of the pipes: one short line per event, written with a single ``os.write``; and
+    :meth:`parent_gone`, called every cycle, which tells whether the supervisor is still there."""
 
-    def __init__(self, fd: int) -> None:
+    def __init__(self, fd: int, parent_pid: int | None = None, parent_fd: int | None = None) -> None:
         self.fd = fd
+        self.parent_pid = parent_pid
+        self.parent_fd = parent_fd
+        self._poll = None
+        self._beat = 0.0
+        if parent_fd is not None:
+            self._poll = select.poll()
+            self._poll.register(parent_fd, select.POLLIN | select.POLLHUP)
+
+    def parent_gone(self) -> str | None:
+        """Why the supervisor is gone (reparented, or the parent-to-child pipe at EOF), else None; and a
+        heartbeat line to the supervisor every ``HEARTBEAT_S``."""
+        now = time.monotonic()
+        if now - self._beat >= HEARTBEAT_S:
+            self._beat = now
+            self("beat")
+        if self.parent_pid is not None and os.getppid() != self.parent_pid:
+            return f"the supervisor (pid {self.parent_pid}) is gone: this process was reparented"
+        if self._poll is not None:
+            try:
+                events = self._poll.poll(0)
+            except OSError:
+                events = []
+            for _, ev in events:
+                if ev & (select.POLLHUP | select.POLLERR) or (ev & select.POLLIN and not _drain(self.parent_fd)):
+                    return "the supervisor is gone: its pipe to this process is closed"
+        return None
 
     def __call__(self, line: str) -> None:
         try:
@@ -53,11 +89,15 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
     sys.stdout.flush()
     sys.stderr.flush()
     r, w = os.pipe()
+    pr, pw = os.pipe()  # parent -> child: nothing is written; EOF in the child means the parent is gone
+    parent = os.getpid()
     pid = os.fork()
     if pid == 0:  # the child: its own status, always through os._exit (no ur_rtde destructors)
         os.close(r)
+        os.close(pw)
+        _die_with_parent()
         status = FAULTS["internal_error"]
-        rep = Reporter(w)
+        rep = Reporter(w, parent, pr)
         try:
             status = int(child(rep))
         except BaseException as exc:
@@ -70,6 +110,7 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
             finally:
                 os._exit(status)
     os.close(w)
+    os.close(pr)
     forwarded: list[int] = []
 
     def forward(signum: int, frame: object) -> None:
@@ -81,7 +122,13 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
 
     old = {s: signal.signal(s, forward) for s in SIGNALS}
     try:
-        lines = _read_all(r)
+        lines, hung = _read_all(r, pid, forwarded)
+        if hung:  # stopped or hung: it will never stop the arm; the supervisor does (below)
+            print(f"admitgym run: the ur_rtde client process {hung}; killing it", file=sys.stderr, flush=True)
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:  # pragma: no cover
+                pass
         wstatus = _wait(pid)
     finally:
         for s, h in old.items():
@@ -96,28 +143,84 @@ def supervise(child: Callable[[Reporter], int], host: str, log_path: str | None 
         else f"exited with status {os.WEXITSTATUS(wstatus)} before finishing its stop"
     )
     attempted = [ln[5:] for ln in lines if ln.startswith("stop ")]
-    print(f"admitgym run: the ur_rtde client process {how} (stop steps tried: {', '.join(attempted) or 'none'}); "
-          "stopping the arm from the supervisor", file=sys.stderr, flush=True)  # fmt: skip
+    handoff = any(ln.startswith("handoff ") for ln in lines) and os.WIFEXITED(wstatus)
+    if not handoff:
+        print(f"admitgym run: the ur_rtde client process {how} (stop steps tried: {', '.join(attempted) or 'none'}); "
+              "stopping the arm from the supervisor", file=sys.stderr, flush=True)  # fmt: skip
     steps = independent_stop(host)
+    for _ in range(5):  # the controller may not have seen the dead client's sockets close yet: IN_USE
+        if "IN_USE" not in steps.get("speedStop", (0.0, ""))[1]:
+            break
+        time.sleep(0.05)
+        steps = independent_stop(host)
     print("supervisor stop: " + ", ".join(f"{k} {v[1]} {v[0] * 1e3:.0f} ms" for k, v in steps.items()), flush=True)
+    if steps.get("speedStop", (0.0, ""))[1] != "sent":
+        print(f"admitgym run: THE SUPERVISOR'S speedStop FAILED ({steps.get('speedStop', (0.0, 'not tried'))[1]}); "
+              f"dashboard stop: {steps.get('dashboard stop', (0.0, 'not tried'))[1]}: check that the arm is stopped",
+              flush=True)  # fmt: skip
     mend_log(log_path)
     if reason is None and forwarded:
         reason = SIGNALS.get(forwarded[0])
     return FAULTS.get(reason or "client_crashed", FAULTS["client_crashed"])
 
 
-def _read_all(fd: int) -> list[str]:
+def _die_with_parent() -> None:
+    """prctl(PR_SET_PDEATHSIG, SIGTERM): the kernel sends this process SIGTERM when its parent dies (the
+    runner's handlers turn it into the stop sequence). Linux only; elsewhere the per-cycle checks remain."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGTERM), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+
+
+def _drain(fd: int) -> bool:
+    """Read what is readable; False at EOF."""
+    try:
+        return bool(os.read(fd, 4096))
+    except BlockingIOError:  # pragma: no cover
+        return True
+    except OSError:
+        return False
+
+
+def _read_all(fd: int, pid: int, forwarded: list[int]) -> tuple[list[str], str | None]:
+    """The child's lines until EOF; or, with why, when it is hung: silent for ``SILENCE_S`` after a signal was
+    forwarded, or after its heartbeats began (the run's loop writes one every ``HEARTBEAT_S``)."""
     buf = b""
-    with os.fdopen(fd, "rb", buffering=0) as fh:
-        while True:
+    beating = stopping = False
+    last = time.monotonic()
+    n_forwarded = 0
+    while True:
+        try:
+            ready, _, _ = select.select([fd], [], [], 0.1)
+        except InterruptedError:  # pragma: no cover - PEP 475 retries
+            continue
+        now = time.monotonic()
+        if ready:
             try:
-                chunk = fh.read(4096)
-            except InterruptedError:  # pragma: no cover - PEP 475 retries
+                chunk = os.read(fd, 4096)
+            except InterruptedError:  # pragma: no cover
                 continue
             if not chunk:
                 break
             buf += chunk
-    return buf.decode(errors="replace").splitlines()
+            stopping = stopping or b"stop " in chunk  # its stop has begun: each step has its own deadline
+            beating = (beating or b"beat\n" in chunk) and not stopping
+            last = now
+            continue
+        if len(forwarded) != n_forwarded:  # a new signal: the child has SILENCE_S from now to say something
+            n_forwarded = len(forwarded)
+            last = now
+        if (beating or forwarded) and now - last > SILENCE_S:
+            why = "signal forwarded" if forwarded else "heartbeat lost"
+            os.close(fd)
+            lines = [ln for ln in buf.decode(errors="replace").splitlines() if ln != "beat"]
+            return lines, f"was silent for {now - last:.1f} s ({why}: stopped or hung)"
+    os.close(fd)
+    return [ln for ln in buf.decode(errors="replace").splitlines() if ln != "beat"], None
 
 
 def _wait(pid: int) -> int:
