@@ -24,7 +24,7 @@ def run_experiment(tmp_path, variant, host):
     with EmulatorProcess(host, physics="twin", scenario="contact", duration_s=60, ready_timeout_s=60) as emu:
         out = subprocess.run([sys.executable, "-m", "admitgym", "run", "--profile", str(prof), "--robot", host,
                               "--duration", "4", "--pd", str(pd), "--log", str(log), "--max-overruns", "200",
-                              "--watchdog-hz", "20", "--stall-timeout", "0.5"],
+                              "--watchdog-hz", "5", "--stall-timeout", "0.5", "--excursion", "1.0"],
                              capture_output=True, text=True, timeout=60)  # fmt: skip
     assert out.returncode == 0, out.stderr
     m = re.search(r"cycles (\d+), overruns (\d+)", out.stdout)
