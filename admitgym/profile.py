@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,7 +47,7 @@ from admitgym import ur3e
 from admitgym.control.admittance import VARIANTS
 from admitgym.control.params import SYMBOLS, UNITS, LimiterParams
 from admitgym.errors import ProfileError
-from admitgym.yamlfile import read_strict_yaml
+from admitgym.yamlfile import read_strict_yaml, write_atomic
 
 SCHEMA_VERSION = 1
 ROBOT_JOINTS = 6
@@ -408,23 +407,7 @@ class _NoAliasDumper(yaml.SafeDumper):
 
 def save(profile: Profile, path: str | os.PathLike[str]) -> Path:
     """Write ``profile`` to ``path`` atomically: an interrupted write leaves any earlier file intact."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    text = dumps(profile)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
+    return write_atomic(path, dumps(profile))
 
 
 def paper_profile(joints: tuple[int, ...] = (0,), dead_zone: tuple[float, ...] | None = None) -> Profile:
