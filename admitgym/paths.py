@@ -38,3 +38,13 @@ def resolve_config(path: str | Path, kind: str) -> Path:
     if not p.is_absolute() and p.parts[:1] == ("configs",) and (CONFIG_DIR.joinpath(*p.parts[1:])).exists():
         return CONFIG_DIR.joinpath(*p.parts[1:])
     return p
+
+
+def display_path(path: str | Path) -> str:
+    """How a result file names a config: ``configs/...`` for a shipped one (so no path of this machine is
+    recorded), else the path as given."""
+    p = Path(path)
+    try:
+        return str(Path("configs") / p.resolve().relative_to(CONFIG_DIR.resolve()))
+    except (ValueError, OSError):
+        return str(path)

@@ -27,6 +27,7 @@ import numpy as np
 
 import admitgym
 from admitgym.errors import ConfigError
+from admitgym.paths import display_path
 from admitgym.sim.scenario import DEFAULTS_FLAT, Scenario
 from admitgym.yamlfile import read_yaml
 
@@ -238,4 +239,4 @@ def load_unknowns(path: str | Path | None = None) -> Unknowns:
     dup = {x for x in labels if labels.count(x) > 1}
     if dup:
         raise ConfigError(f"{path}: parameters listed twice: {sorted(dup)}")
-    return Unknowns(params, sampling, str(path))
+    return Unknowns(params, sampling, display_path(path))

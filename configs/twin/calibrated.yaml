@@ -275,6 +275,6 @@ provenance:
   code_version: 0.1.0+g52f8e351e00c
   command: admitgym calibrate --budget 240 --seeds 0,1,2 --seed 0 --workers 2
   date: '2026-12-15T00:40:10Z'
-  ensemble_config: /work/main/configs/twin/ensemble.yaml
+  ensemble_config: configs/twin/ensemble.yaml
   identify_calibration: null
   elapsed_s: 153.1
