@@ -103,6 +103,15 @@ def rollout_metrics(
     overrides = {**(episode_overrides or {}), **context.overrides()}
     scenario = load_scenario(context.scenario, overrides)
     rollout = run_scenario(scenario, params, variant=variant, seed=context.seed() if seed is None else seed)
+    out = rollout_figures(context, rollout)
+    if keep_rollout:
+        out["rollout"] = rollout
+    return out
+
+
+def rollout_figures(context: Context, rollout: Any) -> dict[str, Any]:
+    """The episode's metrics of a finished rollout (``episode_metrics`` and its tick count); a rollout too short
+    for its statistics window is an error naming the setting to lengthen."""
     out = episode_metrics(rollout)
     out["ticks"] = len(rollout.t)
     if not all(np.isfinite(out[k]) for k in ("vibration", "responsiveness")):
@@ -112,12 +121,10 @@ def rollout_metrics(
             f"the {context.scenario} rollout has no data in its statistics window {rollout.window} s "
             f"(duration {rollout.t[-1]:.3g} s): lengthen the episode (episode_overrides.{context.scenario}.duration)"
         )
-    if keep_rollout:
-        out["rollout"] = rollout
     return out
 
 
-def _hashable(overrides: dict[str, Any]) -> tuple:
+def overrides_key(overrides: dict[str, Any]) -> tuple:
     """A cache key of scenario overrides (per-joint lists as tuples)."""
     return tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in overrides.items()))
 
@@ -132,7 +139,7 @@ class ReferenceCache:
         self.misses = 0
 
     def get(self, context: Context, episode_overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-        key = (context.key(), _hashable(episode_overrides or {}))
+        key = (context.key(), overrides_key(episode_overrides or {}))
         hit = self._cache.get(key)
         if hit is not None:
             self._cache.move_to_end(key)

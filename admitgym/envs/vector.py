@@ -31,25 +31,11 @@ from gymnasium.vector.utils import batch_space
 from admitgym.control.params import LimiterParams
 from admitgym.envs.context import Context
 from admitgym.envs.limiter_tuning import LimiterTuningEnv
-from admitgym.envs.scoring import episode_metrics, reward_terms
+from admitgym.envs.scoring import overrides_key, reward_terms, rollout_figures
 
 
 def _key(context: Context, overrides: dict[str, Any]) -> tuple:
-    return (context.key(), tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in overrides.items())))
-
-
-def _episode_metrics(context: Context, rollout: Any) -> dict[str, Any]:
-    """``rollout_metrics``' figures of a finished rollout (``admitgym.envs.scoring``)."""
-    m = episode_metrics(rollout)
-    m["ticks"] = len(rollout.t)
-    if not all(np.isfinite(m[k]) for k in ("vibration", "responsiveness")):
-        from admitgym.errors import ConfigError
-
-        raise ConfigError(
-            f"the {context.scenario} rollout has no data in its statistics window {rollout.window} s "
-            f"(duration {rollout.t[-1]:.3g} s): lengthen the episode (episode_overrides.{context.scenario}.duration)"
-        )
-    return m
+    return (context.key(), overrides_key(overrides))
 
 
 def batch_metrics(
@@ -64,7 +50,7 @@ def batch_metrics(
     scenarios = [load_scenario(ctx.scenario, {**(ov or {}), **ctx.overrides()}) for ctx, _, _, ov in jobs]
     seeds = [ctx.seed() if s is None else s for (ctx, *_), s in zip(jobs, seeds)]
     rollouts = run_batch(scenarios, [p for _, p, _, _ in jobs], [v for _, _, v, _ in jobs], seeds)
-    return [_episode_metrics(ctx, r) for (ctx, *_), r in zip(jobs, rollouts)]
+    return [rollout_figures(ctx, r) for (ctx, *_), r in zip(jobs, rollouts)]
 
 
 class _TwinPool:
@@ -210,7 +196,7 @@ class LimiterTuningVectorEnv(VectorEnv):
         finally:
             for k, tw in zip(keys, twins):
                 self._pool.give_back(k, tw)
-        return [_episode_metrics(c, r) for (c, *_), r in zip(jobs, rollouts)]
+        return [rollout_figures(c, r) for (c, *_), r in zip(jobs, rollouts)]
 
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:
