@@ -136,18 +136,18 @@ class Twin:
         diag = np.diag(M)
         self.joint_inertia = diag[:6] + np.where(flexible, diag[self._motor_dof], 0.0)
         dt = float(m.opt.timestep)
-        for i in self._flex_idx:  # the rotor-link mode must be one the physics step resolves
-            wn = math.sqrt(gear_k[i] * (1.0 / diag[self._motor_dof[i]] + 1.0 / diag[i]))
-            if wn * dt > MAX_MODE_W_DT:
-                raise ConfigError(
-                    f"robot.gear_stiffness[{i}] = {gear_k[i]:g} Nm/rad: the rotor-link mode of joint {i} at "
-                    f"{wn / (2 * math.pi):.0f} Hz is faster than the {dt * 1e3:g} ms physics step resolves "
-                    f"(w dt = {wn * dt:.2f} > {MAX_MODE_W_DT}); use 0 (a rigid joint) or a smaller physics.timestep"
-                )
-        self.gear_mode_hz = {
+        self.gear_mode_hz = {  # the rotor-link mode of each two-mass joint (decoupled estimate)
             int(i): math.sqrt(gear_k[i] * (1.0 / diag[self._motor_dof[i]] + 1.0 / diag[i])) / (2 * math.pi)
             for i in self._flex_idx
         }
+        for i, f_hz in self.gear_mode_hz.items():  # it must be one the physics step resolves
+            wn = 2 * math.pi * f_hz
+            if wn * dt > MAX_MODE_W_DT:
+                raise ConfigError(
+                    f"robot.gear_stiffness[{i}] = {gear_k[i]:g} Nm/rad: the rotor-link mode of joint {i} at "
+                    f"{f_hz:.0f} Hz is faster than the {dt * 1e3:g} ms physics step resolves "
+                    f"(w dt = {wn * dt:.2f} > {MAX_MODE_W_DT}); use 0 (a rigid joint) or a smaller physics.timestep"
+                )
         self.kp, self.kv = pd_gains(self.joint_inertia, pd_frequency(s), s["damping_ratio"])
         m.actuator_gainprm[:6, 0] = self.kp
         m.actuator_biasprm[:6, 0] = 0.0
