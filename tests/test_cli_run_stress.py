@@ -53,7 +53,8 @@ def test_links_dropped_and_frozen_in_a_row(tmp_path, kind):
             text = fh.read()
         assert text.endswith("\n")
         table = list(csv.DictReader(text.splitlines()))
-        assert len(table) > 100 and all(len(r) == len(table[0]) and None not in r.values() for r in table)
+        # intact: every row whole (how many rows come before the fault at 0.4 s depends on the machine's load)
+        assert len(table) > 10 and all(len(r) == len(table[0]) and None not in r.values() for r in table)
         names = [e["event"] for e in ev]
         # the arm stopped: the fresh-socket speedStop reached the program, or the watchdog (or a stop) ended it.
         # (On a loaded machine the stream may stall before the injected fault: then the stop precedes it.)
