@@ -145,15 +145,36 @@ def test_limits_hold_for_cN_under_random_inputs(p, forces):
     check_limits(p, "cN", forces)
 
 
+def check_against_reference(p, forces, variant):
+    """Step for step from the same state: the reference is re-synchronised to the optimised controller's
+    positions each tick, so every step compares one application of eq. (28) (a free trajectory is marginally
+    stable when K = 0, and rounding differences of 1e-16 that flip a bound grow over thousands of steps)."""
+    c, r = AdmittanceController(p, variant), ReferenceController(p, variant)
+    hist = [0.0, 0.0, 0.0]  # q_{k-1}, q_{k-2}, q_{k-3} of the optimised controller
+    for f in forces:
+        q, qr = c.step([f], [0.0])[0], r.step([f], [0.0])[0]
+        # the same eq. (28) in float64 with another order of operations: one step differs by rounding only;
+        # a wrong term is many orders larger
+        scale = 1.0 + abs(hist[0])
+        assert q == pytest.approx(qr, rel=0, abs=1e-12 * scale)
+        # the jerk is a third difference of positions: its rounding is about eps |q| / T^3
+        tol_j = 1e-6 * float(np.max(r.p["J"])) + 1e-13 * scale / p.T**3
+        assert c.jerk[0] == pytest.approx(r.jerk[0], rel=1e-6, abs=tol_j)
+        hist = [float(q), hist[0], hist[1]]
+        r.q[0] = list(hist)
+
+
 @settings(max_examples=15)
 @given(p=valid_params(), forces=force_sequences(max_len=3000), variant=st.sampled_from(["cP", "cN", "linear"]))
 def test_optimised_controller_matches_the_line_by_line_transcription(p, forces, variant):
-    c, r = AdmittanceController(p, variant), ReferenceController(p, variant)
-    for f in forces:
-        q, qr = c.step([f], [0.0]), r.step([f], [0.0])
-        # the same eq. (28) in float64 with another order of operations: rounding differences of 1e-16 grow
-        # where a bound switches, to about 1e-7 relative over thousands of steps; a wrong term is far larger
-        assert q[0] == pytest.approx(qr[0], rel=1e-6, abs=1e-8)
+    check_against_reference(p, forces, variant)
+
+
+@pytest.mark.slow
+@settings(max_examples=500, deadline=None)
+@given(p=valid_params(), forces=force_sequences(max_len=3000), variant=st.sampled_from(["cP", "cN", "linear"]))
+def test_optimised_controller_matches_the_transcription_on_500_examples(p, forces, variant):
+    check_against_reference(p, forces, variant)
 
 
 @pytest.mark.parametrize("variant", ["cP", "cN", "linear"])

@@ -29,9 +29,9 @@ def run_experiment(tmp_path, variant, host):
     assert out.returncode == 0, out.stderr
     m = re.search(r"cycles (\d+), overruns (\d+)", out.stdout)
     cycles, overruns = int(m.group(1)), int(m.group(2))
-    if overruns > 0.02 * cycles or cycles < 0.9 * 2000:
-        # the premise, a 500 Hz loop, does not hold: late cycles add dead time, which is what makes cN bounce
-        pytest.skip(f"machine too loaded for a 500 Hz loop ({cycles} cycles, {overruns} overruns in 4 s)")
+    # late cycles add dead time (which is what makes cN bounce): reported with the separations, not a reason
+    # to skip, since only the mechanism is asserted
+    print(f"{variant}: {cycles} cycles, {overruns} overruns in 4 s")
     with open(log) as fh:
         q = [(float(r["time_s"]), float(r["q0"])) for r in csv.DictReader(fh)]
     first = next(i for i, (_, x) in enumerate(q) if x <= CONTACT_ANGLE)
