@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 from admitgym import profile as profiles
-from admitgym.control import LimiterParams
 from admitgym.errors import ConfigError
 from admitgym.hardware.gravity import gravity_torques
 from admitgym.hardware.log import CycleLog, header
@@ -268,7 +267,10 @@ def test_joints_must_match_the_profile(prof):
 
 def test_controller_params_are_the_profiles(prof):
     r = Runner(prof, FakeRobot(), HoldReference())
-    assert isinstance(r.controller.params, LimiterParams) and r.controller.variant == prof.variant
+    # the runner's controller carries the profile's numbers (not, say, Table 1 or a default set)
+    assert r.controller.params.to_dict() == prof.params.to_dict() and r.controller.variant == prof.variant
+    other = prof.params.replace(Jy=0.5 * prof.params.joint(0).Jy)
+    assert r.controller.params.to_dict() != other.to_dict()
 
 
 @pytest.mark.parametrize(("sig", "reason"), [(signal.SIGTERM, "sigterm"), (signal.SIGHUP, "sighup"),
