@@ -44,10 +44,10 @@ from typing import Any
 import yaml
 
 from admitgym import ur3e
+from admitgym.configio import read_strict_yaml, write_atomic
 from admitgym.control.admittance import VARIANTS
 from admitgym.control.params import SYMBOLS, UNITS, LimiterParams
 from admitgym.errors import ProfileError
-from admitgym.yamlfile import read_strict_yaml, write_atomic
 
 SCHEMA_VERSION = 1
 ROBOT_JOINTS = 6

@@ -56,7 +56,7 @@ def test_reproduce_ensemble_end_to_end(capsys, tmp_path):
     assert doc["kind"] == "twin-ensemble-result" and doc["n"] == 3 and doc["seed"] == 5
     assert doc["seeds_per_twin"] == 2 and len(doc["noise_seeds"]) == 2
     assert doc["settings"]["bounce_min_gap_ticks"] == 5 and "--seeds-per-twin 2" in doc["command"]
-    assert "code_version" in doc and doc["unknowns"]["parameters"] and doc["fixed"] == {"duration": "1.0"}
+    assert "code_version" in doc and doc["unknowns"]["parameters"] and doc["fixed"] == {"duration": 1.0}
     valid = [t for t in doc["twins"] if t["valid"]]
     assert doc["valid_twins"] == len(valid) == 3 - doc["unstable_twins"]
     assert doc["unstable_twins"] == len(doc["diverged_twins"]) + len(doc["physically_unstable_twins"])

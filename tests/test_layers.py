@@ -19,7 +19,15 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Modules every layer may use: the package root (its version only), errors, the YAML reader, the config paths,
 #: the UR3e's published figures.
-BOTTOM = {"admitgym", "admitgym._version", "admitgym.errors", "admitgym.yamlfile", "admitgym.paths", "admitgym.ur3e"}
+BOTTOM = {
+    "admitgym",
+    "admitgym._version",
+    "admitgym.errors",
+    "admitgym.configio",
+    "admitgym.yamlfile",
+    "admitgym.paths",
+    "admitgym.ur3e",
+}
 
 #: Layer name -> the layers it may import (besides itself and BOTTOM).
 ALLOWED: dict[str, set[str]] = {

@@ -120,15 +120,13 @@ def run(args: argparse.Namespace) -> int:
     import sys
     import time
 
-    import yaml
-
     from admitgym._version import code_version
+    from admitgym.configio import parse_assignments, write_atomic
     from admitgym.errors import ConfigError
     from admitgym.sim.calibration import calibration_overrides
     from admitgym.sim.fit import calibrate
     from admitgym.sim.scenario import load_scenario, parse_overrides
     from admitgym.sim.unknowns import TWIN_CONFIG_DIR, load_unknowns
-    from admitgym.yamlfile import write_atomic
 
     try:
         seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
@@ -141,9 +139,7 @@ def run(args: argparse.Namespace) -> int:
     unknowns = load_unknowns(args.ensemble_config)
     fixed = dict(calibration_overrides(args.calibration))
     parse_overrides(args.overrides)  # names a bad key first
-    for item in args.overrides:
-        k, _, v = item.partition("=")
-        fixed[k.strip()] = yaml.safe_load(v)
+    fixed.update(parse_assignments(args.overrides, "--set"))
     for name in ("contact", "hand", "circle"):
         load_scenario(name, fixed)  # every value checked before the search
     out = args.out or str(TWIN_CONFIG_DIR / "calibrated.yaml")

@@ -34,20 +34,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 def parse_settings(items: list[str]) -> dict:
     """``KEY=VALUE`` strings to a dict, values read as YAML (numbers, lists, strings)."""
-    import yaml
+    from admitgym.configio import parse_assignments
 
-    from admitgym.errors import ConfigError
-
-    out = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise ConfigError(f"--set {item!r}: expected KEY=VALUE")
-        try:
-            out[key.strip()] = yaml.safe_load(value)
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"--set {item!r}: value is not valid YAML ({exc})") from None
-    return out
+    return parse_assignments(items, "--set")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -74,11 +74,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"dead time {result['dead_time'] * 1e3:.2f} ms ({result['dead_time_cycles']:.2f} cycles), "
           f"servo bandwidth {result['bandwidth_hz']:.1f} Hz", file=sys.stderr)  # fmt: skip
     if args.out:
-        d = os.path.dirname(os.path.abspath(args.out))
-        fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, args.out)
+        from admitgym.configio import write_atomic
+
+        write_atomic(args.out, text)
     else:
         print(text, end="")
     return 0

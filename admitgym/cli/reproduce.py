@@ -238,7 +238,7 @@ def _write_json(doc: dict[str, Any], dest: str) -> None:
     if dest == "-":
         print(text)
     else:
-        from admitgym.yamlfile import write_atomic
+        from admitgym.configio import write_atomic
 
         write_atomic(dest, text + "\n")
         print(f"wrote {dest}", file=sys.stderr)
@@ -258,6 +258,7 @@ def _ensemble_command(args: argparse.Namespace) -> str:
 def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> int:
     """``--ensemble N``: the claims table (stdout, or stderr with ``--json -``) and the JSON document."""
     from admitgym._version import code_version
+    from admitgym.configio import parse_assignments
     from admitgym.errors import ConfigError
     from admitgym.sim.ensemble import claims_table, invalid_footer, load_settings, run_ensemble
     from admitgym.sim.scenario import load_scenario, parse_overrides
@@ -277,9 +278,7 @@ def run_ensemble_cli(args: argparse.Namespace, calibration: dict[str, Any]) -> i
     settings = load_settings(args.ensemble_config, bounce_min_gap=args.min_gap)
     fixed = dict(calibration)
     parse_overrides(args.overrides)  # names a bad key first
-    for item in args.overrides:
-        k, _, v = item.partition("=")
-        fixed[k.strip()] = v  # --set wins over the calibration file
+    fixed.update(parse_assignments(args.overrides, "--set"))  # --set wins over the calibration file
     for name in EXPERIMENTS:
         load_scenario(name, fixed)  # validates every value before the twins start
     version = code_version()  # of the code that runs, before any later edit

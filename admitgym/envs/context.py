@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from admitgym.configio import read_yaml
 from admitgym.errors import ConfigError
 from admitgym.paths import CONFIG_DIR
-from admitgym.yamlfile import read_yaml
 
 DEFAULT_CONFIG = CONFIG_DIR / "envs" / "limiter_tuning.yaml"
 SCENARIOS = ("contact", "hand", "circle")

@@ -13,8 +13,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from admitgym.configio import read_yaml
 from admitgym.errors import ConfigError
-from admitgym.yamlfile import read_yaml
 
 SERVO_KEYS = ("dead_time", "bandwidth_hz", "accel_limit")
 

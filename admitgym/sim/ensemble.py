@@ -118,9 +118,9 @@ _SECTIONS = {"claims": ("bounce_min_gap",),
 def load_settings(path: str | Path | None = None, **overrides: float | None) -> Settings:
     """The ``claims`` and ``validity`` sections of an ensemble config (default configs/twin/ensemble.yaml;
     missing sections or keys keep :class:`Settings`' defaults), then ``overrides`` that are not None."""
+    from admitgym.configio import read_yaml
     from admitgym.errors import ConfigError
     from admitgym.sim.unknowns import DEFAULT_ENSEMBLE
-    from admitgym.yamlfile import read_yaml
 
     path = Path(path) if path else DEFAULT_ENSEMBLE
     data = read_yaml(path, "twin ensemble config") or {}

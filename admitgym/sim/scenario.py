@@ -14,8 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from admitgym.configio import parse_assignments, read_yaml
 from admitgym.errors import ConfigError
 from admitgym.paths import config_dir
 from admitgym.sim.force import PAPER_TORQUE_CONSTANTS
@@ -27,7 +26,6 @@ from admitgym.sim.model import (
     TORQUE_LIMITS,
     VISCOUS_FRICTION,
 )
-from admitgym.yamlfile import read_yaml
 
 #: Where the shipped scenarios live.
 SCENARIO_DIR = config_dir("scenarios")
@@ -194,26 +192,17 @@ def parse_overrides(overrides: Mapping[str, Any] | Iterable[str] | None) -> dict
     """``["servo.dead_time=0.012", ...]`` or a mapping of dotted keys -> a nested dict (values parsed as YAML)."""
     if not overrides:
         return {}
-    items: list[tuple[str, Any]] = []
     if isinstance(overrides, Mapping):
         items = list(overrides.items())
     else:
         for s in overrides:
-            if not isinstance(s, str) or "=" not in s:
+            if not isinstance(s, str):
                 raise ConfigError(f"override {s!r}: expected KEY=VALUE")
-            k, _, v = s.partition("=")
-            items.append((k.strip(), v))
+        items = list(parse_assignments(overrides, "override").items())
     nested: dict[str, Any] = {}
-    for key, raw in items:
+    for key, value in items:
         if key not in DEFAULTS_FLAT:
             raise ConfigError(f"unknown scenario key {key!r}")
-        if isinstance(raw, str):
-            try:
-                value = yaml.safe_load(raw) if raw.strip() else None
-            except yaml.YAMLError:
-                raise ConfigError(f"{key}: cannot parse value {raw!r}") from None
-        else:
-            value = raw
         node = nested
         parts = key.split(".")
         for p in parts[:-1]:

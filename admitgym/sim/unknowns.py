@@ -26,10 +26,10 @@ from typing import Any
 import numpy as np
 
 import admitgym
+from admitgym.configio import read_yaml
 from admitgym.errors import ConfigError
 from admitgym.paths import display_path
 from admitgym.sim.scenario import DEFAULTS_FLAT, Scenario
-from admitgym.yamlfile import read_yaml
 
 #: Where the twin's ensemble and calibration files live.
 TWIN_CONFIG_DIR = Path(admitgym.__file__).resolve().parents[1] / "configs" / "twin"
