@@ -40,12 +40,12 @@ SCENARIOS = ("contact", "hand", "circle")
 CONTROLLERS = ("profile", "paper", "cN")
 METRICS = (
     "vibration", "vibration_measured", "noise_floor", "responsiveness", "response", "impact_ratio", "settling_s",
-    "lag_error", "tracking_lag_s", "gain", "contact_losses", "violations",
+    "force_iae_s", "lag_error", "tracking_lag_s", "gain", "contact_losses", "violations",
 )  # fmt: skip
 #: metrics compared with Table 1 as log-ratios: metric -> floor (None: the response's own floor)
 RATIO_METRICS = {
     "vibration": 1e-3, "vibration_measured": 1e-3, "response": None, "impact_ratio": 1e-3, "settling_s": 0.02,
-    "lag_error": 1e-4,
+    "force_iae_s": 0.01, "lag_error": 1e-4,
 }  # fmt: skip
 COUNT_METRICS = ("contact_losses", "violations")
 DEFAULT_SEEDS = 5
@@ -325,7 +325,7 @@ def format_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> str:
         ref = rows["paper"]
         n, nc = ref["episodes"], ref.get("contexts", ref["episodes"])
         kind = ref.get("response_kind", "response")
-        unit = "s" if kind == "settling_s" else "rad/s"
+        unit = "s" if kind in ("settling_s", "force_iae_s") else "rad/s"
         lines.append(
             f"{scen}: {nc} context{'s' if nc > 1 else ''}, {n} episode{'s' if n > 1 else ''}; x Table 1 = geometric "
             "mean of per-context ratios [95 % bootstrap CI over contexts]; losses/violations: totals (vs Table 1)"

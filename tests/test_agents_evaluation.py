@@ -10,7 +10,7 @@ from agents.evaluation import Episode, bootstrap_mean_ci, paired_statistics, pla
 
 def _m(v: float, resp: float, losses: int = 0, viol: int = 0) -> dict:
     return {"vibration": v, "vibration_measured": v, "response": resp, "response_kind": "lag_error",
-            "impact_ratio": 1.0, "settling_s": 0.0, "lag_error": resp, "contact_losses": losses,
+            "impact_ratio": 1.0, "settling_s": 0.0, "force_iae_s": 0.0, "lag_error": resp, "contact_losses": losses,
             "violations": viol}  # fmt: skip
 
 

@@ -35,9 +35,18 @@ def test_table1_scores_zero_and_info_has_every_term():
     # normalised by itself: the log-ratio terms are 0 each, whatever the twin does
     assert info["reward_vibration"] == pytest.approx(0.0, abs=1e-9)
     assert info["reward_responsiveness"] == pytest.approx(0.0, abs=1e-9)
-    for key in ("vibration_measured", "noise_floor", "impact_ratio", "settling_s", "lag_error", "response"):
+    for key in (
+        "vibration_measured",
+        "noise_floor",
+        "impact_ratio",
+        "settling_s",
+        "force_iae_s",
+        "lag_error",
+        "response",
+    ):
         assert key in info["metrics"]
-    assert info["metrics"]["response_kind"] == "settling_s"
+    assert info["metrics"]["response_kind"] == "force_iae_s"
+    assert info["metrics"]["response"] == info["metrics"]["force_iae_s"]
     assert r == pytest.approx(sum(info[k] for k in info if k.startswith("reward_")))
     assert info["params"]["J"] == pytest.approx(300.0)
 
@@ -50,7 +59,7 @@ def test_reward_terms_follow_the_metrics():
     m, ref = info["metrics"], info["reference"]
     assert info["reward_vibration"] == pytest.approx(-np.log(m["vibration"] / ref["vibration"]))
     assert info["reward_responsiveness"] == pytest.approx(
-        -np.log(max(m["settling_s"], 0.02) / max(ref["settling_s"], 0.02))
+        -np.log(max(m["force_iae_s"], 0.01) / max(ref["force_iae_s"], 0.01))
     )
     assert info["reward_violation"] == pytest.approx(-m["violations"] / 50)
     assert info["reward_contact_loss"] == pytest.approx(-float(m["contact_losses"]))

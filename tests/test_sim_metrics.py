@@ -59,16 +59,91 @@ def test_contact_response_impact_ratio_and_settling_time_of_a_decaying_overshoot
 
     tc = 1.0
     contact = t >= tc
-    # steady -6 Nm from contact, with an overshoot to -9 Nm decaying as e^{-(t-tc)/0.1} (continuous at tc, so
-    # that the low-pass does not ring)
-    tau = np.where(contact, -6.0 - 3.0 * np.exp(-(t - tc) / 0.1), -9.0)
+    # -1 Nm before contact (gravity), steady -6 Nm from contact with an overshoot to -9 Nm decaying as
+    # e^{-(t-tc)/0.1}, reached through a fast 5 ms rise so that the low-pass does not ring
+    s = np.clip(t - tc, 0.0, None)
+    tau = -1.0 + (-5.0 - 3.0 * np.exp(-s / 0.1)) * (1.0 - np.exp(-s / 0.005))
     impact, settle = contact_response(tau, t, contact, (tc, 4.0), cutoff_hz=100.0)
-    assert impact == pytest.approx(9.0 / 6.0, rel=0.01)
+    # the contact part: peak |tau - (-1)| (the rise eats some of the 3 Nm overshoot) over the 5 Nm step ...
+    peak = np.max(np.abs(tau[contact] + 1.0))
+    assert impact == pytest.approx(peak / 5.0, rel=0.01)
+    # ... above the old figure, the peak over the whole steady torque, which gravity dilutes
+    assert impact > np.max(np.abs(tau[contact])) / 6.0 + 0.05
     # band max(0.2 * 6, 0.5) = 1.2 Nm: 3 e^{-s/0.1} = 1.2 at s = 0.1 ln(2.5)
     assert settle == pytest.approx(0.1 * np.log(2.5), abs=3 * T)
     flat = np.where(contact, -6.0, -1.0)
     assert contact_response(flat, t, contact, (tc, 4.0))[1] == pytest.approx(0.0, abs=0.05)
     assert contact_response(flat, t, np.zeros_like(contact), (0.5, 4.0)) == (1.0, 3.5)
+
+
+def _approach(tau_s: float, pre: float = -2.0, steady: float = -6.0, tc: float = 1.0) -> np.ndarray:
+    """A first-order approach from ``pre`` to ``steady`` Nm from tc, time constant tau_s (continuous at tc)."""
+    s = np.clip(t - tc, 0.0, None)
+    return steady + (pre - steady) * np.exp(-s / tau_s)
+
+
+def test_force_iae_of_a_first_order_approach_is_its_time_constant():
+    from admitgym.sim.metrics import contact_figures
+
+    contact = t >= 1.0
+    f = contact_figures(_approach(0.05), t, contact, (1.0, 8.0))
+    assert f["force_iae_s"] == pytest.approx(0.05, rel=0.05)
+    assert f["tau_pre"] == pytest.approx(-2.0, abs=1e-3)
+    assert f["f_ss"] == pytest.approx(-6.0, abs=1e-3)
+    assert f["contact_step"] == pytest.approx(-4.0, abs=1e-3)
+    slower = contact_figures(_approach(0.2), t, contact, (1.0, 8.0))["force_iae_s"]
+    assert slower == pytest.approx(0.2, rel=0.05)
+    # a step (low-passed at 15 Hz) is almost 0: only the filter's own smoothing remains
+    step = np.where(contact, -6.0, -2.0)
+    assert contact_figures(step, t, contact, (1.0, 8.0))["force_iae_s"] < 0.01
+
+
+def test_force_iae_adds_a_late_excursion_by_its_area_only():
+    from admitgym.sim.metrics import contact_figures
+
+    contact = t >= 1.0
+    base = _approach(0.05)
+    sigma, height = 0.03, 1.5  # a 1.5 Nm, 30 ms Gaussian blip at 5 s: area height sigma sqrt(2 pi)
+    blip = height * np.exp(-0.5 * ((t - 5.0) / sigma) ** 2)
+    area = height * sigma * np.sqrt(2 * np.pi)
+    a = contact_figures(base, t, contact, (1.0, 8.0))
+    b = contact_figures(base + blip, t, contact, (1.0, 8.0))
+    assert b["force_iae_s"] - a["force_iae_s"] == pytest.approx(area / 4.0, rel=0.03)
+    # the last exit from the settling band jumps to the blip: settling_s is what the IAE is robust to
+    assert a["settling_s"] < 0.2 < 3.5 < b["settling_s"]
+
+
+def test_contact_figures_ignore_a_constant_gravity_offset():
+    from admitgym.sim.metrics import contact_figures
+
+    contact = t >= 1.0
+    base = _approach(0.05) + 0.8 * np.exp(-0.5 * ((t - 1.3) / 0.04) ** 2)
+    a = contact_figures(base, t, contact, (1.0, 8.0))
+    b = contact_figures(base + 7.5, t, contact, (1.0, 8.0))
+    for k in ("impact_ratio", "force_iae_s", "contact_step"):
+        assert b[k] == pytest.approx(a[k], rel=1e-6, abs=1e-9)
+    assert b["tau_pre"] == pytest.approx(a["tau_pre"] + 7.5)
+
+
+def test_impact_ratio_of_a_hand_made_50_percent_overshoot_is_1_5():
+    from admitgym.sim.metrics import contact_figures
+
+    contact = t >= 1.0
+    s = np.clip(t - 1.0, 0.0, None)
+    pre, step = -2.0, -4.0  # gravity -2 Nm, then the contact adds -4 Nm and overshoots by half of it
+    tau = pre + step * (1.0 - np.exp(-s / 0.005)) + 0.5 * step * np.exp(-0.5 * ((s - 0.3) / 0.05) ** 2)
+    f = contact_figures(tau, t, contact, (1.0, 8.0))
+    assert f["impact_ratio"] == pytest.approx(1.5, rel=0.01)
+    # the old definition, peak over the whole steady torque, reads (2 + 6) / 6: gravity dilutes it
+    assert abs(f["impact_ratio"] - 8.0 / 6.0) > 0.1
+
+
+def test_contact_figures_without_contact_never_settle():
+    from admitgym.sim.metrics import contact_figures
+
+    f = contact_figures(np.full_like(t, -3.0), t, np.zeros_like(t, dtype=bool), (0.5, 4.0))
+    assert f["impact_ratio"] == 1.0
+    assert f["settling_s"] == f["force_iae_s"] == pytest.approx(3.5)
 
 
 def test_contact_response_never_settles_when_the_force_keeps_bouncing():

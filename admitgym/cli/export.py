@@ -225,7 +225,7 @@ def run(args: argparse.Namespace) -> int:
 def _compact(scen: dict[str, Any]) -> dict[str, Any]:
     """The figures of one scenario that go into the profile file."""
     keys = ("vibration", "vibration_measured", "noise_floor", "response", "response_kind", "impact_ratio",
-            "contact_losses", "violations", "episodes", "contexts")  # fmt: skip
+            "force_iae_s", "settling_s", "contact_losses", "violations", "episodes", "contexts")  # fmt: skip
     out = {who: {k: r[k] for k in keys if k in r} for who, r in scen.items()}
     for who, r in scen.items():
         if "intervals" in r:

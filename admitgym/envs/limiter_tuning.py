@@ -69,10 +69,17 @@ class LimiterTuningEnv(gym.Env):
       high-pass std of the true motor torque over the statistics window (Nm).
     - ``vibration_measured``: the same of the measured k_t c, what the robot can observe (Nm);
       ``noise_floor``: the same of k_t c minus the true torque, the part of it that is current noise (Nm).
-    - ``impact_ratio`` (contact; the knock at the impact): the peak of the 15 Hz low-passed torque after
-      first contact over the steady contact torque (its median over the window's last 0.5 s).
-    - ``settling_s`` (contact; how fast the force settles on the wall): the time from first contact until the
-      low-passed torque stays within max(20 %, 0.5 Nm) of the steady torque (s).
+    - ``impact_ratio`` (contact; the knock at the impact): the peak of the contact part of the 15 Hz
+      low-passed torque after first contact, max |tau_lp - tau_pre|, over the contact torque step
+      |f_ss - tau_pre|, with f_ss the steady torque (median over the window's last 0.5 s) and tau_pre the
+      pre-contact torque (median over the 0.1 s before first contact: gravity and the free-motion torque,
+      which would dilute the ratio). 1 for a step, 1.5 for a 50 % overshoot.
+    - ``force_iae_s`` (contact; how fast the force settles on the wall, the contact ``response``): the
+      integral of |tau_lp - f_ss| from first contact to the window's end over |f_ss - tau_pre| (s): the time
+      constant of a first-order approach, 0 for a step; threshold-free, so a rare late excursion adds only its
+      area instead of resetting a settling time.
+    - ``settling_s`` (contact; reported, not scored): the time from first contact until the low-passed torque
+      stays within max(20 %, 0.5 Nm) of the steady torque (s): the last exit from that band.
     - ``contact_losses`` (contact; "cN bounced off the pole"): contact-to-no-contact transitions after first
       contact.
     - ``lag_error`` (hand, free motion; how heavily the arm follows the hand): the RMS, over the free-motion
@@ -80,13 +87,14 @@ class LimiterTuningEnv(gym.Env):
       eq. (5) on the same force (rad/s); the low-pass keeps vibration out of the lag.
       ``tracking_lag_s``, ``gain``, ``gain_error``: the cross-correlation delay (0-200 ms) of those two
       signals, the least-squares gain of the delayed fit, and abs(gain - 1).
-    - ``response``: the scenario's responsiveness, lower is better: ``settling_s`` (contact) or ``lag_error``
-      (hand, circle); ``response_kind`` names it.
+    - ``response``: the scenario's responsiveness, lower is better: ``force_iae_s`` (contact) or
+      ``lag_error`` (hand, circle); ``response_kind`` names it.
     - ``violations`` (all): ticks at which any motor torque sat at its cap.
     - ``responsiveness``, ``lag`` (kept for old result files): the unfiltered RMS velocity error and lag
       against eq. (5) in free motion.
 
-    Floors of the ratios: 1e-3 Nm (vibration), 0.02 s (settling), 1e-4 rad/s (lag error).
+    Floors of the ratios: 1e-3 Nm (vibration), 0.01 s (force IAE), 0.02 s (settling), 1e-4 rad/s (lag error);
+    the contact torque step is floored at 0.05 Nm.
 
     ## Starting State
 
@@ -122,7 +130,9 @@ class LimiterTuningEnv(gym.Env):
 
     * v0: first version. Issue 11 (same id, documented change): the reward became log-ratios of vibration
       and the scenario's ``response`` (settling time or low-passed lag error instead of the unfiltered free-motion
-      velocity error), violations are no longer capped at 1, and the metrics table above was added.
+      velocity error), violations are no longer capped at 1, and the metrics table above was added. Then the
+      contact ``response`` became the force IAE ``force_iae_s`` (the settling time, a last exit from a band,
+      followed rare late excursions), and the impact ratio the contact part of the torque over the contact step.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 30}

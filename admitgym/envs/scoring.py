@@ -1,15 +1,15 @@
 """Scoring a limiter parameter set on a context: one twin rollout, its metrics, and the reward terms.
 
 Vibration is measured on the twin's true motor torque (see :func:`episode_metrics`); responsiveness is the
-scenario's ``response`` figure (:func:`admitgym.sim.metrics.evaluate_rollout`): the force settling time after
-first contact (contact) or the lag error of the low-passed velocity against the ideal admittance eq. (5)
-(hand guiding, free motion). The reward of the tuning environment is
+scenario's ``response`` figure (:func:`admitgym.sim.metrics.evaluate_rollout`): the force IAE after first
+contact, normalised by the contact torque step (``force_iae_s``, contact) or the lag error of the low-passed
+velocity against the ideal admittance eq. (5) (hand guiding, free motion). The reward of the tuning environment is
 
     r = -(w_v ln(vibration / vibration_paper) + w_r ln(response / response_paper))
         - w_c contact_losses - w_x violations / 50
 
 where the ``_paper`` values are those of the Table 1 profile (cP) on the same context and the same noise
-seed (floored at 1e-3 Nm, 0.02 s and 1e-4 rad/s so that a near-zero reference cannot blow up the ratio). So
+seed (floored at 1e-3 Nm, :data:`RESPONSE_FLOORS` so that a near-zero reference cannot blow up the ratio). So
 Table 1 scores 0 on every context less its own contact-loss and violation penalties, and a profile that
 halves the vibration at equal responsiveness scores w_v ln 2.
 
@@ -35,13 +35,14 @@ from admitgym.envs.context import Context
 
 VIBRATION_FLOOR_NM = 1e-3
 RESPONSIVENESS_FLOOR = 1e-4
-#: floors of the ``response`` figure, by its kind
-RESPONSE_FLOORS = {"settling_s": 0.02, "lag_error": RESPONSIVENESS_FLOOR}
+#: floors of the ``response`` figure, by its kind. ``force_iae_s``: 0.01 s, about the time constant
+#: 1 / (2 pi 15 Hz) of the 15 Hz low-pass the figure is measured through (below it the figure is the filter's).
+RESPONSE_FLOORS = {"force_iae_s": 0.01, "settling_s": 0.02, "lag_error": RESPONSIVENESS_FLOOR}
 VIOLATION_SCALE = 50
 
 
 def response_floor(kind: str) -> float:
-    """The floor of a ``response`` figure of kind ``kind`` (settling_s or lag_error)."""
+    """The floor of a ``response`` figure of kind ``kind`` (force_iae_s, settling_s or lag_error)."""
     if kind not in RESPONSE_FLOORS:
         raise ValueError(f"response kind must be one of {sorted(RESPONSE_FLOORS)}, got {kind!r}")
     return RESPONSE_FLOORS[kind]

@@ -17,9 +17,12 @@
   circle), the RMS difference between the measured joint velocity actual_qd and the velocity of the ideal
   linear admittance eq. (5) driven by the same force estimate (rad/s, mean over the controlled joints), and
   the lag (s) that maximises their cross-correlation (0 to 100 ms).
-- :func:`contact_response`: what a user feels at a stiff contact: the impact peak of the low-passed (15 Hz,
-  the complement of the vibration band) joint torque over the steady contact torque, and the force settling
-  time after first contact.
+- :func:`contact_figures` (and :func:`contact_response`, its (impact, settling) pair): what a user feels at a
+  stiff contact, on the low-passed (15 Hz, the complement of the vibration band) joint torque and its contact
+  part (the torque less the pre-contact torque: gravity and the free-motion torque do not dilute it): the
+  impact peak over the steady contact torque step, the force settling time after first contact (last exit
+  from a band), and the force IAE ``force_iae_s``, the integral of the absolute force error after first
+  contact normalised by the torque step (s; threshold-free: a rare late excursion adds only its area).
 - :func:`admittance_tracking`: what a hand feels: the low-passed (5 Hz) joint velocity against the low-passed
   velocity of the ideal admittance eq. (5), on the free-motion ticks: the RMS error (``lag_error``, rad/s),
   the delay maximising their cross-correlation (``tracking_lag_s``) and the gain of the delayed fit
@@ -163,6 +166,62 @@ SETTLING_FRACTION = 0.2
 SETTLING_FLOOR_NM = 0.5
 #: The steady contact torque is the median over the last STEADY_S seconds of the window.
 STEADY_S = 0.5
+#: The pre-contact torque is the median over the PRE_CONTACT_S seconds before first contact.
+PRE_CONTACT_S = 0.1
+#: Floor of |f_ss - tau_pre| (Nm) in the impact ratio and the force IAE: a contact that barely changes the
+#: torque must not blow the ratios up.
+CONTACT_STEP_FLOOR_NM = 0.05
+
+
+def contact_figures(
+    tau: np.ndarray,
+    t: np.ndarray,
+    contact: np.ndarray,
+    window: tuple[float, float],
+    cutoff_hz: float = 15.0,
+    fs: float = 500.0,
+) -> dict[str, float]:
+    """The contact response of one joint's torque ``tau`` (n,) (Nm) at a contact.
+
+    The torque is low-passed at ``cutoff_hz`` (zero phase), tau_lp. With t_c the first contact tick and w1 the
+    window's end:
+
+    - ``tau_pre`` (Nm): the median of tau_lp over [t_c - 0.1 s, t_c) (0 if there is no tick before t_c);
+    - ``f_ss`` (Nm): the steady torque, the median of tau_lp over [w1 - 0.5 s, w1];
+    - ``contact_step`` (Nm): df = f_ss - tau_pre, the torque the contact adds;
+    - ``impact_ratio``: max |tau_lp - tau_pre| / |df| over [t_c, w1] (1 for a step, 1.5 for a 50 % overshoot);
+    - ``force_iae_s`` (s): (1 / |df|) * integral over [t_c, w1] of |tau_lp - f_ss| dt (trapezoidal): tau for a
+      first-order approach of time constant tau, 0 for a step; a late excursion adds its area / |df|;
+    - ``settling_s`` (s): t_s - t_c, with t_s the first tick after which tau_lp stays within
+      max(0.2 |f_ss|, 0.5 Nm) of f_ss up to w1 (0 if it never leaves the band).
+
+    |df| is floored at 0.05 Nm. Without contact: impact 1.0 (no impact), settling and IAE the window's length
+    (never settled), pre-contact and steady torque 0.
+    """
+    tau = lowpass(np.asarray(tau, dtype=float), fs, cutoff_hz)
+    t = np.asarray(t, dtype=float)
+    hit = np.flatnonzero(np.asarray(contact, dtype=bool))
+    w0, w1 = float(window[0]), float(window[1])
+    if hit.size == 0:
+        span = w1 - w0
+        return {"impact_ratio": 1.0, "settling_s": span, "force_iae_s": span, "tau_pre": 0.0, "f_ss": 0.0,
+                "contact_step": 0.0}  # fmt: skip
+    tc = float(t[hit[0]])
+    pre_m = (t < tc - 1e-12) & (t >= tc - PRE_CONTACT_S - 1e-12)
+    tau_pre = float(np.median(tau[pre_m])) if pre_m.any() else 0.0
+    after = (t >= tc - 1e-12) & (t <= w1 + 1e-12)
+    steady_m = after & (t >= w1 - STEADY_S - 1e-12)
+    f_ss = float(np.median(tau[steady_m])) if steady_m.any() else float(tau[after][-1])
+    ta, xa = t[after], tau[after]
+    step = max(abs(f_ss - tau_pre), CONTACT_STEP_FLOOR_NM)
+    impact = float(np.max(np.abs(xa - tau_pre))) / step
+    err = np.abs(xa - f_ss)
+    iae = float(np.sum(0.5 * (err[1:] + err[:-1]) * np.diff(ta))) / step if len(ta) > 1 else 0.0
+    band = max(SETTLING_FRACTION * abs(f_ss), SETTLING_FLOOR_NM)
+    out = np.flatnonzero(err > band)
+    settle = 0.0 if out.size == 0 else float(ta[min(out[-1] + 1, len(ta) - 1)] - tc)
+    return {"impact_ratio": impact, "settling_s": settle, "force_iae_s": iae, "tau_pre": tau_pre, "f_ss": f_ss,
+            "contact_step": f_ss - tau_pre}  # fmt: skip
 
 
 def contact_response(
@@ -173,31 +232,9 @@ def contact_response(
     cutoff_hz: float = 15.0,
     fs: float = 500.0,
 ) -> tuple[float, float]:
-    """(impact ratio, settling time s) of one joint's torque ``tau`` (n,) at a contact.
-
-    The torque is low-passed at ``cutoff_hz`` (zero phase). From the first contact tick t_c to the window's
-    end w1: the steady torque f_ss is the median over [w1 - 0.5 s, w1]; the impact ratio is
-    max |tau_lp| / |f_ss|; the settling time is t_s - t_c, with t_s the first tick after which tau_lp stays
-    within max(0.2 |f_ss|, 0.5 Nm) of f_ss up to w1 (0 if it never leaves the band). Without contact:
-    (1.0, the window's length): no impact, never settled.
-    """
-    tau = lowpass(np.asarray(tau, dtype=float), fs, cutoff_hz)
-    t = np.asarray(t, dtype=float)
-    hit = np.flatnonzero(np.asarray(contact, dtype=bool))
-    w1 = float(window[1])
-    if hit.size == 0:
-        return 1.0, float(w1 - window[0])
-    tc = float(t[hit[0]])
-    after = (t >= tc - 1e-12) & (t <= w1 + 1e-12)
-    steady_m = after & (t >= w1 - STEADY_S - 1e-12)
-    f_ss = float(np.median(tau[steady_m])) if steady_m.any() else float(tau[after][-1])
-    peak = float(np.max(np.abs(tau[after])))
-    impact = peak / max(abs(f_ss), 1e-9)
-    band = max(SETTLING_FRACTION * abs(f_ss), SETTLING_FLOOR_NM)
-    ta, xa = t[after], tau[after]
-    out = np.flatnonzero(np.abs(xa - f_ss) > band)
-    settle = 0.0 if out.size == 0 else float(ta[min(out[-1] + 1, len(ta) - 1)] - tc)
-    return impact, settle
+    """(impact ratio, settling time s) of :func:`contact_figures`."""
+    f = contact_figures(tau, t, contact, window, cutoff_hz, fs)
+    return f["impact_ratio"], f["settling_s"]
 
 
 def admittance_tracking(
@@ -268,11 +305,11 @@ def evaluate_rollout(r: Any) -> dict[str, Any]:
     - ``vibration_true``: the same statistic of the true motor torque; ``vibration_measured``: of k_t c
       (= ``vibration``); ``noise_floor``: :func:`noise_floor`, the part of the measured figure that is
       current noise.
-    - ``impact_ratio`` and ``settling_s``: :func:`contact_response` of the first controlled joint's true
-      motor torque (scenarios with a pole; 1.0 and 0.0 otherwise).
+    - ``impact_ratio``, ``settling_s`` and ``force_iae_s``: :func:`contact_figures` of the first controlled
+      joint's true motor torque (scenarios with a pole; 1.0, 0.0 and 0.0 otherwise).
     - ``lag_error`` (rad/s), ``tracking_lag_s`` (s), ``gain``, ``gain_error``: :func:`admittance_tracking`
       on the free-motion ticks.
-    - ``response``: the responsiveness figure of the scenario (lower is better): ``settling_s`` with a pole
+    - ``response``: the responsiveness figure of the scenario (lower is better): ``force_iae_s`` with a pole
       (contact), ``lag_error`` otherwise (hand guiding, free motion); ``response_kind`` names it.
     """
     cutoff = r.settings.get("metrics.highpass_hz", 15.0)
@@ -294,11 +331,10 @@ def evaluate_rollout(r: Any) -> dict[str, Any]:
         admittance_tracking(r.qd_meas[:, J], r.v_ideal, r.free, cutoff_hz=r.settings.get("metrics.lowpass_hz", 5.0))
     )
     if r.settings.get("world.pole", False):
-        out["impact_ratio"], out["settling_s"] = contact_response(
-            r.motor_torque[:, J[0]], r.t, r.contact, r.window, cutoff
-        )
-        out["response"], out["response_kind"] = out["settling_s"], "settling_s"
+        f = contact_figures(r.motor_torque[:, J[0]], r.t, r.contact, r.window, cutoff)
+        out.update({k: f[k] for k in ("impact_ratio", "settling_s", "force_iae_s")})
+        out["response"], out["response_kind"] = out["force_iae_s"], "force_iae_s"
     else:
-        out["impact_ratio"], out["settling_s"] = 1.0, 0.0
+        out["impact_ratio"], out["settling_s"], out["force_iae_s"] = 1.0, 0.0, 0.0
         out["response"], out["response_kind"] = out["lag_error"], "lag_error"
     return out
