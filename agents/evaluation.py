@@ -11,8 +11,12 @@ are the controllers' alone:
 
 Plan (:func:`plan_episodes`): by default a context set (``heldout``, ``train``, ``extrapolate``) is run over its
 whole grid (scenarios without a pole drop the pole's stiffness from it) times ``seeds`` replicates; replicate
-r of a context runs on twin r mod n of the environment config's drawn twins (its unknowns: friction, gear,
-armature, noise, the hand) with its own noise seed.
+r of context number i (in the scenario's grid order) runs on twin (i * seeds + r) mod n of the environment
+config's n drawn twins (its unknowns: friction, gear, armature, noise, the hand) with its own noise seed. The
+rotation runs every twin (with 5 replicates and 8 twins, replicate r mod n alone would never run twins 5-7)
+and balances their counts within 1. So the per-context mean mixes twins, and the bootstrap over contexts
+carries the twin-to-twin variation as well as the noise: the intervals are over the unknowns the twin
+ensemble draws, not conditional on a few of them.
 
 Statistics (:func:`evaluate`), **one aggregation rule**, the same the tuning reward uses: per episode the
 log-ratio ln(profile / Table 1) of a metric (floored as in :mod:`admitgym.envs.scoring`); per context the mean
@@ -54,13 +58,15 @@ BOOTSTRAP_RESAMPLES = 2000
 
 @dataclass(frozen=True)
 class Episode:
-    """One evaluation episode: a scenario, its overrides (dotted keys), the noise seed, and the context it is a
-    replicate of (``group``: the bootstrap resamples groups; empty: its own group)."""
+    """One evaluation episode: a scenario, its overrides (dotted keys), the noise seed, the context it is a
+    replicate of (``group``: the bootstrap resamples groups; empty: its own group), and the index of the drawn
+    twin it runs on (``twin``; None: the scenario's nominal twin)."""
 
     scenario: str
     overrides: tuple[tuple[str, Any], ...]
     seed: int
     group: str = ""
+    twin: int | None = None
 
     def overrides_dict(self) -> dict[str, Any]:
         return dict(self.overrides)
@@ -102,8 +108,9 @@ def plan_episodes(
     ``contexts="default"``: the scenario's own settings (plus ``overrides``), ``episodes`` (default 1) noise
     seeds seed .. seed+N-1. ``"heldout"``, ``"train"`` or ``"extrapolate"``: every context of that set's grid
     (or, with ``episodes``, that many drawn without replacement with ``numpy.random.default_rng(seed)``),
-    each ``seeds`` times: replicate r runs on the environment config's twin r mod n (``twins``; else the
-    nominal twin) with noise seed derived from the context, r and ``seed``. ``overrides`` apply on top.
+    each ``seeds`` times: replicate r of context number i runs on the environment config's twin
+    (i * seeds + r) mod n (``twins``; else the nominal twin), with noise seed derived from the context, r and
+    ``seed``. ``overrides`` apply on top.
     """
     from dataclasses import replace
 
@@ -132,13 +139,14 @@ def plan_episodes(
                 raise ValueError(f"episodes = {episodes}: the {contexts} grid of {s} has only {len(grid)} contexts")
             rng = np.random.default_rng(seed)
             grid = [grid[i] for i in sorted(rng.choice(len(grid), int(episodes), replace=False))]
-        for ctx in grid:
+        for i, ctx in enumerate(grid):
             group = repr(ctx.key())
             for r in range(int(seeds)):
-                c = replace(ctx, twin=r % n_twins) if n_twins else ctx
+                twin = (i * int(seeds) + r) % n_twins if n_twins else None
+                c = replace(ctx, twin=twin) if twin is not None else ctx
                 ov = {**env.overrides_for(c), **c.overrides(), **overrides}
                 noise = (c.seed() + 7919 * r + 104729 * int(seed)) % 2**32
-                plan.append(Episode(s, tuple(sorted(ov.items())), noise, group))
+                plan.append(Episode(s, tuple(sorted(ov.items())), noise, group, twin))
         env.close()
     return plan
 

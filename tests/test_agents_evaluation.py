@@ -30,6 +30,31 @@ def test_heldout_plan_is_the_whole_grid_times_the_replicates_on_distinct_twins_a
         plan_episodes(["contact"], episodes=500, contexts="heldout")
 
 
+def test_replicates_rotate_over_every_drawn_twin_with_balanced_counts():
+    from collections import Counter
+
+    from admitgym.envs.context import load_env_config
+
+    n = load_env_config(None)["unknowns"]["twins"]
+    plan = plan_episodes(["contact"], episodes=12, contexts="heldout", seeds=5, seed=2)
+    counts = Counter(e.twin for e in plan)
+    assert set(counts) == set(range(n))  # replicate r mod n alone would never run twins 5..n-1 with 5 seeds
+    assert max(counts.values()) - min(counts.values()) <= 1
+    groups: dict[str, list[int]] = {}
+    for e in plan:
+        groups.setdefault(e.group, []).append(e.twin)
+    firsts = [g[0] for g in groups.values()]
+    assert firsts[:3] == [0, 5 % n, 10 % n]  # context i starts at twin i * seeds mod n
+    # the twin's unknowns are in the episode's overrides: distinct twins, distinct friction
+    by_twin = {e.twin: dict(e.overrides)["robot.frictionloss"][0] for e in plan}
+    assert len(set(by_twin.values())) == n
+    again = plan_episodes(["contact"], episodes=12, contexts="heldout", seeds=5, seed=2)
+    assert again == plan
+    nominal = plan_episodes(["contact"], episodes=2, contexts="heldout", seeds=2, twins=False)
+    assert {e.twin for e in nominal} == {None}
+    assert Episode("hand", (), 0).twin is None
+
+
 def test_paired_statistics_is_the_geometric_mean_over_contexts_with_a_bootstrap_interval():
     eps = [Episode("hand", (), i, group=f"c{i // 2}") for i in range(8)]  # 4 contexts x 2 replicates
     ref = [_m(1.0, 1.0) for _ in eps]
