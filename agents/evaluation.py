@@ -31,6 +31,7 @@ The dead zone F and the speedJ acceleration A* are the scenario's (the profile's
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -60,13 +61,15 @@ BOOTSTRAP_RESAMPLES = 2000
 class Episode:
     """One evaluation episode: a scenario, its overrides (dotted keys), the noise seed, the context it is a
     replicate of (``group``: the bootstrap resamples groups; empty: its own group), and the index of the drawn
-    twin it runs on (``twin``; None: the scenario's nominal twin)."""
+    twin it runs on (``twin``; None: the scenario's nominal twin) and the context set it was planned from
+    (``context_set``: ``heldout``, ``train``, ``extrapolate`` or ``default``)."""
 
     scenario: str
     overrides: tuple[tuple[str, Any], ...]
     seed: int
     group: str = ""
     twin: int | None = None
+    context_set: str = "default"
 
     def overrides_dict(self) -> dict[str, Any]:
         return dict(self.overrides)
@@ -146,7 +149,7 @@ def plan_episodes(
                 c = replace(ctx, twin=twin) if twin is not None else ctx
                 ov = {**env.overrides_for(c), **c.overrides(), **overrides}
                 noise = (c.seed() + 7919 * r + 104729 * int(seed)) % 2**32
-                plan.append(Episode(s, tuple(sorted(ov.items())), noise, group, twin))
+                plan.append(Episode(s, tuple(sorted(ov.items())), noise, group, twin, contexts))
         env.close()
     return plan
 
@@ -273,7 +276,9 @@ def evaluate(
 ) -> dict[str, dict[str, dict[str, Any]]]:
     """``{scenario: {"profile"|"paper"|"cN": {metric: value, ..., "intervals": {...}}}}`` over the plan.
 
-    Absolute metrics are means over the episodes; contact_losses and violations totals. ``ratio_vibration``
+    Absolute metrics are means over the episodes; contact_losses and violations totals. Each row also carries
+    the evidence: ``episodes``, ``contexts``, ``replicates`` (the fewest episodes of any context) and
+    ``contexts_set`` (the context set the plan was drawn from, e.g. ``heldout``). ``ratio_vibration``
     and ``ratio_responsiveness`` (of the ``response`` figure) and ``intervals`` (:func:`paired_statistics`)
     compare with Table 1 by the module's one aggregation rule. ``map_fn`` (e.g. Ray's) or ``workers``
     processes (default: every core) run the rollouts; ``seed`` seeds the bootstrap. ``controllers`` must
@@ -302,7 +307,11 @@ def evaluate(
                 row[k] = int(np.sum(vals)) if k in COUNT_METRICS else float(np.mean(vals))
             row["response_kind"] = ms[0]["response_kind"]
             row["episodes"] = len(ms)
-            row["contexts"] = len({e.key() for e in eps[scen]})
+            per_ctx = Counter(e.key() for e in eps[scen])
+            row["contexts"] = len(per_ctx)
+            row["replicates"] = min(per_ctx.values())
+            sets = sorted({e.context_set for e in eps[scen]})
+            row["contexts_set"] = sets[0] if len(sets) == 1 else "+".join(sets)
             out[scen][who] = row
         for who in by:
             if who == "paper":

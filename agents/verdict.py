@@ -1,14 +1,21 @@
 """Is a profile tuned? The rule that keeps the main job from shipping a regression.
 
 A profile declares its use: ``contact`` (stiff contact, Experiment II), ``hand`` (hand guiding, Experiment I)
-or ``mixed`` (both), from the scenarios it was tuned on. It is called **tuned** only if, on the held-out
-evaluation (:func:`agents.evaluation.evaluate`: the full grid x seeds, common random numbers, geometric-mean
-ratios with 95 % bootstrap intervals over contexts), on every scenario of its declared use:
+or ``mixed`` (both). The declared use comes from the profile itself, the scenarios it was tuned on (its
+provenance); a user may widen it (contact -> mixed: judge it on more) but never narrow it (mixed -> contact
+would drop the scenario it may lose on): :func:`resolve_use`. It is called **tuned** only if, on every
+scenario of its declared use:
 
-1. vibration: the upper bound of the 95 % interval of its vibration ratio to Table 1 is below 1 (less
-   vibration, beyond the noise);
-2. responsiveness: the lower bound of the 95 % interval of its response ratio (contact: force settling time;
-   hand: lag error against eq. (5)) is at most 1 (not worse beyond the noise);
+0. evidence: the evaluation ran on the ``heldout`` context set (:func:`agents.evaluation.evaluate`: the grid
+   x seeds, common random numbers, geometric-mean ratios with 95 % bootstrap intervals over contexts), over at
+   least :data:`MIN_CONTEXTS` contexts with at least :data:`MIN_REPLICATES` replicates each; fewer, or other
+   contexts, and the intervals cannot carry the claim;
+1. vibration (superiority): the upper bound of the 95 % interval of its vibration ratio to Table 1 is below 1
+   (less vibration, beyond the noise);
+2. responsiveness (non-inferiority, margin :data:`NONINFERIORITY_MARGIN` = 10 %): the upper bound of the
+   95 % interval of its response ratio (contact: force IAE after first contact; hand: lag error against
+   eq. (5)) is at most 1.10: not worse than Table 1 by more than 10 %, beyond the noise. (A lower bound at
+   most 1 would pass a profile whose interval is wide enough, however slow it is.)
 3. contact losses: its total over the evaluation is at most Table 1's on the same episodes;
 4. violations (ticks at a torque cap): its total is at most Table 1's on the same episodes.
 
@@ -22,6 +29,13 @@ from typing import Any
 
 USES = {"contact": ("contact",), "hand": ("hand",), "mixed": ("contact", "hand"), "circle": ("circle",)}
 TABLE1_PROFILE = "configs/profiles/paper-table1.yaml"
+#: minimum evidence per scenario: held-out contexts, and replicates (twin, noise seed) of each
+MIN_CONTEXTS = 20
+MIN_REPLICATES = 3
+#: the context set a verdict must be evaluated on
+HELDOUT = "heldout"
+#: non-inferiority margin of the response ratio: its CI upper bound must be <= 1 + margin
+NONINFERIORITY_MARGIN = 0.10
 
 
 def declared_use(scenarios: Iterable[str]) -> str:
@@ -36,25 +50,59 @@ def declared_use(scenarios: Iterable[str]) -> str:
 
 
 def use_scenarios(use: str) -> tuple[str, ...]:
+    """The scenarios a declared use is judged on."""
     if use not in USES:
         raise ValueError(f"declared use must be one of {sorted(USES)}, got {use!r}")
     return USES[use]
 
 
+def resolve_use(declared: str, requested: str | None = None) -> str:
+    """The use to judge a profile on: its ``declared`` use (from the scenarios it was tuned on), or the
+    user's ``requested`` one if it widens it (covers every scenario of the declared use); a narrower or
+    different use is a ValueError naming both."""
+    own = set(use_scenarios(declared))
+    if requested is None or requested == declared:
+        return declared
+    if not own <= set(use_scenarios(requested)):
+        raise ValueError(
+            f"--use {requested} would narrow the profile's declared use {declared} (tuned on "
+            f"{', '.join(sorted(own))}); a use may only be widened (e.g. contact -> mixed), never narrowed"
+        )
+    return requested
+
+
+def _evidence(s: str, row: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The evidence checks of one scenario's profile row."""
+    cset = row.get("contexts_set")
+    n_ctx = int(row.get("contexts", 0))
+    reps = int(row.get("replicates", int(row.get("episodes", 0)) // max(n_ctx, 1)))
+    return [
+        {"scenario": s, "check": "evaluated on held-out contexts", "value": cset, "ok": cset == HELDOUT,
+         "why": f"not evaluated on held-out contexts (context set: {cset or 'not recorded'})"},
+        {"scenario": s, "check": f"enough evidence (>= {MIN_CONTEXTS} contexts x >= {MIN_REPLICATES} replicates)",
+         "value": [n_ctx, reps], "ok": n_ctx >= MIN_CONTEXTS and reps >= MIN_REPLICATES,
+         "why": f"not enough evidence: {n_ctx} contexts x {reps} replicates, the rule needs "
+                f">= {MIN_CONTEXTS} x >= {MIN_REPLICATES}"},
+    ]  # fmt: skip
+
+
 def verdict(results: Mapping[str, Any], use: str) -> dict[str, Any]:
     """The rule of the module on an evaluation ``results`` (of :func:`agents.evaluation.evaluate`)."""
     checks = []
+    bound = 1.0 + NONINFERIORITY_MARGIN
     for s in use_scenarios(use):
         if s not in results or "intervals" not in results[s].get("profile", {}):
             raise ValueError(f"the evaluation has no {s!r} results for the profile; the declared use {use} needs them")
-        iv = results[s]["profile"]["intervals"]
+        row = results[s]["profile"]
+        iv = row["intervals"]
         v, r = iv["vibration"], iv["response"]
-        kind = results[s]["profile"].get("response_kind", "response")
+        kind = row.get("response_kind", "response")
+        checks += _evidence(s, row)
         checks += [
             {"scenario": s, "check": "vibration ratio CI high < 1", "value": v["ratio"],
              "ci": [v["ci_low"], v["ci_high"]], "ok": bool(v["ci_high"] < 1.0)},
-            {"scenario": s, "check": f"{kind} ratio CI low <= 1", "value": r["ratio"],
-             "ci": [r["ci_low"], r["ci_high"]], "ok": bool(r["ci_low"] <= 1.0)},
+            {"scenario": s, "check": f"{kind} ratio CI high <= {bound:.2f} (non-inferiority)", "value": r["ratio"],
+             "ci": [r["ci_low"], r["ci_high"]], "ok": bool(r["ci_high"] <= bound)},
             {"scenario": s, "check": "extra contact losses <= 0", "value": iv["contact_losses"]["diff"],
              "ok": bool(iv["contact_losses"]["diff"] <= 0)},
             {"scenario": s, "check": "extra violations <= 0", "value": iv["violations"]["diff"],
@@ -68,9 +116,15 @@ def verdict_line(use: str, tuned: bool, checks: list[dict[str, Any]]) -> str:
     """One plain line."""
     if tuned:
         return f"TUNED: this profile is better than Table 1 on its declared use ({use}) on held-out contexts."
-    failed = "; ".join(f"{c['scenario']}: {c['check']} fails ({_show(c)})" for c in checks if not c["ok"])
+    heldout = all(c["ok"] for c in checks if c["check"] == "evaluated on held-out contexts")
+    where = "on held-out contexts" if heldout else "on the contexts it was evaluated on"
+    failed = "; ".join(
+        f"{c['scenario']}: {c['why']}" if "why" in c else f"{c['scenario']}: {c['check']} fails ({_show(c)})"
+        for c in checks
+        if not c["ok"]
+    )
     return (
-        f"NOT TUNED: this profile is not better than Table 1 on its declared use ({use}) on held-out contexts "
+        f"NOT TUNED: this profile is not better than Table 1 on its declared use ({use}) {where} "
         f"({failed}); deploy Table 1 ({TABLE1_PROFILE}) instead."
     )
 

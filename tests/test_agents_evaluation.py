@@ -50,6 +50,7 @@ def test_replicates_rotate_over_every_drawn_twin_with_balanced_counts():
     assert len(set(by_twin.values())) == n
     again = plan_episodes(["contact"], episodes=12, contexts="heldout", seeds=5, seed=2)
     assert again == plan
+    assert {e.context_set for e in plan} == {"heldout"}
     nominal = plan_episodes(["contact"], episodes=2, contexts="heldout", seeds=2, twins=False)
     assert {e.twin for e in nominal} == {None}
     assert Episode("hand", (), 0).twin is None

@@ -4,18 +4,31 @@ from __future__ import annotations
 
 import pytest
 
-from agents.verdict import declared_use, verdict
+from agents.verdict import (
+    MIN_CONTEXTS,
+    MIN_REPLICATES,
+    NONINFERIORITY_MARGIN,
+    declared_use,
+    resolve_use,
+    verdict,
+)
 
 
-def _results(v=(0.8, 0.7, 0.9), r=(1.05, 0.95, 1.2), losses=0, viol=0, scen=("contact", "hand")):
+def _results(
+    v=(0.8, 0.7, 0.9), r=(1.0, 0.95, 1.08), losses=0, viol=0, scen=("contact", "hand"), contexts=24, reps=5,
+    cset="heldout",
+):  # fmt: skip
     iv = {
         "vibration": dict(zip(("ratio", "ci_low", "ci_high"), v)),
         "response": dict(zip(("ratio", "ci_low", "ci_high"), r)),
         "contact_losses": {"diff": losses, "ci_low": 0, "ci_high": losses},
         "violations": {"diff": viol, "ci_low": 0, "ci_high": viol},
     }
-    return {s: {"profile": {"intervals": iv, "response_kind": "lag_error", "contexts": 4, "episodes": 8}}
-            for s in scen}  # fmt: skip
+    row = {"intervals": iv, "response_kind": "lag_error", "contexts": contexts, "episodes": contexts * reps,
+           "replicates": reps}  # fmt: skip
+    if cset is not None:
+        row["contexts_set"] = cset
+    return {s: {"profile": dict(row)} for s in scen}
 
 
 def test_a_profile_better_on_every_count_is_tuned():
@@ -27,15 +40,49 @@ def test_a_profile_better_on_every_count_is_tuned():
     ("kw", "failing"),
     [
         ({"v": (0.9, 0.8, 1.01)}, "vibration ratio CI high < 1"),  # less vibration, but inside the noise
-        ({"r": (1.3, 1.1, 1.5)}, "ratio CI low <= 1"),  # slower beyond the noise
+        ({"r": (1.3, 1.1, 1.5)}, "CI high <= 1.10"),  # slower beyond the noise
         ({"losses": 1}, "extra contact losses"),
         ({"viol": 4}, "extra violations"),
+        ({"contexts": MIN_CONTEXTS - 1}, "not enough evidence"),
+        ({"reps": MIN_REPLICATES - 1}, "not enough evidence"),
+        ({"cset": "train"}, "not evaluated on held-out contexts"),
+        ({"cset": None}, "not evaluated on held-out contexts"),
     ],
 )
 def test_each_failed_condition_means_not_tuned_and_the_line_says_deploy_table1(kw, failing):
     v = verdict(_results(**kw), "mixed")
     assert not v["tuned"]
     assert v["line"].startswith("NOT TUNED") and failing in v["line"] and "paper-table1.yaml" in v["line"]
+
+
+def test_the_line_only_says_held_out_when_it_was():
+    assert "(mixed) on held-out contexts" not in verdict(_results(cset="train"), "mixed")["line"]
+    assert "(mixed) on held-out contexts" in verdict(_results(losses=2), "mixed")["line"]
+
+
+def test_the_evidence_thresholds_are_inclusive():
+    assert verdict(_results(contexts=MIN_CONTEXTS, reps=MIN_REPLICATES), "mixed")["tuned"]
+    # without a replicates field, episodes / contexts is used
+    res = _results(contexts=MIN_CONTEXTS, reps=MIN_REPLICATES - 1)
+    for s in res:
+        res[s]["profile"].pop("replicates")
+    assert not verdict(res, "mixed")["tuned"]
+
+
+@pytest.mark.parametrize(
+    ("r", "tuned"),
+    [
+        (
+            (1.02, 0.97, 1.12),
+            False,
+        ),  # the interval reaches 12 % worse: not shown non-inferior (a low <= 1 rule passed it)
+        ((1.06, 1.02, 1.09), True),  # surely a little slower, but within the 10 % margin (a low <= 1 rule failed it)
+        ((1.05, 1.0, 1.0 + NONINFERIORITY_MARGIN), True),  # on the margin
+    ],
+)
+def test_responsiveness_is_a_non_inferiority_check_with_a_10_percent_margin(r, tuned):
+    assert NONINFERIORITY_MARGIN == pytest.approx(0.10)
+    assert verdict(_results(r=r), "mixed")["tuned"] is tuned
 
 
 def test_declared_use_and_missing_scenarios():
@@ -45,3 +92,15 @@ def test_declared_use_and_missing_scenarios():
         verdict(_results(scen=("contact",)), "mixed")
     with pytest.raises(ValueError, match="declared use"):
         verdict(_results(), "walking")
+
+
+def test_a_use_may_be_widened_but_never_narrowed():
+    assert resolve_use("contact") == "contact"
+    assert resolve_use("contact", "mixed") == "mixed" and resolve_use("hand", "mixed") == "mixed"
+    assert resolve_use("mixed", "mixed") == "mixed"
+    with pytest.raises(ValueError, match="narrow the profile's declared use mixed"):
+        resolve_use("mixed", "contact")
+    with pytest.raises(ValueError, match="--use contact"):
+        resolve_use("hand", "contact")
+    with pytest.raises(ValueError, match="declared use must be one of"):
+        resolve_use("contact", "walking")

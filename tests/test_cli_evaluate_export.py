@@ -22,7 +22,7 @@ def admitgym(*args: str) -> subprocess.CompletedProcess:
 def test_evaluate_json_has_the_contract_layout_and_paper_equals_itself():
     r = admitgym(
         "evaluate", "--profile", str(ROOT / "configs/profiles/paper-table1.yaml"), "--scenario", "contact",
-        "--set", "duration=2.5", "--json", "-",
+        "--contexts", "default", "--set", "duration=2.5", "--json", "-",
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
@@ -33,6 +33,19 @@ def test_evaluate_json_has_the_contract_layout_and_paper_equals_itself():
     assert rows["profile"]["vibration"] == rows["paper"]["vibration"]  # same profile, same seed
     assert rows["cN"]["vibration"] != rows["paper"]["vibration"]  # a different controller, a different run
     assert doc["settings"]["code_version"].startswith("0.")
+    assert rows["profile"]["contexts_set"] == "default"
+
+
+def test_evaluate_defaults_to_the_held_out_grid():
+    import argparse
+
+    from admitgym.cli import evaluate
+
+    p = argparse.ArgumentParser()
+    evaluate.configure(p)
+    args = p.parse_args(["--profile", "p.yaml"])
+    assert args.contexts == "heldout" and args.episodes is None and args.seeds == 5
+    assert p.parse_args(["--profile", "p.yaml", "--contexts", "default"]).contexts == "default"
 
 
 @pytest.mark.parametrize(
@@ -82,6 +95,7 @@ def test_evaluate_heldout_carries_intervals_and_table1_against_itself_is_one(tmp
     assert iv["vibration"] == {"ratio": 1.0, "ci_low": 1.0, "ci_high": 1.0}
     assert iv["contact_losses"]["diff"] == 0
     assert doc["hand"]["paper"]["contexts"] == 2 and doc["hand"]["paper"]["episodes"] == 4
+    assert doc["hand"]["profile"]["contexts_set"] == "heldout" and doc["hand"]["profile"]["replicates"] == 2
     c = doc["hand"]["cN"]["intervals"]["vibration"]
     assert c["ci_low"] <= c["ratio"] <= c["ci_high"]
     assert doc["settings"]["seeds"] == 2 and doc["settings"]["code_version"]
@@ -99,9 +113,27 @@ def test_export_states_the_declared_use_and_does_not_call_table1_tuned(tmp_path)
     assert "declared use: hand" in r.stdout
     # Table 1 against itself: vibration ratio exactly 1, so its upper bound is not below 1
     assert "NOT TUNED" in r.stdout and "vibration ratio CI high < 1" in r.stdout
+    assert "not enough evidence: 2 contexts x 1 replicates" in r.stdout  # 2 x 1 is far below 20 x 3
     p = prof.load(out)
     assert p.provenance["declared_use"] == "hand" and p.provenance["tuned"] is False
     assert p.evaluation["verdict"]["tuned"] is False and "hand" in p.evaluation["summary"]
+
+
+def test_export_may_widen_the_declared_use_but_refuses_to_narrow_it(tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "best.json").write_text(json.dumps({"params": LimiterParams.paper().to_dict(), "method": "cmaes"}))
+    (run / "run.json").write_text(json.dumps({"method": "cmaes", "config": {"env": {"scenarios": ["contact"]}}}))
+    out = tmp_path / "p.yaml"
+    r = admitgym("export", "--run", str(run), "--out", str(out), "--use", "mixed", "--no-evaluate")
+    assert r.returncode == 0, r.stderr
+    assert prof.load(out).provenance["declared_use"] == "mixed"
+    (run / "run.json").write_text(
+        json.dumps({"method": "cmaes", "config": {"env": {"scenarios": ["contact", "hand"]}}})
+    )
+    r = admitgym("export", "--run", str(run), "--out", str(tmp_path / "q.yaml"), "--use", "contact", "--no-evaluate")
+    assert r.returncode == 2 and "narrow the profile's declared use mixed" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "q.yaml").exists()
 
 
 @pytest.mark.slow

@@ -12,22 +12,23 @@ HELP = "evaluate a profile against the paper's Table 1 and cN on the twin's scen
 DESCRIPTION = """\
 Run each scenario in the twin with three controllers on the same contexts, twins and noise seeds (common
 random numbers): the profile (cP with its parameters), the paper (cP with Table 1) and cN (Table 1 with
-J = [-J, J]). With --contexts heldout (or train, extrapolate) the whole grid of that set runs, each context
---seeds times (replicate r on the environment's drawn twin r mod 8). Prints, per scenario: vibration (15 Hz
-high-pass std of the true motor torque, Nm), the measured k_t c figure and its current-noise floor, the
-scenario's response (contact: force settling time, s; hand: lag error of the low-passed velocity against the
-ideal admittance eq. (5), rad/s), the impact ratio, contact losses and torque-cap violations; against Table 1
+J = [-J, J]). By default (--contexts heldout; or train, extrapolate) the whole grid of that set runs, each
+context --seeds times (replicate r of context i on the environment's drawn twin (i * seeds + r) mod 8, so every
+twin runs); --contexts default runs the scenario's own settings, --episodes noise seeds. Prints, per scenario:
+vibration (15 Hz high-pass std of the true motor torque, Nm), the measured k_t c figure and its current-noise
+floor, the scenario's response (contact: force IAE after first contact over the contact torque step, s; hand:
+lag error of the low-passed velocity against the ideal admittance eq. (5), rad/s), the impact ratio (contact
+part of the torque over the contact step), contact losses and torque-cap violations; against Table 1
 the geometric mean of the per-context ratios with a 95 % bootstrap interval over contexts, and the paired
 excess of losses and violations (see agents/evaluation.py). The JSON carries every figure and interval:
   {scenario: {"profile"|"paper"|"cN": {"vibration", "response", ..., "intervals": {metric: {...}}}},
    "settings": {...}, "wall_s": ...}
 
 Examples:
-  admitgym evaluate --profile configs/profiles/ur3e-tuned.yaml
-  admitgym evaluate --profile P.yaml --scenario contact --set servo.dead_time=0.012 --json -
-  admitgym evaluate --profile P.yaml --contexts heldout                 (full grid x 5 seeds)
-  admitgym evaluate --profile P.yaml --contexts heldout --episodes 8 --seeds 2   (8 drawn contexts)
-  admitgym evaluate --profile P.yaml --contexts heldout --ray     (needs admitgym[ray])
+  admitgym evaluate --profile configs/profiles/ur3e-tuned.yaml      (held-out grid x 5 seeds)
+  admitgym evaluate --profile P.yaml --scenario contact --contexts default --set servo.dead_time=0.012 --json -
+  admitgym evaluate --profile P.yaml --episodes 8 --seeds 2          (8 drawn held-out contexts)
+  admitgym evaluate --profile P.yaml --ray     (needs admitgym[ray])
 """
 
 
@@ -42,8 +43,8 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "contexts instead of its whole grid")  # fmt: skip
     p.add_argument("--seeds", type=int, default=5, help="replicates (twin, noise seed) per context of a set (5)")
     p.add_argument("--workers", type=int, default=None, help="rollout processes (default: every core)")
-    p.add_argument("--contexts", default="default", choices=["default", "heldout", "extrapolate", "train"],
-                   help="default: the scenario's own; heldout, extrapolate, train: drawn from that set")  # fmt: skip
+    p.add_argument("--contexts", default="heldout", choices=["default", "heldout", "extrapolate", "train"],
+                   help="heldout (default), extrapolate, train: that set's grid; default: the scenario's")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the noise and of the context draws (default 0)")
     p.add_argument("--json", metavar="PATH|-", help="write the results as JSON (- for stdout)")
     p.add_argument("--ray", action="store_true",

@@ -17,11 +17,13 @@ context, evaluate them on the held-out grid (x --seeds replicates) against Table
 contexts, twins and seeds, and write a versioned, human-readable profile (schema version, robot, T, per-joint
 M B K V A J P H Js Jy, dead zone F, torque constants, A*, provenance, declared use and the evaluation).
 
-The profile's declared use (contact, hand or mixed) comes from the scenarios it was tuned on (--use
-overrides it). Export prints its held-out result against Table 1 with 95 % intervals and one plain line: the
-profile is called tuned only if it is better than Table 1 on its declared use (agents/verdict.py: upper CI
-bound of the vibration ratio below 1, lower CI bound of the response ratio at most 1, no extra contact
-losses or torque-cap violations); otherwise the line says NOT TUNED and to deploy Table 1. The file is written
+The profile's declared use (contact, hand or mixed) comes from the scenarios it was tuned on; --use may widen
+it (contact -> mixed) but never narrow it (mixed -> contact is refused). Export prints its held-out result
+against Table 1 with 95 % intervals and one plain line: the profile is called tuned only if it is better than
+Table 1 on its declared use (agents/verdict.py: evaluated on held-out contexts, at least 20 contexts x 3
+replicates; upper CI bound of the vibration ratio below 1, upper CI bound of the response ratio at most 1.10
+(non-inferiority), no extra contact losses or torque-cap violations); otherwise the line says NOT TUNED and to
+deploy Table 1. The file is written
 atomically: an interrupted export leaves any earlier file intact.
 
 A run of `admitgym tune --method optuna` holds a Pareto front (front.csv): --front-point K picks its K-th
@@ -50,7 +52,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--front-point", type=int, metavar="K", help="an Optuna run: the K-th point of its front.csv")
     p.add_argument("--target", metavar="EXPR", help='an Optuna run: e.g. "hand_lag<=1.1" (front.csv columns)')
-    p.add_argument("--use", choices=["contact", "hand", "mixed"], help="declared use (default: from the run)")
+    p.add_argument("--use", choices=["contact", "hand", "mixed"],
+                   help="widen the declared use (default: from the scenarios the run was tuned on)")  # fmt: skip
     p.add_argument("--contexts", default="heldout", choices=["heldout", "extrapolate", "train", "default"],
                    help="evaluation contexts (default heldout: the whole grid)")  # fmt: skip
     p.add_argument("--seeds", type=int, default=5, help="replicates per held-out context (default 5)")
@@ -163,10 +166,13 @@ def run(args: argparse.Namespace) -> int:
             "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         },
     )
-    from agents.verdict import declared_use, use_scenarios
+    from agents.verdict import declared_use, resolve_use, use_scenarios
 
-    trained_on = env_cfg.get("scenarios") or ["contact", "hand"]
-    use = args.use or (declared_use(trained_on) if n == 1 else "circle")
+    trained_on = list(profile.provenance["scenario_set"]["scenarios"] or ["contact", "hand"])
+    try:
+        use = resolve_use(declared_use(trained_on) if n == 1 else "circle", args.use)
+    except ValueError as exc:
+        raise AdmitgymError(str(exc)) from None
     verdict_doc: dict[str, Any] = {"use": use, "tuned": False, "line": ""}
     if not args.no_evaluate:
         import time
