@@ -30,11 +30,13 @@ def test_table1_scores_zero_and_info_has_every_term():
     assert env.observation_space.contains(obs)
     _, r, terminated, truncated, info = env.step(ActionMap().to_action(LimiterParams.paper()))
     assert terminated and not truncated
-    for key in ("reward_vibration", "reward_responsiveness", "reward_contact_loss", "reward_violation"):
+    for key in ("reward_vibration", "reward_responsiveness", "reward_response_hinge", "reward_contact_loss",
+                "reward_violation"):  # fmt: skip
         assert key in info
-    # normalised by itself: the log-ratio terms are 0 each, whatever the twin does
+    # normalised by itself: the log-ratio terms and the hinge are 0 each, whatever the twin does
     assert info["reward_vibration"] == pytest.approx(0.0, abs=1e-9)
     assert info["reward_responsiveness"] == pytest.approx(0.0, abs=1e-9)
+    assert info["reward_response_hinge"] == 0.0
     for key in (
         "vibration_measured",
         "noise_floor",
@@ -58,9 +60,9 @@ def test_reward_terms_follow_the_metrics():
     _, r, _, _, info = env.step(np.array([1.0, 1.0, 1.0, -1.0]))
     m, ref = info["metrics"], info["reference"]
     assert info["reward_vibration"] == pytest.approx(-np.log(m["vibration"] / ref["vibration"]))
-    assert info["reward_responsiveness"] == pytest.approx(
-        -np.log(max(m["force_iae_s"], 0.01) / max(ref["force_iae_s"], 0.01))
-    )
+    lr = np.log(max(m["force_iae_s"], 0.01) / max(ref["force_iae_s"], 0.01))
+    assert info["reward_responsiveness"] == pytest.approx(-lr)
+    assert info["reward_response_hinge"] == pytest.approx(-10.0 * max(0.0, lr - np.log(1.1)))
     assert info["reward_violation"] == pytest.approx(-m["violations"] / 50)
     assert info["reward_contact_loss"] == pytest.approx(-float(m["contact_losses"]))
     assert info["params"]["J"] > 10 * 300.0  # the far corner is far from Table 1 ...

@@ -54,12 +54,16 @@ class LimiterTuningEnv(gym.Env):
 
     ## Rewards
 
-    ``r = -(w_v ln(vib / vib_paper) + w_r ln(resp / resp_paper)) - w_c losses - w_x violations / 50``, where
-    ``_paper`` is the Table 1 profile (cP) on the same context, twin and noise seed (common random numbers),
-    so Table 1 scores 0 less its own penalties and the mean reward over contexts is minus the log of the
-    geometric-mean ratio, the one aggregation rule of the evaluation (:mod:`agents.evaluation`). ``vib`` is
-    ``vibration`` and ``resp`` the scenario's ``response`` below. ``info`` holds every term
-    (``reward_vibration``, ``reward_responsiveness``, ``reward_contact_loss``, ``reward_violation``), the
+    ``r = -(w_v ln(vib / vib_paper) + w_r ln(resp / resp_paper)) - w_h max(0, ln(resp / resp_paper) - ln(1 + m))
+    - w_c losses - w_x violations / 50``, where ``_paper`` is the Table 1 profile (cP) on the same context, twin
+    and noise seed (common random numbers), so Table 1 scores 0 less its own penalties, and the log terms'
+    mean over contexts is minus the log of the geometric-mean ratio, the one aggregation rule of the evaluation
+    (:mod:`agents.evaluation`). ``vib`` is ``vibration`` and ``resp`` the scenario's ``response`` below. The
+    hinge (w_h = 10, margin m = 0.10: :class:`~admitgym.envs.scoring.RewardWeights` ``response_hinge``,
+    ``response_margin``) makes responsiveness a constraint-like term, matching the verdict's non-inferiority
+    margin: up to 10 % slower than Table 1 costs only the log term, beyond it the lag is steeply penalised, so
+    vibration cannot be bought with a sluggish arm. ``info`` holds every term (``reward_vibration``,
+    ``reward_responsiveness``, ``reward_response_hinge``, ``reward_contact_loss``, ``reward_violation``), the
     ratios (``vibration_ratio``, ``responsiveness_ratio`` and their logs), the raw ``metrics``, the
     ``reference`` metrics, the context and the resulting ``params``.
 
@@ -132,7 +136,9 @@ class LimiterTuningEnv(gym.Env):
       and the scenario's ``response`` (settling time or low-passed lag error instead of the unfiltered free-motion
       velocity error), violations are no longer capped at 1, and the metrics table above was added. Then the
       contact ``response`` became the force IAE ``force_iae_s`` (the settling time, a last exit from a band,
-      followed rare late excursions), and the impact ratio the contact part of the torque over the contact step.
+      followed rare late excursions), and the impact ratio the contact part of the torque over the contact step;
+      the response hinge (``reward_response_hinge``) was added, since with the log terms alone a tuner traded
+      lag for vibration one for one.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 30}

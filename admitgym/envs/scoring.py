@@ -6,12 +6,17 @@ contact, normalised by the contact torque step (``force_iae_s``, contact) or the
 velocity against the ideal admittance eq. (5) (hand guiding, free motion). The reward of the tuning environment is
 
     r = -(w_v ln(vibration / vibration_paper) + w_r ln(response / response_paper))
+        - w_h max(0, ln(response / response_paper) - ln(1 + m))
         - w_c contact_losses - w_x violations / 50
 
 where the ``_paper`` values are those of the Table 1 profile (cP) on the same context and the same noise
 seed (floored at 1e-3 Nm, :data:`RESPONSE_FLOORS` so that a near-zero reference cannot blow up the ratio). So
 Table 1 scores 0 on every context less its own contact-loss and violation penalties, and a profile that
-halves the vibration at equal responsiveness scores w_v ln 2.
+halves the vibration at equal responsiveness scores w_v ln 2. The hinge (w_h = 10, margin m = 10 %) makes
+responsiveness constraint-like, as the verdict's non-inferiority margin (:mod:`agents.verdict`): within 10 %
+of Table 1 only the log term acts; beyond it every further 1 % of lag costs about (w_r + w_h) 0.01, so a
+profile cannot buy vibration with a sluggish response (with the log terms alone, w_v = w_r, a 6x slower
+hand with 6x less vibration scored 0).
 
 The log-ratio is the project's one aggregation rule (:mod:`agents.evaluation`): a set of episodes is summed
 up by the mean of its per-episode log-ratios against Table 1 (the geometric mean of the ratios), so the mean
@@ -19,7 +24,10 @@ reward of a profile over a set of contexts is the same statistic the evaluation 
 
 Version history: before issue 11 the reward was -(w_v ratio_v + w_r ratio_r) - w_c losses
 - w_x min(1, violations / 50), with responsiveness the unfiltered velocity error in free motion (blind to
-contact, and counting hand vibration as lag).
+contact, and counting hand vibration as lag). Issue 11 made it the log-ratios above; then, since the
+equal-weight log reward let a tuner trade lag for vibration one for one (PPO converged to a corner with 6.3x
+Table 1's hand lag), the response hinge was added (``RewardWeights.response_hinge``, ``response_margin``;
+``reward_response_hinge`` in ``info``); its weight 0 gives the log-ratio reward back.
 """
 
 from __future__ import annotations
@@ -55,12 +63,15 @@ def log_ratio(value: float, reference: float, floor: float) -> float:
 
 @dataclass(frozen=True)
 class RewardWeights:
-    """Weights of the reward terms (dimensionless)."""
+    """Weights of the reward terms (dimensionless): ``response_hinge`` (w_h) weighs the hinge on the response
+    log-ratio beyond ln(1 + ``response_margin``) (the margin a fraction, 0.10 = 10 % slower than Table 1)."""
 
     vibration: float = 1.0
     responsiveness: float = 1.0
     contact_loss: float = 1.0
     violation: float = 1.0
+    response_hinge: float = 10.0
+    response_margin: float = 0.10
 
     def __post_init__(self) -> None:
         for k, v in self.__dict__.items():
@@ -154,15 +165,18 @@ class ReferenceCache:
 
 
 def reward_terms(metrics: dict[str, Any], reference: dict[str, Any], weights: RewardWeights) -> dict[str, float]:
-    """The reward and each of its terms (all already weighted and signed as they enter the reward), and the
-    ratios to Table 1: ``vibration_ratio``, ``responsiveness_ratio`` (of the ``response`` figure) and their
-    logs ``log_vibration_ratio``, ``log_responsiveness_ratio``."""
+    """The reward and each of its terms (all already weighted and signed as they enter the reward:
+    ``reward_vibration``, ``reward_responsiveness``, ``reward_response_hinge``, ``reward_contact_loss``,
+    ``reward_violation``), and the ratios to Table 1: ``vibration_ratio``, ``responsiveness_ratio`` (of the
+    ``response`` figure) and their logs ``log_vibration_ratio``, ``log_responsiveness_ratio``."""
     lv = log_ratio(metrics["vibration"], reference["vibration"], VIBRATION_FLOOR_NM)
     floor = response_floor(metrics["response_kind"])
     lr = log_ratio(metrics["response"], reference["response"], floor)
+    excess = max(0.0, lr - float(np.log1p(weights.response_margin)))
     terms = {
         "reward_vibration": -weights.vibration * lv,
         "reward_responsiveness": -weights.responsiveness * lr,
+        "reward_response_hinge": -weights.response_hinge * excess,
         "reward_contact_loss": -weights.contact_loss * float(metrics["contact_losses"]),
         "reward_violation": -weights.violation * metrics["violations"] / VIOLATION_SCALE,
     }
