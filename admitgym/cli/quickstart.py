@@ -18,7 +18,8 @@ The main job on built-in defaults, in a few minutes on a 2-core laptop:
   4. reproduce the paper's Experiment II (contact) with plots (OUT/reproduce/);
   5. plot the describing function of eq. (34) (OUT/describing_function_cP.png).
 Results go to --out (default runs/quickstart). The held-out evaluation uses --contexts held-out contexts per
-scenario (default 32, drawn without replacement from the grid; 0: the whole grid, as `admitgym evaluate`).
+scenario (default 32, drawn without replacement from the grid; 0: the whole grid, as `admitgym evaluate`);
+fewer than 20 contexts or 3 --seeds is not enough evidence to call a profile tuned (agents/verdict.py).
 """
 
 
