@@ -11,8 +11,12 @@ are the controllers' alone:
 
 Plan (:func:`plan_episodes`): by default a context set (``heldout``, ``train``, ``extrapolate``) is run over its
 whole grid (scenarios without a pole drop the pole's stiffness from it) times ``seeds`` replicates; replicate
-r of a context runs on twin r mod n of the environment config's drawn twins (its unknowns: friction, gear,
-armature, noise, the hand) with its own noise seed.
+r of context number i (in the scenario's grid order) runs on twin (i * seeds + r) mod n of the environment
+config's n drawn twins (its unknowns: friction, gear, armature, noise, the hand) with its own noise seed. The
+rotation runs every twin (with 5 replicates and 8 twins, replicate r mod n alone would never run twins 5-7)
+and balances their counts within 1. So the per-context mean mixes twins, and the bootstrap over contexts
+carries the twin-to-twin variation as well as the noise: the intervals are over the unknowns the twin
+ensemble draws, not conditional on a few of them.
 
 Statistics (:func:`evaluate`), **one aggregation rule**, the same the tuning reward uses: per episode the
 log-ratio ln(profile / Table 1) of a metric (floored as in :mod:`admitgym.envs.scoring`); per context the mean
@@ -27,6 +31,7 @@ The dead zone F and the speedJ acceleration A* are the scenario's (the profile's
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -40,12 +45,12 @@ SCENARIOS = ("contact", "hand", "circle")
 CONTROLLERS = ("profile", "paper", "cN")
 METRICS = (
     "vibration", "vibration_measured", "noise_floor", "responsiveness", "response", "impact_ratio", "settling_s",
-    "lag_error", "tracking_lag_s", "gain", "contact_losses", "violations",
+    "force_iae_s", "lag_error", "tracking_lag_s", "gain", "contact_losses", "violations",
 )  # fmt: skip
 #: metrics compared with Table 1 as log-ratios: metric -> floor (None: the response's own floor)
 RATIO_METRICS = {
     "vibration": 1e-3, "vibration_measured": 1e-3, "response": None, "impact_ratio": 1e-3, "settling_s": 0.02,
-    "lag_error": 1e-4,
+    "force_iae_s": 0.01, "lag_error": 1e-4,
 }  # fmt: skip
 COUNT_METRICS = ("contact_losses", "violations")
 DEFAULT_SEEDS = 5
@@ -54,13 +59,17 @@ BOOTSTRAP_RESAMPLES = 2000
 
 @dataclass(frozen=True)
 class Episode:
-    """One evaluation episode: a scenario, its overrides (dotted keys), the noise seed, and the context it is a
-    replicate of (``group``: the bootstrap resamples groups; empty: its own group)."""
+    """One evaluation episode: a scenario, its overrides (dotted keys), the noise seed, the context it is a
+    replicate of (``group``: the bootstrap resamples groups; empty: its own group), and the index of the drawn
+    twin it runs on (``twin``; None: the scenario's nominal twin) and the context set it was planned from
+    (``context_set``: ``heldout``, ``train``, ``extrapolate`` or ``default``)."""
 
     scenario: str
     overrides: tuple[tuple[str, Any], ...]
     seed: int
     group: str = ""
+    twin: int | None = None
+    context_set: str = "default"
 
     def overrides_dict(self) -> dict[str, Any]:
         return dict(self.overrides)
@@ -102,8 +111,9 @@ def plan_episodes(
     ``contexts="default"``: the scenario's own settings (plus ``overrides``), ``episodes`` (default 1) noise
     seeds seed .. seed+N-1. ``"heldout"``, ``"train"`` or ``"extrapolate"``: every context of that set's grid
     (or, with ``episodes``, that many drawn without replacement with ``numpy.random.default_rng(seed)``),
-    each ``seeds`` times: replicate r runs on the environment config's twin r mod n (``twins``; else the
-    nominal twin) with noise seed derived from the context, r and ``seed``. ``overrides`` apply on top.
+    each ``seeds`` times: replicate r of context number i runs on the environment config's twin
+    (i * seeds + r) mod n (``twins``; else the nominal twin), with noise seed derived from the context, r and
+    ``seed``. ``overrides`` apply on top.
     """
     from dataclasses import replace
 
@@ -132,13 +142,14 @@ def plan_episodes(
                 raise ValueError(f"episodes = {episodes}: the {contexts} grid of {s} has only {len(grid)} contexts")
             rng = np.random.default_rng(seed)
             grid = [grid[i] for i in sorted(rng.choice(len(grid), int(episodes), replace=False))]
-        for ctx in grid:
+        for i, ctx in enumerate(grid):
             group = repr(ctx.key())
             for r in range(int(seeds)):
-                c = replace(ctx, twin=r % n_twins) if n_twins else ctx
+                twin = (i * int(seeds) + r) % n_twins if n_twins else None
+                c = replace(ctx, twin=twin) if twin is not None else ctx
                 ov = {**env.overrides_for(c), **c.overrides(), **overrides}
                 noise = (c.seed() + 7919 * r + 104729 * int(seed)) % 2**32
-                plan.append(Episode(s, tuple(sorted(ov.items())), noise, group))
+                plan.append(Episode(s, tuple(sorted(ov.items())), noise, group, twin, contexts))
         env.close()
     return plan
 
@@ -265,7 +276,9 @@ def evaluate(
 ) -> dict[str, dict[str, dict[str, Any]]]:
     """``{scenario: {"profile"|"paper"|"cN": {metric: value, ..., "intervals": {...}}}}`` over the plan.
 
-    Absolute metrics are means over the episodes; contact_losses and violations totals. ``ratio_vibration``
+    Absolute metrics are means over the episodes; contact_losses and violations totals. Each row also carries
+    the evidence: ``episodes``, ``contexts``, ``replicates`` (the fewest episodes of any context) and
+    ``contexts_set`` (the context set the plan was drawn from, e.g. ``heldout``). ``ratio_vibration``
     and ``ratio_responsiveness`` (of the ``response`` figure) and ``intervals`` (:func:`paired_statistics`)
     compare with Table 1 by the module's one aggregation rule. ``map_fn`` (e.g. Ray's) or ``workers``
     processes (default: every core) run the rollouts; ``seed`` seeds the bootstrap. ``controllers`` must
@@ -294,7 +307,11 @@ def evaluate(
                 row[k] = int(np.sum(vals)) if k in COUNT_METRICS else float(np.mean(vals))
             row["response_kind"] = ms[0]["response_kind"]
             row["episodes"] = len(ms)
-            row["contexts"] = len({e.key() for e in eps[scen]})
+            per_ctx = Counter(e.key() for e in eps[scen])
+            row["contexts"] = len(per_ctx)
+            row["replicates"] = min(per_ctx.values())
+            sets = sorted({e.context_set for e in eps[scen]})
+            row["contexts_set"] = sets[0] if len(sets) == 1 else "+".join(sets)
             out[scen][who] = row
         for who in by:
             if who == "paper":
@@ -325,7 +342,7 @@ def format_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> str:
         ref = rows["paper"]
         n, nc = ref["episodes"], ref.get("contexts", ref["episodes"])
         kind = ref.get("response_kind", "response")
-        unit = "s" if kind == "settling_s" else "rad/s"
+        unit = "s" if kind in ("settling_s", "force_iae_s") else "rad/s"
         lines.append(
             f"{scen}: {nc} context{'s' if nc > 1 else ''}, {n} episode{'s' if n > 1 else ''}; x Table 1 = geometric "
             "mean of per-context ratios [95 % bootstrap CI over contexts]; losses/violations: totals (vs Table 1)"
