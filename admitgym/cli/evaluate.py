@@ -54,15 +54,9 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def flat_overrides(items: list[str]) -> dict[str, str]:
     """``["key=value", ...]`` -> ``{key: value}`` (values parsed by the scenario loader); a bad item is an error."""
-    from admitgym.errors import ConfigError
+    from admitgym.configio import parse_assignments
 
-    out: dict[str, str] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise ConfigError(f"--set {item!r}: expected KEY=VALUE")
-        out[key.strip()] = value.strip()
-    return out
+    return parse_assignments(items, "--set", parse=False)
 
 
 def run(args: argparse.Namespace) -> int:
