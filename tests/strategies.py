@@ -51,3 +51,33 @@ def force_sequences(draw, max_len: int = 10_000) -> np.ndarray:
     else:
         f = scale * (np.sin(k * rng.uniform(0.001, 1.0)) + np.sign(np.sin(k * 0.01)) + 0.3 * rng.normal(size=n))
     return f
+
+
+@st.composite
+def jerk_sets(draw, base: LimiterParams) -> LimiterParams:
+    """A valid set sharing ``base``'s M, B, K, V, A, P, T, with its own J, Js, Jy, H (eq. (32) for that P)."""
+    logu = lambda lo, hi: 10 ** draw(st.floats(np.log10(lo), np.log10(hi)))  # noqa: E731
+    j_min = base.A / (base.P + base.T)  # eq. (32): P >= A/J - T
+    J = logu(j_min * 1.0001, max(j_min * 50, 5000.0))
+    Jy = J * draw(st.floats(0.01, 0.95))
+    Js = J * draw(st.floats(1.05, 10.0))
+    H = (1.0 / base.P) * draw(st.floats(1.0, 200.0))
+    return base.replace(J=J, Js=Js, Jy=Jy, H=H)
+
+
+@st.composite
+def valid_schedules(draw, n_sets: int | None = None, max_dwell: int = 50):
+    """A Schedule of 2-3 valid sets that differ only in J, Js, Jy, H, with hysteresis levels (Nm) and a dwell."""
+    from admitgym.control.schedule import Schedule
+
+    base = draw(valid_params())
+    m = draw(st.integers(2, 3)) if n_sets is None else n_sets
+    sets = (base, *(draw(jerk_sets(base)) for _ in range(m - 1)))
+    on, off, level = [], [], 0.0
+    for _ in range(m - 1):
+        lo = level + 10 ** draw(st.floats(-2, 2))
+        hi = lo * draw(st.floats(1.05, 4.0))
+        off.append(lo)
+        on.append(hi)
+        level = hi
+    return Schedule(sets, threshold_on=tuple(on), threshold_off=tuple(off), dwell=draw(st.integers(0, max_dwell)))

@@ -21,6 +21,13 @@ The single form's step is the per-joint body :data:`_JOINT_STEP` written out onc
 generated once per (variant, n_joints) and cached; each controller binds its own coefficients as closure
 variables), with the state one flat tuple of floats: no loop, no per-joint lists, one tuple built per step.
 That halves the time of a plain per-joint loop over floats (``benchmarks/bench_controller.py``).
+
+Either form takes a :class:`~admitgym.control.schedule.Schedule` where it takes a :class:`LimiterParams`: each
+step first picks every joint's active set from |f_k| (the schedule's rule), then applies eq. (28) with that
+set's jerk limits. Only the coefficients of (28i, 28j) (or cN's J) differ between sets; the state
+(q, e, v, a) is never touched by a switch. The single form compiles one step per combination of active sets
+met so far (cached per controller); with identical sets the numbers are those of the plain controller, bit
+for bit.
 """
 
 from __future__ import annotations
@@ -32,8 +39,12 @@ from typing import Any
 import numpy as np
 
 from admitgym.control.params import LimiterParams, stack_params
+from admitgym.control.schedule import Schedule, switch_arrays, switch_floats
 
 VARIANTS: tuple[str, ...] = ("cP", "cN", "linear")
+
+#: What a controller takes: one parameter set, or a schedule of sets.
+Params = LimiterParams | Schedule
 
 # Order of the per-joint coefficients in the scalar form.
 _COEFF_NAMES = (
@@ -162,6 +173,10 @@ def coefficients(p: dict[str, Any]) -> dict[str, Any]:
     return c
 
 
+def _T_of(p: LimiterParams | Schedule) -> float:
+    return p.T
+
+
 def _as_joint_vector(x: Any, n: int, name: str) -> list[float]:
     if type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64:
         return x.tolist()
@@ -186,31 +201,56 @@ class AdmittanceController:
     sent to a speedJ servo is ``velocity`` = (q_k - q_{k-1}) / T.
     """
 
-    def __init__(self, params: LimiterParams, variant: str = "cP", n_joints: int = 1) -> None:
-        if not isinstance(params, LimiterParams):
-            raise ValueError(f"params must be a LimiterParams, got {type(params).__name__}")
+    def __init__(self, params: LimiterParams | Schedule, variant: str = "cP", n_joints: int = 1) -> None:
+        if not isinstance(params, (LimiterParams, Schedule)):
+            raise ValueError(f"params must be a LimiterParams or a Schedule, got {type(params).__name__}")
         if int(n_joints) != n_joints or n_joints < 1:
             raise ValueError(f"n_joints must be a positive integer, got {n_joints!r}")
         self.params = params
         self.variant = _check_variant(variant)
         self.n_joints = int(n_joints)
-        c = coefficients(params.arrays(self.n_joints))
+        schedule = params if isinstance(params, Schedule) else None
+        sets = schedule.sets if schedule is not None else (params,)
+        coefs = []
+        for p in sets:
+            c = coefficients(p.arrays(self.n_joints))
+            coefs.append([tuple(float(c[name][i]) for name in _COEFF_NAMES) for i in range(self.n_joints)])
         self.T = c["T"]
         self._iT, self._iT2, self._iT3 = c["iT"], c["iT2"], c["iT3"]
-        self._coef = [tuple(float(c[name][i]) for name in _COEFF_NAMES) for i in range(self.n_joints)]
-        make = _step_factory(self.variant, self.n_joints)
-        self._step = make(self.T, self._iT, self._iT2, self._iT3, self._coef)
+        self._coef = coefs[0]
+        self._coefs = coefs
+        self._schedule = schedule
+        if schedule is not None:
+            on, off = schedule.levels(self.n_joints)
+            self._on = [on[:, i].tolist() for i in range(self.n_joints)]  # joint i's levels, Nm
+            self._off = [off[:, i].tolist() for i in range(self.n_joints)]
+            self._dwell = schedule.dwell
+        self._build()
         self._shape = (self.n_joints,)
         self.reset(np.zeros(self.n_joints), np.zeros(self.n_joints))
 
+    def _build(self) -> None:
+        self._make = _step_factory(self.variant, self.n_joints)
+        self._step = self._make(self.T, self._iT, self._iT2, self._iT3, self._coef)
+        self._steps = {(0,) * self.n_joints: self._step}  # step per combination of active sets
+
+    def _step_for(self, active: tuple[int, ...]) -> Callable:
+        """The compiled step with joint i on set ``active[i]`` (built once per combination)."""
+        step = self._steps.get(active)
+        if step is None:
+            coef = [self._coefs[s][i] for i, s in enumerate(active)]
+            step = self._steps[active] = self._make(self.T, self._iT, self._iT2, self._iT3, coef)
+        return step
+
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
-        del state["_step"]  # a compiled closure: rebuilt from the coefficients on unpickling
+        for key in ("_step", "_steps", "_make"):  # compiled closures: rebuilt from the coefficients on unpickling
+            del state[key]
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        self._step = _step_factory(self.variant, self.n_joints)(self.T, self._iT, self._iT2, self._iT3, self._coef)
+        self._build()
 
     def reset(self, q0: Any, pd0: Any) -> None:
         """Start at rest at position ``q0`` (rad) with desired position ``pd0`` (rad), both (n_joints,)."""
@@ -222,6 +262,8 @@ class AdmittanceController:
         e = [qi - pi for qi, pi in zip(q, pd)]
         # flat: q_k, e_k, e_{k-1}, v_k, a_k, j_k (n each)
         self._state = (*q, *e, *e, *([0.0] * (3 * n)))
+        if self._schedule is not None:  # the schedule's start: set 0, dwell elapsed
+            self._active, self._ticks = [0] * n, [self._dwell] * n
 
     def step(self, f: Any, pd: Any) -> np.ndarray:
         """One step of eq. (28): force ``f`` (Nm) and desired position ``pd`` (rad) in, q_k (rad) out.
@@ -237,11 +279,30 @@ class AdmittanceController:
             pl = pd.tolist()
         else:
             pl = _as_joint_vector(pd, self.n_joints, "pd")
-        state = self._step(fl, pl, self._state)
+        if self._schedule is None:
+            state = self._step(fl, pl, self._state)
+        else:
+            active, ticks = switch_floats([abs(x) for x in fl], self._active, self._ticks, self._on, self._off,
+                                          self._dwell)  # fmt: skip
+            state = self._step_for(tuple(active))(fl, pl, self._state)
         if state is None:
             raise ValueError(f"non-finite input: f={fl}, pd={pl} (state unchanged)")
+        if self._schedule is not None:
+            self._active, self._ticks = active, ticks
         self._state = state
         return np.array(state[: self.n_joints])
+
+    @property
+    def active_set(self) -> np.ndarray:
+        """Index of each joint's active parameter set at the last step (all 0 without a schedule)."""
+        return np.array(self._active if self._schedule is not None else [0] * self.n_joints, dtype=np.int64)
+
+    @property
+    def schedule_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(active set, steps since the last switch) per joint, as :meth:`Schedule.switch` takes and returns."""
+        if self._schedule is None:
+            return np.zeros(self.n_joints, dtype=np.int64), np.zeros(self.n_joints, dtype=np.int64)
+        return np.array(self._active, dtype=np.int64), np.array(self._ticks, dtype=np.int64)
 
     @property
     def position(self) -> np.ndarray:
@@ -276,7 +337,7 @@ class BatchAdmittanceController:
 
     def __init__(
         self,
-        params: LimiterParams | Sequence[LimiterParams],
+        params: LimiterParams | Schedule | Sequence[LimiterParams | Schedule],
         variant: str = "cP",
         n_joints: int = 1,
         batch_size: int = 1,
@@ -289,28 +350,75 @@ class BatchAdmittanceController:
         self.n_joints = int(n_joints)
         self.batch_size = int(batch_size)
         self.shape = (self.batch_size, self.n_joints)
+        self._sched: dict[str, Any] | None = None
         self.set_params(params)
         z = np.zeros(self.shape)
         self.reset(z, z)
 
-    def set_params(self, params: LimiterParams | Sequence[LimiterParams], index: Any = None) -> None:
-        """Set the parameters of all robots, or of the robots ``index`` (an int, slice or index array)."""
+    def set_params(self, params: Params | Sequence[Params], index: Any = None) -> None:
+        """Set the parameters (or schedules) of all robots, or of the robots ``index`` (an int, slice or index
+        array). Setting a schedule does not reset the robots' schedule state (:meth:`reset` does)."""
+        one = isinstance(params, (LimiterParams, Schedule))
         if index is None:
-            self.params = [params] * self.batch_size if isinstance(params, LimiterParams) else list(params)
+            self.params = [params] * self.batch_size if one else list(params)
+            if len(self.params) != self.batch_size:
+                raise ValueError(f"got {len(self.params)} parameter sets for a batch of {self.batch_size} robots")
+        else:
+            idx = np.atleast_1d(np.arange(self.batch_size)[index])
+            plist = [params] * len(idx) if one else list(params)
+            if len(plist) != len(idx):
+                raise ValueError(f"got {len(plist)} parameter sets for {len(idx)} robots")
+            if not any(isinstance(p, Schedule) for p in (*plist, *self.params)):
+                new = coefficients(stack_params(plist, len(idx), self.n_joints))
+                if new["T"] != self.T:
+                    raise ValueError(f"all robots of a batch must share T={self.T}, got T={new['T']}")
+                for name in _COEFF_NAMES:
+                    self._c[name][idx] = new[name]
+                for i, p in zip(idx, plist):
+                    self.params[int(i)] = p
+                return
+            old_T = self.T
+            for i, p in zip(idx, plist):
+                self.params[int(i)] = p
+            if _T_of(plist[0]) != old_T:
+                raise ValueError(f"all robots of a batch must share T={old_T}, got T={_T_of(plist[0])}")
+        for i, p in enumerate(self.params):
+            if not isinstance(p, (LimiterParams, Schedule)):
+                raise ValueError(f"params[{i}] must be a LimiterParams or a Schedule, got {type(p).__name__}")
+        if not any(isinstance(p, Schedule) for p in self.params):
             c = coefficients(stack_params(self.params, self.batch_size, self.n_joints))
             self._c = c
             self.T = c["T"]
+            self._sched = None
             return
-        idx = np.arange(self.batch_size)[index]
-        idx = np.atleast_1d(idx)
-        plist = [params] * len(idx) if isinstance(params, LimiterParams) else list(params)
-        new = coefficients(stack_params(plist, len(idx), self.n_joints))
-        if new["T"] != self.T:
-            raise ValueError(f"all robots of a batch must share T={self.T}, got T={new['T']}")
-        for name in _COEFF_NAMES:
-            self._c[name][idx] = new[name]
-        for i, p in zip(idx, plist):
-            self.params[int(i)] = p
+        self._set_schedules()
+
+    def _set_schedules(self) -> None:
+        """Coefficients per set (m = most sets of any robot; a plain set or a shorter schedule is padded with its
+        last set behind levels of +inf, never reached), levels (m - 1, batch, n) and dwell (batch, 1)."""
+        b, n = self.batch_size, self.n_joints
+        scheds = [p if isinstance(p, Schedule) else Schedule.single(p) for p in self.params]
+        m = max(len(s.sets) for s in scheds)
+        on, off = np.full((m - 1, b, n), np.inf), np.full((m - 1, b, n), np.inf)
+        for r, s in enumerate(scheds):
+            lon, loff = s.levels(n)
+            on[: len(lon), r], off[: len(loff), r] = lon, loff
+        per_set = [
+            coefficients(stack_params([s.sets[min(k, len(s.sets) - 1)] for s in scheds], b, n)) for k in range(m)
+        ]
+        self._c = per_set[0]
+        self.T = self._c["T"]
+        switched = ("hk", "jsk", "J", "nJ", "Jy", "nJy")
+        self._sched = {
+            "m": m,
+            "on": on,
+            "off": off,
+            "dwell": np.array([[s.dwell] for s in scheds], dtype=np.int64),
+            "coef": {name: np.stack([c[name] for c in per_set]) for name in switched},  # (m, batch, n)
+        }
+        if not hasattr(self, "_active"):
+            self._active = np.zeros(self.shape, dtype=np.int64)
+            self._ticks = np.broadcast_to(self._sched["dwell"], self.shape).copy()
 
     def _as_batch(self, x: Any, name: str) -> np.ndarray:
         arr = np.asarray(x, dtype=float)
@@ -328,6 +436,13 @@ class BatchAdmittanceController:
         if not (np.isfinite(q).all() and np.isfinite(pd).all()):
             raise ValueError("q0 and pd0 must be finite")
         e = q - pd
+        if self._sched is not None:  # the schedule's start: set 0, dwell elapsed
+            start = np.broadcast_to(self._sched["dwell"], self.shape)
+            if index is None:
+                self._active, self._ticks = np.zeros(self.shape, dtype=np.int64), start.copy()
+            else:
+                self._active, self._ticks = self._active.copy(), self._ticks.copy()
+                self._active[index], self._ticks[index] = 0, start[index]
         if index is None:
             z = np.zeros(self.shape)
             self._state = (q.copy(), e.copy(), e.copy(), z, z.copy(), z.copy())
@@ -356,6 +471,12 @@ class BatchAdmittanceController:
         if not math.isfinite(js.sum()):
             bad = np.flatnonzero(~np.isfinite(js).all(axis=1))
             raise ValueError(f"non-finite f or pd for robots {bad.tolist()} (state unchanged)")
+        sched = self._sched
+        if sched is not None:
+            active, ticks = switch_arrays(np.abs(f), self._active, self._ticks, sched["on"], sched["off"],
+                                          sched["dwell"])  # fmt: skip
+            pick = active[None]
+            c = {**c, **{k: np.take_along_axis(v, pick, 0)[0] for k, v in sched["coef"].items()}}
         if self.variant == "linear":
             j = js
         else:
@@ -375,7 +496,14 @@ class BatchAdmittanceController:
         v = v1 + a * T
         q = q1 + v * T
         self._state = (q, q - pd, e1, v, a, j)
+        if sched is not None:
+            self._active, self._ticks = active, ticks
         return q
+
+    @property
+    def active_set(self) -> np.ndarray:
+        """Index of each robot's and joint's active parameter set at the last step, shape (batch, n_joints)."""
+        return self._active.copy() if self._sched is not None else np.zeros(self.shape, dtype=np.int64)
 
     @property
     def position(self) -> np.ndarray:
