@@ -28,6 +28,25 @@ A profile holds everything the runner needs and nothing it has to guess::
     provenance: {...}           # code version, config and its hash, scenario set, seed, date
     evaluation: {...}           # figures measured when the profile was made
 
+Version 2 carries a :class:`~admitgym.control.schedule.Schedule` (a scheduled limiter) in place of
+``limiter``; everything else is as in version 1, and version 1 files load exactly as before::
+
+    schema_version: 2
+    ...
+    schedule:
+      dwell: 50                 # steps of T a joint stays in a set after a switch
+      threshold_on: [[2.0]]     # Nm, one level per boundary between sets, each one value per controlled joint
+      threshold_off: [[1.0]]    # Nm, below threshold_on (hysteresis)
+      sets:                     # set 0 free motion, the last contact; they differ only in J, Js, Jy, H
+        - name: free_motion
+          limiter: {M: [0.0625], ...}     # as version 1's limiter
+        - name: contact
+          limiter: {M: [0.0625], ...}
+
+Each set goes through every check of version 1's limiter (eq. (32), the documented ranges, the UR3e's speed,
+acceleration and jerk limits), errors naming ``schedule.sets[i].limiter.SYMBOL``; the levels must lie within
+the controlled joints' torque limits. A version 2 profile with one set (no levels) is allowed.
+
 :func:`load` validates all of it and raises :class:`~admitgym.errors.ProfileError` naming the field;
 :func:`save` writes atomically (a temporary file renamed over the target).
 """
@@ -46,10 +65,15 @@ import yaml
 from admitgym import ur3e
 from admitgym.control.admittance import VARIANTS
 from admitgym.control.params import SYMBOLS, UNITS, LimiterParams
+from admitgym.control.schedule import Schedule
 from admitgym.errors import ProfileError
 from admitgym.yamlfile import read_strict_yaml, write_atomic
 
-SCHEMA_VERSION = 1
+#: The newest schema this admitgym writes and reads; version 1 (one limiter set) still loads.
+SCHEMA_VERSION = 2
+SCHEMA_VERSIONS = (1, 2)
+#: schedule.dwell range, steps of T (10 s at 2 ms).
+DWELL_RANGE = (0, 5000)
 ROBOT_JOINTS = 6
 #: The controller cycle every profile is made for: RTDE's 2 ms (500 Hz) on e-Series, s.
 CYCLE_S = 0.002
@@ -91,15 +115,21 @@ MAX_FILE_BYTES = 64 * 1024
 _SAFETY_KEYS = {"max_overruns", "joint_limits", "tracking_error", "excursion", "max_force_bias"}
 _TOP_KEYS = {
     "schema_version", "robot", "variant", "T", "joints", "limiter", "dead_zone", "torque_constants",
-    "speedj_acceleration", "safety", "units", "provenance", "evaluation", "description",
+    "speedj_acceleration", "safety", "units", "provenance", "evaluation", "description", "schedule",
 }  # fmt: skip
+_SCHEDULE_KEYS = {"dwell", "threshold_on", "threshold_off", "sets"}
+_SET_KEYS = {"name", "limiter"}
 
 
 @dataclass(frozen=True)
 class Profile:
-    """A validated limiter profile (see the module docstring for the file format and units)."""
+    """A validated limiter profile (see the module docstring for the file format and units).
 
-    params: LimiterParams
+    ``schedule`` (version 2) holds the parameter sets and their switching rule; ``params`` is then its set 0
+    (given or not), the set whose V and A the runner's speed clip and braking margin use (shared by all sets).
+    """
+
+    params: LimiterParams | None = None
     joints: tuple[int, ...] = (0,)
     variant: str = "cP"
     dead_zone: tuple[float, ...] = (6.0,)
@@ -114,8 +144,27 @@ class Profile:
     provenance: dict[str, Any] = field(default_factory=dict)
     evaluation: dict[str, Any] = field(default_factory=dict)
     description: str = ""
+    schedule: Schedule | None = None
+    set_names: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        if self.schedule is not None:
+            if not isinstance(self.schedule, Schedule):
+                raise ProfileError(f"schedule: must be a Schedule, got {type(self.schedule).__name__}")
+            n = len(tuple(self.joints))
+            sched = _per_joint_schedule(self.schedule, n)
+            object.__setattr__(self, "schedule", sched)
+            if self.params is not None and _per_joint(self.params, n) != sched.sets[0]:
+                raise ProfileError("params: must be the schedule's set 0 (or left out)")
+            object.__setattr__(self, "params", sched.sets[0])
+            names = tuple(str(x) for x in self.set_names) or tuple(f"set{i}" for i in range(len(sched.sets)))
+            if len(names) != len(sched.sets) or len(set(names)) != len(names) or not all(names):
+                raise ProfileError(f"schedule.sets: needs one distinct, non-empty name per set, got {list(names)}")
+            object.__setattr__(self, "set_names", names)
+        elif self.params is None:
+            raise ProfileError("limiter: missing")
+        elif self.set_names:
+            raise ProfileError("set_names: only a profile with a schedule names its sets")
         object.__setattr__(self, "joints", tuple(self.joints))
         object.__setattr__(self, "dead_zone", tuple(float(x) for x in self.dead_zone))
         object.__setattr__(self, "torque_constants", tuple(float(x) for x in self.torque_constants))
@@ -131,11 +180,29 @@ class Profile:
         """Number of controlled joints."""
         return len(self.joints)
 
+    @property
+    def version(self) -> int:
+        """The schema version the profile is written with: 2 with a schedule, else 1."""
+        return 2 if self.schedule is not None else 1
+
+    @property
+    def limiter(self) -> LimiterParams | Schedule:
+        """What the controller runs: the schedule, or the one parameter set."""
+        return self.schedule if self.schedule is not None else self.params
+
+    @property
+    def sets(self) -> tuple[LimiterParams, ...]:
+        """Every parameter set (one for version 1)."""
+        return self.schedule.sets if self.schedule is not None else (self.params,)
+
+    def set_field(self, i: int) -> str:
+        """The file field of set ``i``'s parameters: ``limiter`` or ``schedule.sets[i].limiter``."""
+        return "limiter" if self.schedule is None else f"schedule.sets[{i}].limiter"
+
     def to_dict(self) -> dict[str, Any]:
         """The file's content as plain YAML-able data."""
-        per_joint = self.params.arrays(self.n_joints)
         data: dict[str, Any] = {
-            "schema_version": SCHEMA_VERSION,
+            "schema_version": self.version,
             "robot": self.robot,
         }
         if self.description:
@@ -145,7 +212,7 @@ class Profile:
                 "variant": self.variant,
                 "T": self.params.T,
                 "joints": list(self.joints),
-                "limiter": {s: [float(x) for x in per_joint[s]] for s in SYMBOLS},
+                **self._limiter_dict(),
                 "dead_zone": [float(x) for x in self.dead_zone],
                 "torque_constants": [float(x) for x in self.torque_constants],
                 "speedj_acceleration": float(self.speedj_acceleration),
@@ -159,12 +226,56 @@ class Profile:
                 "units": {**{s: UNITS[s] for s in (*SYMBOLS, "T")}, "dead_zone": "Nm",
                           "torque_constants": "Nm/A", "speedj_acceleration": "rad/s^2",
                           "joint_limits": "rad", "tracking_error": "rad", "excursion": "rad",
-                          "max_force_bias": "Nm"},
+                          "max_force_bias": "Nm",
+                          **({"threshold_on": "Nm", "threshold_off": "Nm", "dwell": "steps of T"}
+                             if self.schedule is not None else {})},
                 "provenance": dict(self.provenance),
                 "evaluation": dict(self.evaluation),
             }
         )  # fmt: skip
         return data
+
+    def _limiter_dict(self) -> dict[str, Any]:
+        n = self.n_joints
+
+        def lim(params: LimiterParams) -> dict[str, list[float]]:
+            arr = params.arrays(n)
+            return {s: [float(x) for x in arr[s]] for s in SYMBOLS}
+
+        if self.schedule is None:
+            return {"limiter": lim(self.params)}
+        on, off = self.schedule.levels(n)
+        return {
+            "schedule": {
+                "dwell": self.schedule.dwell,
+                "threshold_on": on.tolist(),
+                "threshold_off": off.tolist(),
+                "sets": [{"name": name, "limiter": lim(p)} for name, p in zip(self.set_names, self.schedule.sets)],
+            }
+        }
+
+
+def _per_joint(params: LimiterParams, n: int) -> LimiterParams:
+    """``params`` with every symbol one value per joint (equal profiles compare equal)."""
+    try:
+        arr = params.arrays(n)
+    except ValueError as exc:
+        raise ProfileError(f"limiter: {exc}") from None
+    return params.replace(**{s: tuple(float(x) for x in arr[s]) for s in SYMBOLS})
+
+
+def _per_joint_schedule(s: Schedule, n: int) -> Schedule:
+    try:
+        on, off = s.levels(n)
+    except ValueError as exc:
+        raise ProfileError(f"schedule: {exc}") from None
+    sets = []
+    for i, p in enumerate(s.sets):
+        try:
+            sets.append(_per_joint(p, n))
+        except ProfileError as exc:
+            raise ProfileError(f"schedule.sets[{i}].{exc}") from None
+    return Schedule(tuple(sets), tuple(tuple(x) for x in on.tolist()), tuple(tuple(x) for x in off.tolist()), s.dwell)
 
 
 def _check_profile(p: Profile) -> None:
@@ -176,9 +287,10 @@ def _check_profile(p: Profile) -> None:
         if isinstance(j, bool) or not isinstance(j, int) or not 0 <= j < ROBOT_JOINTS:
             raise ProfileError(f"joints: index {j!r} is not a UR3e joint (0..{ROBOT_JOINTS - 1})")
     n = len(p.joints)
-    pn = p.params.n_joints
-    if pn is not None and pn != n:
-        raise ProfileError(f"limiter: parameters given for {pn} joints, but joints lists {n}")
+    for i, params in enumerate(p.sets):
+        pn = params.n_joints
+        if pn is not None and pn != n:
+            raise ProfileError(f"{p.set_field(i)}: parameters given for {pn} joints, but joints lists {n}")
     if p.params.T != CYCLE_S:
         raise ProfileError(f"T: must be the UR3e's RTDE cycle {CYCLE_S} s, got {p.params.T!r}")
     if len(p.dead_zone) != n:
@@ -195,12 +307,18 @@ def _check_profile(p: Profile) -> None:
             raise ProfileError(
                 f"torque_constants: joint {j} value {x!r} Nm/A is outside the plausible range [{lo:g}, {hi:g}]"
             )
-    arr = p.params.arrays(n)
-    for sym, (lo, hi, unit) in PARAM_RANGES.items():
-        for x in arr[sym]:
-            if not (math.isfinite(float(x)) and lo <= float(x) <= hi):
-                raise ProfileError(f"limiter.{sym}: {float(x)!r} {unit} is outside the documented range "
-                                   f"[{lo:g}, {hi:g}] {unit}")  # fmt: skip
+    for i, params in enumerate(p.sets):
+        arr = params.arrays(n)
+        for sym, (lo, hi, unit) in PARAM_RANGES.items():
+            for x in arr[sym]:
+                if not (math.isfinite(float(x)) and lo <= float(x) <= hi):
+                    raise ProfileError(f"{p.set_field(i)}.{sym}: {float(x)!r} {unit} is outside the documented "
+                                       f"range [{lo:g}, {hi:g}] {unit}")  # fmt: skip
+    if p.schedule is not None:
+        d = p.schedule.dwell
+        if not DWELL_RANGE[0] <= d <= DWELL_RANGE[1]:
+            raise ProfileError(f"schedule.dwell: must be an integer in [{DWELL_RANGE[0]}, {DWELL_RANGE[1]}] steps, "
+                               f"got {d!r}")  # fmt: skip
     a = p.speedj_acceleration
     lo, hi = SPEEDJ_ACCEL_RANGE
     if not (math.isfinite(a) and lo <= a <= hi):
@@ -228,19 +346,28 @@ def _check_profile(p: Profile) -> None:
 
 
 def check_joints_limits(p: Profile, joints: tuple[int, ...] | list[int]) -> None:
-    """The UR3e's limits for ``p`` driving the robot ``joints`` (one per controlled joint, in order): V within
-    the joint speed limit, A within :data:`ACCEL_MAX`, J and Jy within :data:`JERK_MAX`, Js within
-    :data:`JS_MAX`, the dead zone within the joint torque limit. ProfileError names the field and the value."""
-    arr = p.params.arrays(len(joints))
+    """The UR3e's limits for ``p`` driving the robot ``joints`` (one per controlled joint, in order), for every
+    parameter set: V within the joint speed limit, A within :data:`ACCEL_MAX`, J and Jy within :data:`JERK_MAX`,
+    Js within :data:`JS_MAX`; the dead zone and a schedule's levels within the joint torque limit. ProfileError
+    names the field (``limiter.J`` or ``schedule.sets[i].limiter.J``) and the value."""
+    arrs = [params.arrays(len(joints)) for params in p.sets]
     for i, j in enumerate(joints):
-        checks = (
-            ("limiter.V", float(arr["V"][i]), UR3E_SPEED_LIMITS[j], "rad/s", "joint speed limit"),
-            ("limiter.A", float(arr["A"][i]), ACCEL_MAX, "rad/s^2", "acceleration bound"),
-            ("limiter.J", float(arr["J"][i]), JERK_MAX, "rad/s^3", "jerk bound"),
-            ("limiter.Jy", float(arr["Jy"][i]), JERK_MAX, "rad/s^3", "jerk bound"),
-            ("limiter.Js", float(arr["Js"][i]), JS_MAX, "rad/s^3", "intercept bound"),
-            ("dead_zone", float(p.dead_zone[i]), UR3E_TORQUE_LIMITS[j], "Nm", "joint torque limit"),
-        )
+        checks = []
+        for k, arr in enumerate(arrs):
+            f = p.set_field(k)
+            checks += [
+                (f"{f}.V", float(arr["V"][i]), UR3E_SPEED_LIMITS[j], "rad/s", "joint speed limit"),
+                (f"{f}.A", float(arr["A"][i]), ACCEL_MAX, "rad/s^2", "acceleration bound"),
+                (f"{f}.J", float(arr["J"][i]), JERK_MAX, "rad/s^3", "jerk bound"),
+                (f"{f}.Jy", float(arr["Jy"][i]), JERK_MAX, "rad/s^3", "jerk bound"),
+                (f"{f}.Js", float(arr["Js"][i]), JS_MAX, "rad/s^3", "intercept bound"),
+            ]
+        checks.append(("dead_zone", float(p.dead_zone[i]), UR3E_TORQUE_LIMITS[j], "Nm", "joint torque limit"))
+        if p.schedule is not None:
+            on, off = p.schedule.levels(len(joints))
+            for name, levels in (("threshold_on", on), ("threshold_off", off)):
+                checks += [(f"schedule.{name}[{lv}]", float(row[i]), UR3E_TORQUE_LIMITS[j], "Nm", "joint torque limit")
+                           for lv, row in enumerate(levels)]  # fmt: skip
         for name, value, bound, unit, what in checks:
             if not value <= bound:
                 raise ProfileError(
@@ -291,12 +418,19 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
         raise ProfileError(f"{unknown[0]}: unknown field (known: {sorted(_TOP_KEYS)})")
-    for key in ("schema_version", "limiter", "joints", "T", "dead_zone", "torque_constants", "speedj_acceleration"):
+    v2 = data.get("schema_version") == 2 and not isinstance(data.get("schema_version"), bool)
+    body = "schedule" if v2 else "limiter"
+    for key in ("schema_version", body, "joints", "T", "dead_zone", "torque_constants", "speedj_acceleration"):
         if key not in data:
             raise ProfileError(f"{key}: missing")
     version = data["schema_version"]
-    if isinstance(version, bool) or not isinstance(version, int) or version != SCHEMA_VERSION:
-        raise ProfileError(f"schema_version: this admitgym reads version {SCHEMA_VERSION}, the file says {version!r}")
+    if isinstance(version, bool) or not isinstance(version, int) or version not in SCHEMA_VERSIONS:
+        raise ProfileError(f"schema_version: this admitgym reads versions {list(SCHEMA_VERSIONS)}, the file says "
+                           f"{version!r}")  # fmt: skip
+    if not v2 and "schedule" in data:
+        raise ProfileError("schedule: a scheduled limiter needs schema_version 2")
+    if v2 and "limiter" in data:
+        raise ProfileError("limiter: a version 2 profile carries its parameter sets under schedule.sets")
     robot = data.get("robot", "ur3e")
     if robot != "ur3e":
         raise ProfileError(f"robot: only 'ur3e' is supported, got {robot!r}")
@@ -304,22 +438,8 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
     if not isinstance(joints, list) or not all(isinstance(j, int) and not isinstance(j, bool) for j in joints):
         raise ProfileError(f"joints: must be a list of joint indices, got {joints!r}")
     n = len(joints)
-    lim = data["limiter"]
-    if not isinstance(lim, Mapping):
-        raise ProfileError(f"limiter: must be a mapping of the symbols {list(SYMBOLS)}, got {lim!r}")
-    bad = sorted(set(lim) - set(SYMBOLS))
-    if bad:
-        raise ProfileError(f"limiter.{bad[0]}: unknown symbol (known: {list(SYMBOLS)})")
-    missing = [s for s in SYMBOLS if s not in lim]
-    if missing:
-        raise ProfileError(f"limiter.{missing[0]}: missing")
-    values: dict[str, Any] = {}
-    for s in SYMBOLS:
-        vals = _floats(lim[s], f"limiter.{s}")
-        if len(vals) not in (1, n):
-            want = "1 value" if n == 1 else f"1 or {n} values"
-            raise ProfileError(f"limiter.{s}: needs {want} (one per joint in joints), got {len(vals)}")
-        values[s] = vals * n if len(vals) == 1 else vals
+    if not v2:
+        values = _limiter_values(data["limiter"], n, "limiter")
     units = data.get("units")
     if units is not None:
         if not isinstance(units, Mapping):
@@ -328,10 +448,14 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
             if s in UNITS and str(u) != UNITS[s]:
                 raise ProfileError(f"units.{s}: admitgym uses {UNITS[s]!r}, the file says {u!r}")
     T = _number(data["T"], "T")
-    try:
-        params = LimiterParams(T=T, **values)
-    except ValueError as exc:
-        raise ProfileError(f"limiter: {exc}") from None
+    schedule, set_names, params = None, (), None
+    if not v2:
+        try:
+            params = LimiterParams(T=T, **values)
+        except ValueError as exc:
+            raise ProfileError(f"limiter: {exc}") from None
+    else:
+        schedule, set_names = _schedule(data["schedule"], n, T)
     safety = data.get("safety", {}) or {}
     if not isinstance(safety, Mapping):
         raise ProfileError(f"safety: must be a mapping, got {safety!r}")
@@ -360,6 +484,8 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
             raise ProfileError(f"{key}: must be a mapping")
     return Profile(
         params=params,
+        schedule=schedule,
+        set_names=set_names,
         joints=tuple(joints),
         variant=str(data.get("variant", "cP")),
         dead_zone=dead_zone,
@@ -374,6 +500,82 @@ def from_dict(data: Any, source: str = "profile") -> Profile:
         evaluation=dict(data.get("evaluation", {}) or {}),
         description=str(data.get("description", "")),
     )  # fmt: skip
+
+
+def _limiter_values(lim: Any, n: int, name: str) -> dict[str, tuple[float, ...]]:
+    """The symbols of one ``limiter`` mapping, one value per joint; errors name ``name.SYMBOL``."""
+    if not isinstance(lim, Mapping):
+        raise ProfileError(f"{name}: must be a mapping of the symbols {list(SYMBOLS)}, got {lim!r}")
+    bad = sorted(set(lim) - set(SYMBOLS))
+    if bad:
+        raise ProfileError(f"{name}.{bad[0]}: unknown symbol (known: {list(SYMBOLS)})")
+    missing = [s for s in SYMBOLS if s not in lim]
+    if missing:
+        raise ProfileError(f"{name}.{missing[0]}: missing")
+    values: dict[str, Any] = {}
+    for s in SYMBOLS:
+        vals = _floats(lim[s], f"{name}.{s}")
+        if len(vals) not in (1, n):
+            want = "1 value" if n == 1 else f"1 or {n} values"
+            raise ProfileError(f"{name}.{s}: needs {want} (one per joint in joints), got {len(vals)}")
+        values[s] = vals * n if len(vals) == 1 else vals
+    return values
+
+
+def _schedule(data: Any, n: int, T: float) -> tuple[Schedule, tuple[str, ...]]:
+    """The ``schedule`` mapping of a version 2 file: its sets (each a ``limiter`` as in version 1, errors naming
+    ``schedule.sets[i].limiter``), levels and dwell."""
+    if not isinstance(data, Mapping):
+        raise ProfileError(f"schedule: must be a mapping of {sorted(_SCHEDULE_KEYS)}, got {_short(data)}")
+    unknown = sorted(set(data) - _SCHEDULE_KEYS)
+    if unknown:
+        raise ProfileError(f"schedule.{unknown[0]}: unknown field (known: {sorted(_SCHEDULE_KEYS)})")
+    sets_data = data.get("sets")
+    if not isinstance(sets_data, list) or not sets_data:
+        raise ProfileError(f"schedule.sets: must be a non-empty list of parameter sets, got {_short(sets_data)}")
+    sets, names = [], []
+    for i, item in enumerate(sets_data):
+        where = f"schedule.sets[{i}]"
+        if not isinstance(item, Mapping) or "limiter" not in item:
+            raise ProfileError(f"{where}: must be a mapping with a limiter (and a name), got {_short(item)}")
+        bad = sorted(set(item) - _SET_KEYS)
+        if bad:
+            raise ProfileError(f"{where}.{bad[0]}: unknown field (known: {sorted(_SET_KEYS)})")
+        name = item.get("name", f"set{i}")
+        if not isinstance(name, str) or not name:
+            raise ProfileError(f"{where}.name: must be a non-empty string, got {_short(name)}")
+        values = _limiter_values(item["limiter"], n, f"{where}.limiter")
+        try:
+            sets.append(LimiterParams(T=T, **values))
+        except ValueError as exc:
+            raise ProfileError(f"{where}.limiter: {exc}") from None
+        names.append(name)
+    nb = len(sets) - 1
+    levels = {}
+    for key in ("threshold_on", "threshold_off"):
+        raw = data.get(key, [])
+        if not isinstance(raw, list) or len(raw) != nb:
+            raise ProfileError(f"schedule.{key}: needs {nb} level(s) (Nm, one per boundary between {nb + 1} sets), "
+                               f"got {_short(raw)}")  # fmt: skip
+        out = []
+        for lv, x in enumerate(raw):
+            vals = _floats(x, f"schedule.{key}[{lv}]")
+            if len(vals) not in (1, n):
+                raise ProfileError(f"schedule.{key}[{lv}]: needs 1 or {n} values (Nm, one per controlled joint), "
+                                   f"got {len(vals)}")  # fmt: skip
+            out.append(vals * n if len(vals) == 1 else vals)
+        levels[key] = tuple(out)
+    dwell = data.get("dwell", 0)
+    if isinstance(dwell, bool) or not isinstance(dwell, int) or not DWELL_RANGE[0] <= dwell <= DWELL_RANGE[1]:
+        raise ProfileError(f"schedule.dwell: must be an integer in [{DWELL_RANGE[0]}, {DWELL_RANGE[1]}] steps of T, "
+                           f"got {_short(dwell)}")  # fmt: skip
+    try:
+        schedule = Schedule(tuple(sets), levels["threshold_on"], levels["threshold_off"], dwell)
+    except ValueError as exc:
+        raise ProfileError(f"schedule: {exc}") from None
+    if len(set(names)) != len(names):
+        raise ProfileError(f"schedule.sets: the names must differ, got {names}")
+    return schedule, tuple(names)
 
 
 def load(path: str | os.PathLike[str]) -> Profile:

@@ -1,6 +1,7 @@
 """Microseconds per controller step: the single form (1 and 6 joints), the batch form (1024 robots x 6
 joints, per robot), the line-by-line reference (admitgym/control/reference.py), and a plain scalar loop of
-eq. (28) over Python floats, the yardstick of the single form.
+eq. (28) over Python floats, the yardstick of the single form; and the same controller with a two-set
+:class:`~admitgym.control.schedule.Schedule` (its switching rule each step), single and batch, against the plain one.
 
 Every case is timed in interleaved repetitions (one run of each case per round, so a busy machine slows all of
 them alike) and the best of N rounds is reported. The single form gets numpy arrays, as in the twin and the
@@ -21,6 +22,7 @@ import numpy as np
 
 from admitgym.control import AdmittanceController, BatchAdmittanceController, LimiterParams
 from admitgym.control.reference import ReferenceController
+from admitgym.control.schedule import Schedule
 
 
 def _proj(x: float, lo: float, hi: float) -> float:
@@ -98,9 +100,24 @@ def main() -> None:
         b = BatchAdmittanceController(p, variant, 6, 1024)
         fb, pdb = rng.normal(0, 20, (1024, 6)), np.zeros((1024, 6))
         cases[f"{variant} batch"] = (lambda b=b, fb=fb, pdb=pdb: b.step(fb, pdb), 300)
+    # a two-set schedule, forces on both sides of the levels (joints in different sets: a mixed combination)
+    sched = Schedule((p.replace(J=1000.0, Js=2000.0, Jy=100.0, H=200.0), p), threshold_on=0.5, threshold_off=0.2,
+                     dwell=50)  # fmt: skip
+    f6, pd6 = np.array([0.0, 1.0, 0.1, 3.0, 0.0, 0.6]), np.zeros(6)
+    cs = AdmittanceController(sched, "cP", 6)
+    cases["cP schedule 6"] = (lambda c=cs, f=f6, pd=pd6: c.step(f, pd), 20000)
+    cp = AdmittanceController(p, "cP", 6)
+    cases["cP plain 6"] = (lambda c=cp, f=f6, pd=pd6: c.step(f, pd), 20000)
+    bs = BatchAdmittanceController(sched, "cP", 6, 1024)
+    fb6 = np.abs(rng.normal(0, 0.5, (1024, 6)))
+    bp, pdb6 = BatchAdmittanceController(p, "cP", 6, 1024), np.zeros((1024, 6))
+    cases["cP schedule batch"] = (lambda b=bs, fb=fb6, pdb=pdb6: b.step(fb, pdb), 300)
+    cases["cP plain batch"] = (lambda b=bp, fb=fb6, pdb=pdb6: b.step(fb, pdb), 300)
     us = time_interleaved(cases, args.repeat)
     for variant in ("cP", "cN"):
         us[f"{variant} batch"] /= 1024  # per robot
+    us["cP schedule batch"] /= 1024
+    us["cP plain batch"] /= 1024
 
     where = f"{platform.machine()} / Python {platform.python_version()}, numpy {np.__version__}"
     print(f"admitgym controller benchmark on {where}; best of {args.repeat} interleaved rounds")
@@ -115,6 +132,10 @@ def main() -> None:
             )
         batch, scalar6 = us[f"{variant} batch"], us[f"{variant} scalar 6"]
         print(f"{f'{variant} batch 1024 x 6, per robot':30s} {batch:12.3f} {scalar6:15.3f} {batch / scalar6:6.2f}x")
+    ours, plain = us["cP schedule 6"], us["cP plain 6"]
+    print(f"{'cP schedule, 6 joints':30s} {ours:12.3f} {'plain':>15s} {plain:6.3f}  ratio {ours / plain:.2f}x")
+    ours, plain = us["cP schedule batch"], us["cP plain batch"]
+    print(f"{'cP schedule batch, per robot':30s} {ours:12.3f} {'plain':>15s} {plain:6.3f}  ratio {ours / plain:.2f}x")
     single6 = max(us[f"{v} single 6"] for v in ("cP", "cN"))
     ratio6 = max(r for n, r in ratios if n == 6)
     batch6 = max(us[f"{v} batch"] for v in ("cP", "cN"))

@@ -55,7 +55,9 @@ def edited(tmp_path, change):
 @pytest.mark.parametrize(
     ("change", "field"),
     [
-        (lambda d: d.update(schema_version=2), "schema_version"),
+        (lambda d: d.update(schema_version=3), "schema_version: this admitgym reads versions"),
+        (lambda d: d.update(schema_version=2), "schedule: missing"),  # version 2 carries sets, not a limiter
+        (lambda d: d.update(schedule={}), "schedule: a scheduled limiter needs schema_version 2"),
         (lambda d: d.pop("limiter"), "limiter: missing"),
         (lambda d: d["limiter"].update(H=[10.0]), "H >= 1/P"),
         (lambda d: d["limiter"].update(Jy=[400.0]), "Jy < J < Js"),

@@ -215,7 +215,12 @@ def test_batch_with_schedules_is_the_single_form_bit_for_bit(variant):
     assert batch.active_set.max() >= 1
     # reset one robot: its schedule state restarts at set 0 with the dwell elapsed
     batch.reset(np.zeros((b, n)), np.zeros((b, n)), index=0)
+    singles[0].reset(np.zeros(n), np.zeros(n))
     assert batch.active_set[0].tolist() == [0, 0, 0]
+    for fk in forces[:300]:
+        qb = batch.step(fk, np.zeros((b, n)))
+        for r, c in enumerate(singles):
+            assert c.step(fk[r], np.zeros(n)).tolist() == qb[r].tolist()
 
 
 def test_batch_set_params_to_a_schedule_for_some_robots():

@@ -244,13 +244,15 @@ class AdmittanceController:
 
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
-        for key in ("_step", "_steps", "_make"):  # compiled closures: rebuilt from the coefficients on unpickling
-            del state[key]
+        for key in ("_step", "_steps", "_make", "_active_step"):  # compiled closures: rebuilt on unpickling
+            state.pop(key, None)
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         self._build()
+        if self._schedule is not None:
+            self._set_active(self._active, self._ticks)
 
     def reset(self, q0: Any, pd0: Any) -> None:
         """Start at rest at position ``q0`` (rad) with desired position ``pd0`` (rad), both (n_joints,)."""
@@ -263,7 +265,7 @@ class AdmittanceController:
         # flat: q_k, e_k, e_{k-1}, v_k, a_k, j_k (n each)
         self._state = (*q, *e, *e, *([0.0] * (3 * n)))
         if self._schedule is not None:  # the schedule's start: set 0, dwell elapsed
-            self._active, self._ticks = [0] * n, [self._dwell] * n
+            self._set_active([0] * n, [self._dwell] * n)
 
     def step(self, f: Any, pd: Any) -> np.ndarray:
         """One step of eq. (28): force ``f`` (Nm) and desired position ``pd`` (rad) in, q_k (rad) out.
@@ -281,16 +283,45 @@ class AdmittanceController:
             pl = _as_joint_vector(pd, self.n_joints, "pd")
         if self._schedule is None:
             state = self._step(fl, pl, self._state)
+            if state is None:
+                raise ValueError(f"non-finite input: f={fl}, pd={pl} (state unchanged)")
+            self._state = state
+            return np.array(state[: self.n_joints])
+        # the schedule's rule (switch_floats) only when a joint may switch: past its dwell and |f| beyond the
+        # active set's levels; otherwise the ticks count on (nothing to do once every joint's dwell is over)
+        ticks = self._ticks
+        dwell = self._dwell
+        up, down = self._up, self._down
+        switch = False
+        for i, x in enumerate(fl):
+            if ticks[i] >= dwell:
+                x = -x if x < 0 else x
+                if x > up[i] or x < down[i] or x != x:
+                    switch = True
+                    break
+        if switch:
+            active, ticks = switch_floats([abs(x) for x in fl], self._active, ticks, self._on, self._off, dwell)
         else:
-            active, ticks = switch_floats([abs(x) for x in fl], self._active, self._ticks, self._on, self._off,
-                                          self._dwell)  # fmt: skip
-            state = self._step_for(tuple(active))(fl, pl, self._state)
+            active = self._active
+            if not self._settled:
+                ticks = [t + 1 if t < dwell else dwell for t in ticks]
+        step = self._step_for(tuple(active)) if switch else self._active_step
+        state = step(fl, pl, self._state)
         if state is None:
             raise ValueError(f"non-finite input: f={fl}, pd={pl} (state unchanged)")
-        if self._schedule is not None:
-            self._active, self._ticks = active, ticks
         self._state = state
+        if switch or not self._settled:
+            self._set_active(active, ticks)
         return np.array(state[: self.n_joints])
+
+    def _set_active(self, active: list[int], ticks: list[int]) -> None:
+        """Commit the schedule state and the levels that would move each joint off its active set."""
+        self._active, self._ticks = active, ticks
+        self._active_step = self._step_for(tuple(active))
+        self._settled = all(t >= self._dwell for t in ticks)
+        inf = math.inf
+        self._up = [on[s] if s < len(on) else inf for on, s in zip(self._on, active)]
+        self._down = [off[s - 1] if s > 0 else -inf for off, s in zip(self._off, active)]
 
     @property
     def active_set(self) -> np.ndarray:
@@ -409,16 +440,27 @@ class BatchAdmittanceController:
         self._c = per_set[0]
         self.T = self._c["T"]
         switched = ("hk", "jsk", "J", "nJ", "Jy", "nJy")
+        big = np.full((1, b, n), np.inf)
         self._sched = {
-            "m": m,
             "on": on,
             "off": off,
             "dwell": np.array([[s.dwell] for s in scheds], dtype=np.int64),
+            # the level that takes a joint in set k up (+inf in the last set) or down (-inf in set 0)
+            "up": np.concatenate([on, big]),
+            "down": np.concatenate([-big, off]),
             "coef": {name: np.stack([c[name] for c in per_set]) for name in switched},  # (m, batch, n)
         }
         if not hasattr(self, "_active"):
             self._active = np.zeros(self.shape, dtype=np.int64)
             self._ticks = np.broadcast_to(self._sched["dwell"], self.shape).copy()
+        self._pick()
+
+    def _pick(self) -> None:
+        """The active sets' levels and coefficients, (batch, n) each, from ``_active`` (after a switch or set-up)."""
+        sc, pick = self._sched, self._active[None]
+        self._up = np.take_along_axis(sc["up"], pick, 0)[0]
+        self._down = np.take_along_axis(sc["down"], pick, 0)[0]
+        self._cur = {k: np.take_along_axis(v, pick, 0)[0] for k, v in sc["coef"].items()}
 
     def _as_batch(self, x: Any, name: str) -> np.ndarray:
         arr = np.asarray(x, dtype=float)
@@ -443,6 +485,7 @@ class BatchAdmittanceController:
             else:
                 self._active, self._ticks = self._active.copy(), self._ticks.copy()
                 self._active[index], self._ticks[index] = 0, start[index]
+            self._pick()
         if index is None:
             z = np.zeros(self.shape)
             self._state = (q.copy(), e.copy(), e.copy(), z, z.copy(), z.copy())
@@ -473,10 +516,18 @@ class BatchAdmittanceController:
             raise ValueError(f"non-finite f or pd for robots {bad.tolist()} (state unchanged)")
         sched = self._sched
         if sched is not None:
-            active, ticks = switch_arrays(np.abs(f), self._active, self._ticks, sched["on"], sched["off"],
-                                          sched["dwell"])  # fmt: skip
-            pick = active[None]
-            c = {**c, **{k: np.take_along_axis(v, pick, 0)[0] for k, v in sched["coef"].items()}}
+            # the rule of Schedule.switch: a quick test against the active sets' levels; the full rule and a new
+            # pick of coefficients only on a step where some joint may switch
+            af = np.abs(f)
+            free = self._ticks >= sched["dwell"]
+            if (free & ((af > self._up) | (af < self._down))).any():  # the input is finite: commit at once
+                self._active, self._ticks = switch_arrays(
+                    af, self._active, self._ticks, sched["on"], sched["off"], sched["dwell"]
+                )
+                self._pick()
+            else:
+                self._ticks = np.minimum(self._ticks + 1, sched["dwell"])
+            c = {**c, **self._cur}
         if self.variant == "linear":
             j = js
         else:
@@ -496,8 +547,6 @@ class BatchAdmittanceController:
         v = v1 + a * T
         q = q1 + v * T
         self._state = (q, q - pd, e1, v, a, j)
-        if sched is not None:
-            self._active, self._ticks = active, ticks
         return q
 
     @property

@@ -5,6 +5,11 @@ The profile's own checks (:func:`admitgym.profile.load`: strict YAML, required f
 acceleration, jerk, torque-constant, dead-zone and joint-limit ranges) run first; this module adds what
 depends on the run: the joints actually driven (``--joints``), the watchdog against the stall timeout, the
 excursion box against its braking margin, and a ``--pd`` file against the joint limits.
+
+A scheduled profile (version 2) has every one of its parameter sets checked as the one set of version 1 is:
+eq. (32) and the other conditions of :class:`~admitgym.control.LimiterParams`, the shared M, B, K, V, A, P, T
+of :class:`~admitgym.control.schedule.Schedule`, and the UR3e's limits for the joints driven; a refusal names
+``schedule.sets[i].limiter``.
 """
 
 from __future__ import annotations
@@ -63,6 +68,16 @@ def check_run(profile: Profile, joints: Sequence[int], settings: RunSettings) ->
                 f"{name}: {box:g} rad is no larger than joint {j}'s braking margin {margin:.4f} rad "
                 f"(V^2/(2 min(A, A*, {STOP_DECEL:g})) + V x (watchdog period {1e3 / s.watchdog_hz:g} ms + 2 cycles))"
             )
+    for i, params in enumerate(profile.sets):  # construction validated them; the gate does not rely on it
+        try:
+            params.validate()
+        except ValueError as exc:
+            raise ProfileError(f"{profile.set_field(i)}: {exc}") from None
+    if profile.schedule is not None:
+        try:
+            profile.schedule.validate()
+        except ValueError as exc:
+            raise ProfileError(f"schedule: {exc}") from None
     try:
         check_joints_limits(profile, list(joints))
     except ProfileError as exc:

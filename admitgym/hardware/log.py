@@ -8,12 +8,12 @@ from typing import TextIO
 
 def header(joints: Sequence[int]) -> list[str]:
     """Column names: time, robot time, q and currents of all six joints, then f, p_d, q_k, v_k, a_k, j_k and
-    the commanded v per controlled joint, the runner's work time (us), the overrun flag, the stale-sample flag
-    (zero velocity commanded) and the robot's safety status bits. Rows of the force zeroing at start have
-    cycle -1."""
+    the commanded v per controlled joint, the index of its active parameter set (``set``: 0 without a schedule;
+    a profile's schedule.sets[i]), the runner's work time (us), the overrun flag, the stale-sample flag (zero
+    velocity commanded) and the robot's safety status bits. Rows of the force zeroing at start have cycle -1."""
     cols = ["cycle", "time_s", "robot_time_s"]
     cols += [f"q{i}" for i in range(6)] + [f"current{i}" for i in range(6)]
-    for name in ("f", "pd", "q_k", "v_k", "a_k", "j_k", "v_cmd"):
+    for name in ("f", "pd", "q_k", "v_k", "a_k", "j_k", "v_cmd", "set"):
         cols += [f"{name}{j}" for j in joints]
     return [*cols, "work_us", "overrun", "stale", "safety_bits"]
 

@@ -219,6 +219,7 @@ class RunResult:
     fault_t: float = 0.0
     max_abs_v_cmd: float = 0.0
     max_tracking_error: float = 0.0
+    switches: int = 0  # changes of a joint's active parameter set (a scheduled profile)
     stop_failed: str = ""  # the stop steps that raised, were refused or timed out
 
     @property
@@ -258,6 +259,7 @@ class RunResult:
             + (f"; THE STOP FAILED ({self.stop_failed}): check that the arm is stopped" if self.stop_failed else ""),
             f"force bias removed (Nm): {', '.join(bias) or 'none'}",
             f"torque estimate std (Nm, before the dead zone): {', '.join(stds)}",
+            f"parameter set switches (all joints): {self.switches}",
             f"runner work per cycle (us): p50 {pct(self.work_us, 50):.1f}, p99.9 {pct(self.work_us, 99.9):.1f}, "
             f"max {max(self.work_us, default=float('nan')):.1f} "
             f"({pct(self.work_us, 99.9) / (PERIOD_S * 1e6) * 100:.2f} % of the 2 ms cycle at p99.9); "
@@ -324,7 +326,8 @@ class Runner:
         self.max_overruns = int(profile.max_overruns if max_overruns is None else max_overruns)
         self.watchdog_hz = float(watchdog_hz)
         n = len(self.joints)
-        self.controller = AdmittanceController(profile.params, profile.variant, n)
+        # the profile's one parameter set, or its schedule (version 2): every set shares V and A (Schedule checks)
+        self.controller = AdmittanceController(profile.limiter, profile.variant, n)
         self.estimator = ForceEstimator(profile.torque_constants, self.joints, profile.dead_zone)
         arr = profile.params.arrays(n)
         self.v_max = [float(x) for x in arr["V"]]
@@ -669,7 +672,8 @@ class Runner:
             if k == 0:
                 self._t_fresh = time.monotonic()
             self._command(zero)
-            self.log.write([-1, 0.0, s.ts, *s.q, *s.cur, *([0.0] * 7 * n), 0.0, 0, int(not fresh), s.bits])
+            self.log.write([-1, 0.0, s.ts, *s.q, *s.cur, *([0.0] * 7 * n), *([0] * n), 0.0, 0, int(not fresh),
+                            s.bits])  # fmt: skip
             k += 1
             self.robot.wait_period(t_cycle)
         if count:
@@ -701,6 +705,7 @@ class Runner:
         pd = list(self.reference(0.0))
         total = self.max_cycles
         self._ol_k = 0
+        last_sets = [0] * n  # the controller starts in set 0 (a schedule's free-motion set)
         while True:
             t_cycle = rb.init_period()
             c0 = perf()
@@ -775,9 +780,13 @@ class Runner:
             ctrl = self.controller
             a_k = ctrl.acceleration.tolist() if self.open_loop is None else [0.0] * n
             j_k = ctrl.jerk.tolist() if self.open_loop is None else [0.0] * n
+            sets = ctrl.active_set.tolist() if self.open_loop is None else [0] * n
+            if sets != last_sets:
+                res.switches += sum(a != b for a, b in zip(sets, last_sets))
+                last_sets = sets
             work_us = (perf() - w1 + work_a) * 1e6
-            log.write([k, t, s.ts, *s.q, *s.cur, *f, *pd, *qk, *vk, *a_k, *j_k, *(v6[j] for j in joints), work_us,
-                       int(over), int(stale), s.bits])  # fmt: skip
+            log.write([k, t, s.ts, *s.q, *s.cur, *f, *pd, *qk, *vk, *a_k, *j_k, *(v6[j] for j in joints), *sets,
+                       work_us, int(over), int(stale), s.bits])  # fmt: skip
             res.work_us.append(work_us)
             res.busy_us.append((perf() - c0) * 1e6)
             res.cycles = k = k + 1

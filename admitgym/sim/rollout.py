@@ -18,6 +18,7 @@ from scipy import signal
 
 from admitgym.control.admittance import AdmittanceController
 from admitgym.control.params import SYMBOLS, LimiterParams
+from admitgym.control.schedule import Schedule
 from admitgym.sim.scenario import Scenario, load_scenario
 from admitgym.sim.twin import Twin
 
@@ -52,6 +53,7 @@ class Rollout:
     window: tuple[float, float]  # statistics window (s), from the scenario (start: first contact if null)
     free: np.ndarray  # bool: free-motion ticks for the responsiveness metric
     settings: dict[str, Any] = field(default_factory=dict)
+    active_set: np.ndarray | None = None  # int (n, len(joints)): a schedule's active set per tick (None: no schedule)
 
 
 def desired_position(cfg: dict[str, Any], t: np.ndarray) -> np.ndarray:
@@ -83,9 +85,20 @@ def ideal_admittance(
     return q, v
 
 
-def controller_params(cfg: dict[str, Any], params: LimiterParams | None) -> LimiterParams:
+def controller_params(cfg: dict[str, Any], params: LimiterParams | Schedule | None) -> LimiterParams | Schedule:
     """The limiter parameters a scenario's controller runs with: ``params`` (default: Table 1) with the
-    scenario's ``controller.K`` when set, and a six-joint set sliced to the controlled joints."""
+    scenario's ``controller.K`` when set, and a six-joint set sliced to the controlled joints. A
+    :class:`~admitgym.control.schedule.Schedule` gets the same for each of its sets and its levels."""
+    if isinstance(params, Schedule):
+        joints = list(cfg["controller"]["joints"])
+        sets = tuple(controller_params(cfg, p) for p in params.sets)
+
+        def sliced(v: Any) -> Any:
+            return tuple(v[i] for i in joints) if isinstance(v, tuple) and len(v) == 6 != len(joints) else v
+
+        on = tuple(sliced(v) for v in params.threshold_on)
+        off = tuple(sliced(v) for v in params.threshold_off)
+        return Schedule(sets, on, off, params.dwell)
     params = LimiterParams.paper() if params is None else params
     if cfg["controller"]["K"] is not None:
         params = params.replace(K=cfg["controller"]["K"])
@@ -117,7 +130,7 @@ RECORDED = ("q", "f", "current", "q_meas", "qd_meas", "target_qd", "motor_torque
 def finish_rollout(
     scenario: Scenario,
     variant: str,
-    params: LimiterParams,
+    params: LimiterParams | Schedule,
     q0: np.ndarray,
     pd: np.ndarray,
     rec: Mapping[str, np.ndarray],
@@ -144,7 +157,8 @@ def finish_rollout(
     v = np.diff(qh, axis=0)[2:] / T
     a = np.diff(qh, 2, axis=0)[1:] / T**2
     j = np.diff(qh, 3, axis=0) / T**3
-    q_ideal, v_ideal = ideal_admittance(params, f_log, pd, q0, T)
+    # eq. (5) needs M, B, K alone, which every set of a schedule shares
+    q_ideal, v_ideal = ideal_admittance(params.sets[0] if isinstance(params, Schedule) else params, f_log, pd, q0, T)
     out = {"q": q_cmd, "v": v, "a": a, "j": j, "f": f_log, "q_ideal": q_ideal, "v_ideal": v_ideal}
     w0, w1 = cfg["metrics"]["window"]
     if w0 is None:
@@ -163,18 +177,19 @@ def finish_rollout(
         scenario=scenario.name, variant=variant, joints=joints, t=t, pd=pd, q_meas=rec["q_meas"],
         qd_meas=rec["qd_meas"], target_qd=rec["target_qd"], f_c=f_c, motor_torque=rec["motor_torque"],
         contact=contact, ee=rec["ee"], hand_force=rec["hand_force"], anchor=rec["anchor"], saturated=sat,
-        window=(float(w0), w1), free=free, settings=scenario.settings(), **out,
+        window=(float(w0), w1), free=free, settings=scenario.settings(), active_set=rec.get("active"), **out,
     )  # fmt: skip
 
 
 def run_scenario(
     scenario: Scenario | Mapping[str, Any] | str,
-    params: LimiterParams | None = None,
+    params: LimiterParams | Schedule | None = None,
     variant: str = "cP",
     seed: int | None = None,
     twin: Twin | None = None,
 ) -> Rollout:
-    """Run ``scenario`` with the controller ``variant`` (cP, cN, linear) and ``params`` (default: Table 1).
+    """Run ``scenario`` with the controller ``variant`` (cP, cN, linear) and ``params`` (default: Table 1), one
+    parameter set or a :class:`~admitgym.control.schedule.Schedule` (its active sets in ``Rollout.active_set``).
 
     ``controller.K`` in the scenario, when set, replaces the profile's K. ``seed`` (default: the scenario's)
     seeds the current noise. Pass a ``twin`` built from the same scenario to skip its construction.
@@ -211,10 +226,14 @@ def run_scenario(
     servo = twin.servo
     c = twin.current
     qpos, qvel, grav = d.qpos[:6], d.qvel[:6], d.qfrc_gravcomp[:6]
+    scheduled = isinstance(params, Schedule)
+    active = np.zeros((n, nc), dtype=np.int64) if scheduled else None
     for k in range(n):
         x = (grav - kt * c)[joints]
         f = x - np.minimum(np.maximum(x, nF), F)  # dzn_[-F, F](x), eq. (38b)
         q_cmd[k] = ctrl.step(f, pd[k])
+        if scheduled:
+            active[k] = ctrl.active_set
         vfull[joints] = ctrl.velocity
         twin.tick(vfull, accel)
         tau[k] = twin._tau
@@ -237,4 +256,6 @@ def run_scenario(
         "q": q_cmd, "f": f_log, "current": cur, "q_meas": q_meas, "qd_meas": qd_meas, "target_qd": tqd,
         "motor_torque": tau, "servo_torque": servo_tau, "ncon": ncon, "ee": ee, "hand_force": hf, "anchor": anchor,
     }  # fmt: skip
+    if scheduled:
+        rec["active"] = active
     return finish_rollout(scenario, variant, params, q0, pd, rec, kt, twin.torque_limits, T)
