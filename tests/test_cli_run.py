@@ -4,6 +4,7 @@ a crashed client), each refusal of the gate, a stale stream."""
 from __future__ import annotations
 
 import csv
+import itertools
 import os
 import signal
 import socket
@@ -413,3 +414,67 @@ def test_a_dropped_link_is_handed_to_the_supervisor_whose_speedstop_is_not_in_us
     # the run drove the arm until the drop (a loaded machine gives fewer cycles; the ur_rtde child may even crash
     # on the dead link, which the supervisor then handles, as the stress test shows)
     assert len(rows(log)) > 100
+
+
+TWO_MODE = "configs/profiles/paper-table1-two-mode-example.yaml"
+
+
+def test_a_two_mode_profile_presses_the_pole_and_logs_its_switches(tmp_path):
+    # the twin emulator with the pole of Experiment II: p_d runs into the pole, |f| rises past the example's
+    # threshold_on and the contact set takes over; every switch in the log obeys the rule (0 -> 1 only with
+    # |f| > 0.5 Nm, 1 -> 0 only with |f| < 0.2 Nm, at least 50 controller steps apart), no fault
+    from admitgym import profile as profiles
+
+    sched = profiles.load(TWO_MODE).schedule
+    on, off, dwell = sched.threshold_on[0][0], sched.threshold_off[0][0], sched.dwell
+    host = "127.0.37.1"
+    pd = tmp_path / "pd.csv"
+    pd.write_text("time,pd0\n0,-2.67\n0.3,-2.67\n2.3,-2.69\n")  # onto the pole at -2.6758 rad near t = 0.9 s
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, physics="twin", scenario="contact", duration_s=60, ready_timeout_s=60) as emu:
+        out = subprocess.run([sys.executable, "-m", "admitgym", "run", "--profile", TWO_MODE, "--robot", host,
+                              "--duration", "3", "--pd", str(pd), "--log", str(log), *LENIENT],
+                             capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert emu.events("contact_start")
+    table = [r for r in rows(log) if int(r["cycle"]) >= 0]
+    sets = [int(r["set0"]) for r in table]
+    assert set(sets) <= {0, 1} and sets[0] == 0
+    switches = [k for k in range(1, len(sets)) if sets[k] != sets[k - 1]]
+    assert switches, "the contact set never took over"
+    for k in switches:
+        f = abs(float(table[k]["f0"]))
+        assert int(table[k]["stale"]) == 0  # only a controller step switches
+        assert (f > on) if sets[k] == 1 else (f < off), (k, sets[k], f)
+    fresh = [k for k, r in enumerate(table) if int(r["stale"]) == 0]
+    steps_at = {k: i for i, k in enumerate(fresh)}
+    gaps = [steps_at[b] - steps_at[a] for a, b in itertools.pairwise(switches)]
+    assert all(g > dwell for g in gaps), gaps  # the switch step, then dwell steps in the set
+    assert f"parameter set switches (all joints): {len(switches)}" in out.stdout
+
+
+SECOND_SET = [
+    ("eq. (32)", lambda t: t.replace("H: [3000.0]", "H: [20.0]"), "schedule.sets[1].limiter: eq. (32) violated"),
+    ("UR3e jerk", lambda t: t.replace("Js: [500.0]", "Js: [500000.0]"), "schedule.sets[1].limiter.Js: 500000.0"),
+    ("shared V", lambda t: t.replace("V: [1.5]\n      A: [5.0]\n      J: [300.0]", "V: [1.0]\n      A: [5.0]\n"
+                                     "      J: [300.0]"), "schedule: sets[1].V: every set must share"),
+    ("level", lambda t: t.replace("- [0.5]", "- [80.0]"), "schedule.threshold_on[0]: 80.0 Nm for robot joint 0"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("name", "change", "message"), SECOND_SET, ids=[r[0] for r in SECOND_SET])
+def test_the_gate_refuses_a_two_mode_profile_whose_second_set_is_bad(tmp_path, refusal_emulator, name, change,
+                                                                     message):  # fmt: skip
+    text = open(TWO_MODE).read()
+    bad = change(text)
+    assert bad != text
+    path = tmp_path / "p.yaml"
+    path.write_text(bad)
+    before = len(refusal_emulator.events("rtde_connect"))
+    argv = [sys.executable, "-m", "admitgym", "run", "--profile", str(path), "--robot", refusal_emulator.host,
+            "--duration", "0.3"]  # fmt: skip
+    out = subprocess.run(argv, capture_output=True, text=True, timeout=30)
+    time.sleep(0.1)
+    assert out.returncode == 2, out.stderr
+    assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert len(refusal_emulator.events("rtde_connect")) == before  # it never connected

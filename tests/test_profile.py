@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 
 import pytest
 import yaml
@@ -89,3 +90,116 @@ def test_corrupted_files(tmp_path):
         prof.load(path)
     with pytest.raises(ProfileError, match="no such profile"):
         prof.load(tmp_path / "missing.yaml")
+
+
+# -- schema version 2: a schedule of parameter sets ------------------------------------------------------------
+ROOT = prof.Path(__file__).resolve().parents[1]
+TWO_MODE = ROOT / "configs/profiles/paper-table1-two-mode-example.yaml"
+FREE = LimiterParams.paper().replace(J=1000.0, Js=2000.0, Jy=100.0, H=200.0)
+
+
+def two_mode(**kw):
+    from admitgym.control.schedule import Schedule
+
+    n = len(kw.get("joints", (0,)))
+    sched = Schedule((FREE, LimiterParams.paper()), threshold_on=kw.pop("on", 0.5), threshold_off=0.2, dwell=50)
+    return prof.Profile(schedule=sched, set_names=("free_motion", "contact"), dead_zone=(6.0,) * n, **kw)
+
+
+def test_a_version_1_file_loads_and_writes_exactly_as_before():
+    path = ROOT / "configs/profiles/paper-table1.yaml"
+    p = prof.load(path)
+    assert p.version == 1 and p.schedule is None and p.limiter is p.params and p.sets == (p.params,)
+    assert prof.dumps(p) == path.read_text()  # the shipped v1 file, byte for byte
+    assert yaml.safe_load(prof.dumps(p))["schema_version"] == 1 and "schedule" not in prof.dumps(p)
+
+
+def test_the_two_mode_example_is_table1_in_contact_and_a_valid_faster_set_in_free_motion():
+    p = prof.load(TWO_MODE)
+    assert p.version == 2 and p.set_names == ("free_motion", "contact")
+    free, contact = (s.joint(0) for s in p.schedule.sets)
+    assert contact == LimiterParams.paper() and free == FREE
+    assert free.P >= free.A / free.J - free.T and free.H >= 1 / free.P  # eq. (32), by hand
+    assert p.params == p.schedule.sets[0] and p.limiter is p.schedule
+    assert "NOT a tuned profile" in TWO_MODE.read_text().splitlines()[0]  # the header says it is an example
+
+
+@pytest.mark.parametrize("joints", [(0,), (0, 3)])
+def test_version_2_save_load_round_trip(tmp_path, joints):
+    p = two_mode(joints=joints, provenance={"seed": 1})
+    path = prof.save(p, tmp_path / "p.yaml")
+    q = prof.load(path)
+    assert q == p and q.version == 2
+    assert prof.dumps(q) == path.read_text()
+    data = yaml.safe_load(path.read_text())
+    assert data["schedule"]["threshold_on"] == [[0.5] * len(joints)] and data["schedule"]["dwell"] == 50
+    assert [s["name"] for s in data["schedule"]["sets"]] == ["free_motion", "contact"]
+
+
+def test_a_version_2_profile_of_one_set_is_allowed(tmp_path):
+    from admitgym.control.schedule import Schedule
+
+    p = prof.Profile(schedule=Schedule((LimiterParams.paper(),)), dead_zone=(6.0,))
+    q = prof.load(prof.save(p, tmp_path / "p.yaml"))
+    assert q == p and q.version == 2 and len(q.sets) == 1 and q.schedule.threshold_on == ()
+    assert q.set_names == ("set0",)
+
+
+def edited_v2(tmp_path, change):
+    data = yaml.safe_load(prof.dumps(two_mode()))
+    change(data)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _set1(d):
+    return d["schedule"]["sets"][1]["limiter"]
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        (lambda d: _set1(d).update(H=[10.0]), "schedule.sets[1].limiter: eq. (32) violated: H >= 1/P"),
+        (lambda d: _set1(d).update(J=[200.0]), "schedule.sets[1].limiter: eq. (32) violated: P >= A/J - T"),
+        (lambda d: _set1(d).update(J=[30000.0], Js=[60000.0]), "schedule.sets[1].limiter.J: 30000.0 rad/s^3"),
+        (lambda d: _set1(d).update(Js=[500000.0]), "schedule.sets[1].limiter.Js: 500000.0"),
+        (lambda d: _set1(d).update(B=[0.7]), "schedule: sets[1].B: every set must share"),
+        (
+            lambda d: [x["limiter"].update(M=[1000.0]) for x in d["schedule"]["sets"]],
+            "schedule.sets[0].limiter.M: 1000.0 kg m^2 is outside",
+        ),
+        (lambda d: _set1(d).pop("Jy"), "schedule.sets[1].limiter.Jy: missing"),
+        (lambda d: d["schedule"]["sets"][1].update(colour="red"), "schedule.sets[1].colour: unknown field"),
+        (lambda d: d["schedule"]["sets"][1].update(name="free_motion"), "names must differ"),
+        (lambda d: d["schedule"].update(threshold_on=[[0.1]]), "threshold_on[0] must exceed threshold_off[0]"),
+        (lambda d: d["schedule"].update(threshold_on=[[60.0]]), "schedule.threshold_on[0]: 60.0 Nm for robot joint 0"),
+        (lambda d: d["schedule"].update(threshold_on=[]), "schedule.threshold_on: needs 1 level"),
+        (lambda d: d["schedule"].update(threshold_off=[[0.2, 0.1]]), "schedule.threshold_off[0]: needs 1 or 1"),
+        (lambda d: d["schedule"].update(dwell=-1), "schedule.dwell"),
+        (lambda d: d["schedule"].update(dwell=1.5), "schedule.dwell"),
+        (lambda d: d["schedule"].update(sets=[]), "schedule.sets: must be a non-empty list"),
+        (lambda d: d.update(limiter={}), "limiter: a version 2 profile carries its parameter sets"),
+        (lambda d: d.pop("schedule"), "schedule: missing"),
+    ],
+)
+def test_bad_version_2_profiles_are_rejected_with_the_set_named(tmp_path, change, field):
+    with pytest.raises(ProfileError, match=re.escape(field)):
+        prof.load(edited_v2(tmp_path, change))
+
+
+def test_the_gate_checks_every_set_itself(tmp_path):
+    # a set that slipped past construction (edited in memory) is refused by the run's gate, named
+    from admitgym.hardware.gate import RunSettings, check_run
+
+    p = two_mode()
+    check_run(p, [0], RunSettings())
+    object.__setattr__(p.schedule.sets[1], "H", (10.0,))  # H < 1/P: eq. (32)
+    with pytest.raises(ProfileError, match=r"schedule\.sets\[1\]\.limiter: eq\. \(32\) violated: H >= 1/P"):
+        check_run(p, [0], RunSettings())
+    q = two_mode()
+    object.__setattr__(q.schedule.sets[1], "Jy", (25000.0,))
+    object.__setattr__(q.schedule.sets[1], "J", (26000.0,))
+    object.__setattr__(q.schedule.sets[1], "Js", (27000.0,))
+    with pytest.raises(ProfileError, match=r"--joints \[0\]: schedule\.sets\[1\]\.limiter\.J: 26000\.0"):
+        check_run(q, [0], RunSettings())
