@@ -11,12 +11,13 @@ Run the admittance controller of eq. (28) with a limiter profile on a UR3e throu
 the joint angles and currents, estimate the external torque (eq. 38: torque constants, dead zone, a gravity
 model of the UR3e, the bias measured at rest at start removed), step the controller and send speedJ (clipped
 to the profile's V) for the controlled joints, zero for the others. The robot's watchdog stops the arm if
-this computer stops sending.
+this computer stops sending. A scheduled profile (schema version 2) switches each joint between its parameter
+sets on |f| (the log's set column records the active set each cycle).
 
 Before connecting, one gate refuses (exit 2, naming the field and the value) a profile or options outside
-the UR3e's limits (see docs/hardware.md). Every way out stops the arm: a fault, SIGINT, SIGTERM, SIGHUP,
-SIGQUIT or an error anywhere end the run with speedStop and stopScript (over fresh sockets if the stream is
-dead), the log flushed, a one-line message and a non-zero exit status. The ur_rtde client runs in a child
+the UR3e's limits, every parameter set of a scheduled profile included (see docs/hardware.md). Every way out
+stops the arm: a fault, SIGINT, SIGTERM, SIGHUP, SIGQUIT or an error anywhere end the run with speedStop and
+stopScript (over fresh sockets if the stream is dead), the log flushed, a one-line message and a non-zero exit status. The ur_rtde client runs in a child
 process: if it crashes, this process stops the arm itself. Needs numpy, PyYAML and ur_rtde only.
 """
 
