@@ -69,7 +69,8 @@ from admitgym.control.schedule import Schedule
 from admitgym.errors import ProfileError
 from admitgym.yamlfile import read_strict_yaml, write_atomic
 
-#: The newest schema this admitgym writes and reads; version 1 (one limiter set) still loads.
+#: The newest schema this admitgym reads. A profile is written with the version its content needs: 1 for one
+#: parameter set (``limiter``), 2 for a schedule; version 1 files load exactly as before.
 SCHEMA_VERSION = 2
 SCHEMA_VERSIONS = (1, 2)
 #: schedule.dwell range, steps of T (10 s at 2 ms).

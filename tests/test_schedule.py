@@ -194,6 +194,10 @@ def test_identical_sets_reproduce_the_plain_controller_bit_for_bit(p, forces, va
     for f in forces:
         assert sched.step([f], [0.1]).tolist() == plain.step([f], [0.1]).tolist()
     assert sched.jerk.tolist() == plain.jerk.tolist() and sched.acceleration.tolist() == plain.acceleration.tolist()
+    bp, bs = BatchAdmittanceController(p, variant, 2, 3), BatchAdmittanceController(s, variant, 2, 3)
+    fb = np.stack([forces, -0.5 * forces], axis=1)
+    for f in fb[:500]:
+        assert bs.step(np.broadcast_to(f, (3, 2)), 0.1).tolist() == bp.step(np.broadcast_to(f, (3, 2)), 0.1).tolist()
 
 
 @pytest.mark.parametrize("variant", ["cP", "cN", "linear"])

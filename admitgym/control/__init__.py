@@ -2,6 +2,7 @@
 
 from admitgym.control.admittance import VARIANTS, AdmittanceController, BatchAdmittanceController
 from admitgym.control.params import SYMBOLS, UNITS, LimiterParams
+from admitgym.control.schedule import Schedule
 
 __all__ = [
     "SYMBOLS",
@@ -10,4 +11,5 @@ __all__ = [
     "AdmittanceController",
     "BatchAdmittanceController",
     "LimiterParams",
+    "Schedule",
 ]
