@@ -173,10 +173,6 @@ def coefficients(p: dict[str, Any]) -> dict[str, Any]:
     return c
 
 
-def _T_of(p: LimiterParams | Schedule) -> float:
-    return p.T
-
-
 def _as_joint_vector(x: Any, n: int, name: str) -> list[float]:
     if type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64:
         return x.tolist()
@@ -408,11 +404,13 @@ class BatchAdmittanceController:
                 for i, p in zip(idx, plist):
                     self.params[int(i)] = p
                 return
-            old_T = self.T
+            for p in plist:  # checked before anything changes
+                if not isinstance(p, (LimiterParams, Schedule)):
+                    raise ValueError(f"params must be LimiterParams or Schedules, got {type(p).__name__}")
+                if p.T != self.T:
+                    raise ValueError(f"all robots of a batch must share T={self.T}, got T={p.T}")
             for i, p in zip(idx, plist):
                 self.params[int(i)] = p
-            if _T_of(plist[0]) != old_T:
-                raise ValueError(f"all robots of a batch must share T={old_T}, got T={_T_of(plist[0])}")
         for i, p in enumerate(self.params):
             if not isinstance(p, (LimiterParams, Schedule)):
                 raise ValueError(f"params[{i}] must be a LimiterParams or a Schedule, got {type(p).__name__}")
