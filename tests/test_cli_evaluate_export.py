@@ -64,6 +64,14 @@ def test_evaluate_errors_are_one_line(args, message):
     assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
 
 
+@pytest.mark.parametrize("verb", ["evaluate", "describe"])
+def test_a_scheduled_profile_is_refused_rather_than_scored_by_its_first_set(verb, tmp_path):
+    two_mode = str(ROOT / "configs/profiles/paper-table1-two-mode-example.yaml")
+    args = ["evaluate", "--profile", two_mode] if verb == "evaluate" else ["describe", "--params", two_mode]
+    r = admitgym(*args, "--out", str(tmp_path)) if verb == "describe" else admitgym(*args)
+    assert r.returncode == 2 and "scheduled profile (2 sets)" in r.stderr and "Traceback" not in r.stderr
+
+
 def test_export_writes_a_loadable_profile_with_provenance(tmp_path):
     run = tmp_path / "run"
     run.mkdir()

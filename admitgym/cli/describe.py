@@ -56,7 +56,15 @@ def run(args: argparse.Namespace) -> int:
     if args.params:
         from admitgym.profile import load
 
-        params = load(args.params).params.joint(0)
+        from admitgym.errors import ConfigError
+
+        loaded = load(args.params)
+        if loaded.schedule is not None:
+            raise ConfigError(
+                f"{args.params}: a scheduled profile ({len(loaded.schedule.sets)} sets); describe analyses one "
+                "parameter set: give a v1 profile of the set to analyse"
+            )
+        params = loaded.params.joint(0)
         source = args.params
     else:
         params = LimiterParams.paper()

@@ -79,6 +79,12 @@ def run(args: argparse.Namespace) -> int:
 
     if args.seeds < 1 or (args.workers is not None and args.workers < 1):
         raise ConfigError(f"--seeds and --workers must be >= 1, got {args.seeds} and {args.workers}")
+    if profile.schedule is not None:
+        # scoring only set 0 would report the free-motion set as if it were the profile
+        raise ConfigError(
+            f"{args.profile}: a scheduled profile ({len(profile.schedule.sets)} sets); evaluate scores one "
+            "parameter set and cannot score a schedule yet"
+        )
     try:
         plan = plan_episodes(scenarios, args.episodes, args.contexts, seed, overrides, seeds=args.seeds)
     except ValueError as exc:
