@@ -54,9 +54,8 @@ def run(args: argparse.Namespace) -> int:
     from admitgym.control.params import LimiterParams
 
     if args.params:
-        from admitgym.profile import load
-
         from admitgym.errors import ConfigError
+        from admitgym.profile import load
 
         loaded = load(args.params)
         if loaded.schedule is not None:
