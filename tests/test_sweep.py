@@ -1,20 +1,28 @@
-"""Sweeps on a local Ray instance: the table, resume, a killed trial retried, evaluate --ray against local."""
+"""Sweeps on Ray Tune: the search space, a tiny sweep, a killed trial retried, resume, evaluate --ray.
+
+Failures are injected by the tests' own trainables (wrappers of :func:`agents.sweep.run_trial`), never by the
+production code. Ray runs as one local instance for the module and is shut down after it.
+"""
 
 from __future__ import annotations
 
 import copy
 import csv
 import json
-import shutil
+import os
+import signal
 from pathlib import Path
 
 import pytest
 import yaml
 
 ray = pytest.importorskip("ray")
+pytest.importorskip("ray.tune")
 
 from admitgym import profile as prof  # noqa: E402
-from agents.sweep import columns, expand, load_results, load_sweep_config, run_sweep  # noqa: E402
+from admitgym.errors import AdmitgymError, ConfigError  # noqa: E402
+from agents.sweep import grid_points, load_results, load_sweep_config, param_space, run_sweep, run_trial  # noqa: E402
+from agents.sweep import trial_spec  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "configs" / "sweep" / "tiny.yaml"
@@ -22,10 +30,24 @@ TINY = ROOT / "configs" / "sweep" / "tiny.yaml"
 
 @pytest.fixture(scope="module")
 def local_ray():
-    """One local Ray instance for the module (starting Ray takes seconds)."""
+    """One local Ray instance for the module, 1 CPU per trial, shut down afterwards (no process left)."""
     ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
     yield
     ray.shutdown()
+
+
+def _tiny(**changes) -> dict:
+    cfg = copy.deepcopy(yaml.safe_load(TINY.read_text()))
+    cfg.update(changes)
+    return cfg
+
+
+def _small(seeds: list[int]) -> dict:
+    """Random search only, 2 tuning episodes and 1 held-out episode per trial: a few seconds each."""
+    cfg = _tiny(grid={"method": ["random"], "seed": seeds})
+    cfg["train"]["episodes"] = 2
+    cfg["evaluation"]["episodes"] = 1
+    return cfg
 
 
 @pytest.fixture(scope="module")
@@ -36,116 +58,119 @@ def tiny_sweep(local_ray, tmp_path_factory):
     return out, summary, logs
 
 
-def _tiny(**changes) -> dict:
-    cfg = yaml.safe_load(TINY.read_text())
-    cfg = copy.deepcopy(cfg)
-    cfg.update(changes)
-    return cfg
-
-
-def test_expand_grid_and_samples():
-    cfg = _tiny(
-        grid=[{"method": ["random"], "seed": {"range": [0, 3]}}, {"method": ["cmaes"], "env.weights.vibration": [2.0]}],
-        sample={"n": 2, "seed": 0, "space": {"random.repeats": {"randint": [1, 3]}}},
+def test_grid_and_samples_become_tunes_search_space():
+    cfg = load_sweep_config(
+        _tiny(
+            grid=[{"method": ["random"], "seed": {"range": [0, 3]}}, {"method": ["cmaes"], "env.weights.vibration": [2.0]}],
+            sample={"n": 2, "seed": 0, "space": {"random.repeats": {"randint": [1, 3]}}},
+        )
     )
-    specs = expand(load_sweep_config(cfg))
-    assert len(specs) == (3 + 1) * 2
-    assert len({s["trial_id"] for s in specs}) == len(specs)
-    assert [s["index"] for s in specs] == list(range(len(specs)))
-    assert all(1 <= s["config"]["random"]["repeats"] <= 3 for s in specs)
-    assert specs[-1]["config"]["env"]["weights"] == {"vibration": 2.0}
-    # ids depend on the settings only, so a resumed sweep finds its trials again
-    assert [s["trial_id"] for s in expand(load_sweep_config(cfg))] == [s["trial_id"] for s in specs]
-    assert "env.weights.vibration" in columns(specs) and "random.repeats" in columns(specs)
+    points = grid_points(cfg)
+    assert points == [{"method": "random", "seed": s} for s in range(3)] + [
+        {"method": "cmaes", "env.weights.vibration": 2.0}
+    ]
+    space = param_space(cfg)
+    assert space["grid"] == {"grid_search": points}
+    assert (space["sample"]["random.repeats"].lower, space["sample"]["random.repeats"].upper) == (1, 4)
+    spec = trial_spec(cfg, {"grid": points[3], "sample": {"random.repeats": 3}})
+    assert spec["config"]["env"]["weights"] == {"vibration": 2.0} and spec["config"]["random"]["repeats"] == 3
+    assert spec["row"]["w_vibration"] == 2.0 and spec["num_cpus"] == 1.0
+
+
+def test_optuna_search_takes_the_distributions():
+    cfg = load_sweep_config(
+        _tiny(grid={"method": ["cmaes"]}, search="optuna", num_samples=3,
+              sample={"space": {"cmaes.sigma0": {"loguniform": [0.1, 0.5]}}})
+    )  # fmt: skip
+    space = param_space(cfg)
+    assert space["grid"] == {"method": "cmaes"} and (space["sample"]["cmaes.sigma0"].lower == 0.1)
+    with pytest.raises(ConfigError, match="one value per grid key"):
+        load_sweep_config({**cfg, "grid": {"method": ["cmaes", "random"]}})
 
 
 def test_context_axis_restricts_training_contexts():
-    specs = expand(load_sweep_config(_tiny(grid={"method": ["random"], "context.stiffness_class": ["stiff"]})))
-    env = yaml.safe_load(specs[0]["env_config"])
+    cfg = load_sweep_config(_tiny(grid={"method": ["random"], "context.stiffness_class": ["stiff"]}))
+    env = yaml.safe_load(trial_spec(cfg, {"grid": grid_points(cfg)[0], "sample": {}})["env_config"])
     assert list(env["contexts"]["train"]["stiffness_class"]) == ["stiff"]
     assert env["contexts"]["heldout"]["stiffness_class"].keys() >= {"soft", "stiff"}
 
 
 def test_bad_config_names_the_key():
-    from admitgym.errors import ConfigError
-
     with pytest.raises(ConfigError, match="unknown key 'gird'"):
         load_sweep_config({"gird": {}})
     with pytest.raises(ConfigError, match=r"grid\.method"):
-        expand(load_sweep_config(_tiny(grid={"method": ["annealing"]})))
+        load_sweep_config(_tiny(grid={"method": ["annealing"]}))
     with pytest.raises(ConfigError, match="nosuch"):
-        expand(load_sweep_config(_tiny(grid={"nosuch.key": [1]})))
+        load_sweep_config(_tiny(grid={"nosuch.key": [1]}))
+    with pytest.raises(ConfigError, match="search must be grid or optuna"):
+        load_sweep_config(_tiny(search="hyperband"))
 
 
 def test_tiny_sweep_table(tiny_sweep):
     out, summary, logs = tiny_sweep
-    specs = expand(load_sweep_config(TINY))
-    assert summary["ok"] == len(specs) == 4 and not summary["failed"]
+    assert summary["ok"] == summary["trials"] == 4 and not summary["failed"]
     with (out / "results.csv").open(newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert [r["trial_id"] for r in rows] == [s["trial_id"] for s in specs]  # one row per trial, in order
-    assert {r["method"] for r in rows} == {"random", "cmaes"} and {r["seed"] for r in rows} == {"0", "1"}
+    assert [(r["method"], r["seed"]) for r in rows] == [("random", "0"), ("random", "1"), ("cmaes", "0"), ("cmaes", "1")]
+    from agents.evaluation import DEFAULT_SEEDS
+
     for r in rows:
-        assert r["status"] == "ok" and r["episodes"] == "4" and r["context_set"] == "train"
-        assert float(r["contact_ratio_vibration"]) > 0 and float(r["contact_ratio_responsiveness"]) > 0
-        from agents.evaluation import DEFAULT_SEEDS
-
+        assert r["status"] == "ok" and r["attempts"] == "1" and r["episodes"] == "4" and r["context_set"] == "train"
+        assert float(r["contact_ratio_vibration"]) > 0 and float(r["heldout_ratio_responsiveness"]) > 0
         assert int(r["eval_episodes"]) == 2 * DEFAULT_SEEDS  # 2 held-out contexts x the evaluation's seeds
-        p = prof.load(out / r["profile"])
-        assert p.params.J[0] == pytest.approx(float(r["J"]))
-        hist = (out / r["run_dir"] / "history.csv").read_text().splitlines()
-        assert len(hist) == 1 + 4
+        assert prof.load(out / r["profile"]).params.J[0] == pytest.approx(float(r["J"]))
+        assert len((out / r["run_dir"] / "history.csv").read_text().splitlines()) == 1 + 4
         assert json.loads((out / r["run_dir"] / "best.json").read_text())["method"] == r["method"]
-    assert sum("ok" in line for line in logs) >= 4
+    assert sum(": ok (" in line for line in logs) == 4
 
 
-def test_resume_runs_only_the_missing_trial(tiny_sweep, tmp_path):
-    out0, _, _ = tiny_sweep
-    out = tmp_path / "tiny"
-    shutil.copytree(out0, out)
-    rows = load_results(out)
-    gone = rows[1]["trial_id"]
-    with (out / "results.csv").open(newline="") as fh:
-        lines = fh.read().splitlines()
-    (out / "results.csv").write_text("\n".join(line for line in lines if not line.startswith(gone)) + "\n")
-    shutil.rmtree(out / "trials" / gone)
-    before = {r["trial_id"]: (out / r["profile"]).stat().st_mtime_ns for r in rows if r["trial_id"] != gone}
+def test_killed_trial_is_retried_and_a_failing_one_recorded(local_ray, tmp_path):
+    """Seed 1's worker dies on its first attempt (retried, then ok); seed 2 raises on every attempt (failed)."""
+    marker = tmp_path / "seed1-killed"
+
+    def trainable(config, sweep):  # pickled by value: the workers need not import this test module
+        seed = config["grid"]["seed"]
+        if seed == 1 and not marker.exists():
+            marker.write_text("killed once")
+            os._exit(17)
+        if seed == 2:
+            raise RuntimeError("injected failure")
+        run_trial(config, sweep)
+
     logs: list[str] = []
-    summary = run_sweep(TINY, out, resume=True, log=logs.append)
-    assert summary["ran"] == 1 and summary["skipped_done"] == 3
-    assert next(line for line in logs if ": ok" in line).split()[1].rstrip(":") == gone
-    after = load_results(out)
-    assert [r["trial_id"] for r in after] == [r["trial_id"] for r in rows]
-    assert {t: (out / "trials" / t / "profile.yaml").stat().st_mtime_ns for t in before} == before
-    # without --resume an existing sweep is not overwritten
-    from admitgym.errors import AdmitgymError
+    summary = run_sweep(_small([0, 1, 2]), tmp_path / "crash", log=logs.append, trainable=trainable)
+    assert summary["ok"] == 2 and [f["attempts"] for f in summary["failed"]] == [2]
+    rows = {r["seed"]: r for r in load_results(tmp_path / "crash")}
+    assert rows[1]["status"] == "ok" and rows[1]["attempts"] == 2 and rows[0]["attempts"] == 1
+    assert rows[2]["status"] == "failed" and "injected failure" in rows[2]["error"]
+    assert any("attempt 1 failed" in line and "died" in line for line in logs), logs
 
+
+def test_resume_after_interruption_runs_only_the_unfinished_trials(local_ray, tmp_path):
+    """The driver gets SIGINT (as from Ctrl-C) while seed 2 runs; --resume completes the sweep."""
+    marker, driver = tmp_path / "interrupted", os.getpid()
+
+    def trainable(config, sweep):
+        if config["grid"]["seed"] == 2 and not marker.exists():
+            marker.write_text("interrupted")
+            os.kill(driver, signal.SIGINT)
+            import time
+
+            time.sleep(60)  # still running when Tune stops
+        run_trial(config, sweep)
+
+    out = tmp_path / "sweep"
+    cfg = _small([0, 1, 2])
+    cfg["resources"] = {"num_cpus": 2}  # one trial at a time: seeds 0 and 1 finish before seed 2 starts
+    first = run_sweep(cfg, out, log=lambda s: None, trainable=trainable)
+    assert first["ok"] == 2 and marker.exists()
+    done = {r["trial_id"]: (out / r["profile"]).stat().st_mtime_ns for r in load_results(out) if r["status"] == "ok"}
     with pytest.raises(AdmitgymError, match="--resume"):
-        run_sweep(TINY, out, log=logs.append)
-
-
-def test_killed_trial_is_reported_and_retried(local_ray, tmp_path):
-    cfg = _tiny(grid={"method": ["random"], "seed": [0, 1]}, testing={"crash_first_attempt": [1]})
-    logs: list[str] = []
-    summary = run_sweep(cfg, tmp_path / "crash", log=logs.append)
-    assert summary["ok"] == 2 and not summary["failed"]
-    crashed = expand(load_sweep_config(cfg))[1]["trial_id"]
-    assert any(crashed in line and "attempt 1 failed" in line and "died" in line for line in logs), logs
-    rows = {r["trial_id"]: r for r in load_results(tmp_path / "crash")}
-    assert rows[crashed]["attempts"] == 2 and rows[crashed]["status"] == "ok"
-
-
-def test_failed_trial_skipped_after_retries(local_ray, tmp_path):
-    cfg = _tiny(
-        grid={"method": ["random"], "seed": [0]},
-        testing={"crash_first_attempt": [0]},
-        failures={"max_retries": 0, "on_failure": "skip"},
-    )
-    logs: list[str] = []
-    summary = run_sweep(cfg, tmp_path / "skip", log=logs.append)
-    assert summary["ok"] == 0 and summary["failed"][0]["attempts"] == 1
-    (row,) = load_results(tmp_path / "skip")
-    assert row["status"] == "failed" and "died" in row["error"]
+        run_sweep(cfg, out, log=lambda s: None)
+    second = run_sweep(cfg, out, resume=True, log=lambda s: None, trainable=trainable)
+    assert second["ok"] == 3 and second["ran"] == 1 and second["skipped_done"] == 2
+    assert {t: (out / r["profile"]).stat().st_mtime_ns for t, r in ((r["trial_id"], r) for r in load_results(out))
+            if t in done} == done  # fmt: skip
 
 
 def test_evaluate_on_ray_matches_local(local_ray):
@@ -154,7 +179,7 @@ def test_evaluate_on_ray_matches_local(local_ray):
     from agents.evaluation import evaluate, plan_episodes
 
     params = LimiterParams.paper().replace(J=400.0)
-    plan = plan_episodes(["contact"], 2, "heldout", 3, {"duration": 1.5})
+    plan = plan_episodes(["contact"], 1, "heldout", 3, {"duration": 1.5}, seeds=2)
     local = evaluate(params, plan, progress=False)
     with distributed.ray_map() as map_fn:
         remote = evaluate(params, plan, progress=False, map_fn=map_fn)
@@ -175,33 +200,7 @@ def test_cli_sweep_without_ray_says_how_to_install(monkeypatch, capsys, tmp_path
 
     monkeypatch.setattr(builtins, "__import__", no_ray)
     assert main(["sweep", "--config", str(TINY), "--out", str(tmp_path / "x")]) == 2
-    err = capsys.readouterr().err
-    assert "pip install 'admitgym[ray]'" in err
-
-
-def test_cli_evaluate_ray_identical_to_local(local_ray, tmp_path):
-    from admitgym.cli import main
-
-    profile = ROOT / "configs" / "profiles" / "paper-table1.yaml"
-    common = ["evaluate", "--profile", str(profile), "--scenario", "contact", "--set", "duration=1.5"]
-    common += ["--contexts", "heldout", "--episodes", "2", "--seed", "5"]
-    assert main([*common, "--json", str(tmp_path / "local.json")]) == 0
-    assert main([*common, "--ray", "--json", str(tmp_path / "ray.json")]) == 0
-    local = json.loads((tmp_path / "local.json").read_text())
-    remote = json.loads((tmp_path / "ray.json").read_text())
-    assert remote["contact"] == local["contact"]
-
-
-def test_report_from_the_tiny_sweep(tiny_sweep, tmp_path):
-    from agents.report import write_report
-
-    out, _, _ = tiny_sweep
-    path = write_report(out, tmp_path / "report", cn=False, log=lambda s: None)
-    md = path.read_text()
-    assert "# Tuning map: sweep `tiny`" in md and "## Tuning rules the data support" in md
-    assert "do not support" in md  # 16 episodes are too few for a J/A threshold, and the report says so
-    for png in ("front_contact.png", "dependence.png", "heldout.png"):
-        assert (tmp_path / "report" / png).exists()
+    assert "pip install 'admitgym[ray]'" in capsys.readouterr().err
 
 
 def test_unreachable_address_is_one_line_error(tmp_path, capsys):
@@ -212,13 +211,13 @@ def test_unreachable_address_is_one_line_error(tmp_path, capsys):
     assert not (tmp_path / "x").exists()
 
 
-def test_half_written_row_is_not_a_finished_trial(tiny_sweep, tmp_path):
-    from agents.sweep import read_results
+def test_report_from_the_tiny_sweep(tiny_sweep, tmp_path):
+    from agents.report import write_report
 
-    out0, _, _ = tiny_sweep
-    out = tmp_path / "cut"
-    shutil.copytree(out0, out)
-    text = (out / "results.csv").read_text()
-    (out / "results.csv").write_text(text[: len(text) - 40])  # the driver died while appending the last row
-    rows = read_results(out)
-    assert len(rows) == 3 and all(r["status"] == "ok" for r in rows)
+    out, _, _ = tiny_sweep
+    md = write_report(out, tmp_path / "report", cn=False, log=lambda s: None).read_text()
+    assert "# Tuning map: sweep `tiny`" in md and "## Tuning rules the data support" in md
+    assert "do not support" in md  # 16 episodes are too few for a J/A threshold, and the report says so
+    assert "picked by their tuning figures" in md
+    for png in ("front_contact.png", "dependence.png", "heldout.png"):
+        assert (tmp_path / "report" / png).exists()
