@@ -1,28 +1,8 @@
 """Sweeps on Ray Tune: many tuning trials (tuner x seed x reward weights x context x budget), each evaluated on
-held-out contexts. One trial is one :func:`agents.tune` run with the trial's overrides of the training config.
-
-A sweep config (``configs/sweep/*.yaml``; docs/sweep.md)::
-
-    name: tiny
-    train: {episodes: 4, env: {scenarios: [contact]}}   # the base training config (or a path to one)
-    grid:                      # every combination (tune.grid_search); a list of such mappings gives their union
-      method: [random, cmaes]  # tuner (agents.tune): random | cmaes | ppo | sac | optuna
-      seed: {range: [0, 2]}    # a list, or {range: [start, stop]} (stop excluded)
-      env.weights.vibration: [1.0, 2.0]   # any dotted key of the training config
-      context.dead_time: [0.004]          # train on one value of dead_time, bandwidth_hz, stiffness_class, payload
-      num_cpus: [1]                       # CPUs of the trial (default: resources.num_cpus)
-    sample: {n: 0, seed: 0, space: {cmaes.sigma0: {loguniform: [0.1, 0.5]}}}  # uniform|loguniform|randint|choice
-    search: grid               # grid: every grid point, sample.n draws each; optuna: OptunaSearch over sample.space
-    num_samples: 20            # optuna: trials; metric and mode: what it optimises (a tuning figure by default)
-    metric: train_reward
-    mode: max
-    evaluation: {scenarios: null, episodes: 4, contexts: heldout, seed: 1000, overrides: {}}
-    resources: {num_cpus: null}          # null: the trial's n_envs
-    failures: {max_retries: 1, on_failure: skip}   # FailureConfig(max_failures); stop: fail_fast
-
-The sweep directory is Tune's experiment directory (``Tuner.restore`` resumes it), plus ``sweep.json`` (the
-config) and ``results.csv`` (one row per trial, :func:`load_results`). Each trial's files (run/, profile.yaml)
-are its Tune checkpoint.
+held-out contexts. One trial (:func:`run_trial`) is one :func:`agents.tune` run with the trial's overrides of
+the training config, its held-out evaluation and its profile; the sweep (:func:`run_sweep`) is one
+``ray.tune.Tuner`` over the sweep config's grid (one ``grid_search``) or an Optuna search over its
+distributions. The config format, what a sweep writes and the results table's columns: docs/sweep.md.
 """
 
 from __future__ import annotations
@@ -64,8 +44,13 @@ SWEEP_DEFAULTS: dict[str, Any] = {
     "failures": {"max_retries": 1, "on_failure": "skip"},
 }
 SCENARIO_FIGURES = (
-    "vibration", "responsiveness", "ratio_vibration", "ratio_responsiveness", "contact_losses", "violations",
-)  # fmt: skip
+    "vibration",
+    "responsiveness",
+    "ratio_vibration",
+    "ratio_responsiveness",
+    "contact_losses",
+    "violations",
+)
 LEAD_COLUMNS = ("trial_id", "index", "method", "seed", "episodes", "context_set", "status", "attempts", "error")
 
 
@@ -115,16 +100,20 @@ def load_sweep_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         _check(_count(ev["episodes"]), f"evaluation.episodes must be an integer >= 0, got {ev['episodes']!r}")
         _check(isinstance(ev["overrides"] or {}, Mapping), "evaluation.overrides must map scenario keys to values")
         c = cfg["resources"]["num_cpus"]
-        _check(c is None or (not isinstance(c, bool) and isinstance(c, (int, float)) and c > 0),
-               f"resources.num_cpus must be a number > 0 (or null: the trial's n_envs), got {c!r}")  # fmt: skip
+        _check(
+            c is None or (not isinstance(c, bool) and isinstance(c, (int, float)) and c > 0),
+            f"resources.num_cpus must be a number > 0 (or null: the trial's n_envs), got {c!r}",
+        )
         _check(_count(cfg["failures"]["max_retries"]), f"failures.max_retries must be an integer >= 0, got {c!r}")
         _check(cfg["failures"]["on_failure"] in ("skip", "stop"), "failures.on_failure must be skip or stop")
         if cfg["search"] == "optuna":
             _check(bool(space), "search: optuna needs sample.space, the distributions it searches")
             _check(len(grid_points(cfg)) == 1, "search: optuna takes one value per grid key (it searches sample.space)")
         for key, dist in space.items():
-            _check(isinstance(dist, Mapping) and len(dist) == 1 and next(iter(dist)) in DISTRIBUTIONS,
-                   f"sample.space.{key}: must be one of {{{'|'.join(DISTRIBUTIONS)}: ...}}, got {dist!r}")  # fmt: skip
+            _check(
+                isinstance(dist, Mapping) and len(dist) == 1 and next(iter(dist)) in DISTRIBUTIONS,
+                f"sample.space.{key}: must be one of {{{'|'.join(DISTRIBUTIONS)}: ...}}, got {dist!r}",
+            )
         for point in grid_points(cfg):
             trial_spec(cfg, {"grid": point, "sample": {k: _example(d) for k, d in space.items()}})
     except ConfigError as exc:
@@ -221,19 +210,14 @@ def trial_spec(sweep: Mapping[str, Any], config: Mapping[str, Any]) -> dict[str,
         raise ConfigError(f"trial {settings}: {exc}") from None
     ev = dict(sweep["evaluation"])
     ev["scenarios"] = list(ev["scenarios"] or cfg["env"]["scenarios"] or ["contact", "hand"])
-    w = {
-        "vibration": 1.0,
-        "responsiveness": 1.0,
-        "contact_loss": 1.0,
-        "violation": 1.0,
-        **(cfg["env"]["weights"] or {}),
-    }
+    w = dict.fromkeys(("vibration", "responsiveness", "contact_loss", "violation"), 1.0) | (cfg["env"]["weights"] or {})
     row = {"method": method, "seed": cfg["seed"], "episodes": cfg["episodes"], "context_set": cfg["env"]["context_set"]}
     row.update({f"w_{k}": float(v) for k, v in w.items()}, **{k: v for k, v in settings.items() if k not in row})
-    cpus = settings.get("num_cpus") or sweep["resources"]["num_cpus"] or cfg["n_envs"]
+    cpus = float(settings.get("num_cpus") or sweep["resources"]["num_cpus"] or cfg["n_envs"])
     env_text = _env_config_text(cfg, restrict) if restrict else None
-    return {"method": method, "settings": settings, "config": cfg, "env_config": env_text, "evaluation": ev,
-            "row": row, "num_cpus": float(cpus)}  # fmt: skip
+    return dict(
+        method=method, settings=settings, config=cfg, env_config=env_text, evaluation=ev, row=row, num_cpus=cpus
+    )
 
 
 # -- one trial (a Tune function trainable) -------------------------------------------------------------
@@ -279,16 +263,23 @@ def tune_and_evaluate(spec: Mapping[str, Any], tmp: Path) -> dict[str, Any]:
         plan = plan_episodes(ev["scenarios"], ev["episodes"], ev["contexts"], int(ev["seed"]), ev["overrides"] or {})
         results = evaluate(params, plan, progress=False)
         row.update(_figures(results, ev["scenarios"]))
-        evaluation = {"contexts": f"{ev['contexts']}, {ev['episodes']} per scenario, seed {ev['seed']}",
-                      "overrides": ev["overrides"] or {}, "results": results}  # fmt: skip
+        where = f"{ev['contexts']}, {ev['episodes']} per scenario, seed {ev['seed']}"
+        evaluation = dict(contexts=where, overrides=ev["overrides"] or {}, results=results)
     meta = json.loads((tmp / "run" / "run.json").read_text())
-    provenance = {"code_version": code_version(), "method": spec["method"], "settings": spec["settings"],
-                  "config": cfg, "config_hash": meta.get("config_hash"), "seed": cfg["seed"],
-                  "scenario_set": {"scenarios": cfg["env"]["scenarios"] or ["contact", "hand"],
-                                   "context_set": cfg["env"]["context_set"]}, "date": meta.get("finished")}  # fmt: skip
+    scenario_set = dict(scenarios=cfg["env"]["scenarios"] or ["contact", "hand"], context_set=cfg["env"]["context_set"])
+    provenance = dict(
+        code_version=code_version(),
+        method=spec["method"],
+        settings=spec["settings"],
+        config=cfg,
+        config_hash=meta.get("config_hash"),
+        seed=cfg["seed"],
+        scenario_set=scenario_set,
+        date=meta.get("finished"),
+    )
     desc = f"Tuned by an admitgym sweep trial ({spec['method']}, {spec['settings']})."
-    prof.save(prof.Profile(params=params, description=desc, provenance=provenance, evaluation=evaluation),
-              tmp / "profile.yaml")  # fmt: skip
+    profile = prof.Profile(params=params, description=desc, provenance=provenance, evaluation=evaluation)
+    prof.save(profile, tmp / "profile.yaml")
     return row
 
 
@@ -378,43 +369,48 @@ def run_sweep(
         raise AdmitgymError(f"{out}: --resume needs the sweep's own config; it changed (start a new --out)")
     done = {r["trial_id"] for r in load_results(out) if r["status"] == "ok"} if exists else set()
     fn = tune.with_resources(tune.with_parameters(trainable, sweep=sweep), functools.partial(_resources, sweep))
-    t0 = time.perf_counter()
     with distributed.session(address, num_cpus) as info:
+        t0 = time.perf_counter()  # the trials' wall time, Ray's start excluded
         log(f"sweep {sweep['name']} -> {out}; Ray: {info['address']}, {info['num_cpus']} CPUs")
         if exists:
             tuner = tune.Tuner.restore(str(out), fn, resume_unfinished=True, restart_errored=True)
         else:
-            tuner = tune.Tuner(fn, param_space=param_space(sweep), tune_config=_tune_config(sweep),
-                               run_config=tune.RunConfig(name=out.name, storage_path=str(out.parent), verbose=0,
-                                   failure_config=tune.FailureConfig(
-                                       max_failures=sweep["failures"]["max_retries"],
-                                       fail_fast=sweep["failures"]["on_failure"] == "stop"),
-                                   callbacks=[_callback(log)]))  # fmt: skip
+            tuner = _tuner(sweep, fn, out, log)
             write_atomic(out / "sweep.json", json.dumps({"config": sweep}, indent=2) + "\n")
         tuner.fit()
     rows = write_results(out)
     failed = [{k: r[k] for k in ("trial_id", "attempts", "error")} for r in rows if r["status"] != "ok"]
     wall = time.perf_counter() - t0
     log(f"sweep {sweep['name']}: {len(rows) - len(failed)} ok, {len(failed)} failed, {wall:.1f} s; {out / RESULTS}")
-    return {"out": str(out), "trials": len(rows), "ok": len(rows) - len(failed), "failed": failed,
-            "ran": len(rows) - len(done), "skipped_done": len(done), "wall_s": wall, "table": str(out / RESULTS)}  # fmt: skip
+    return {
+        "out": str(out),
+        "trials": len(rows),
+        "ok": len(rows) - len(failed),
+        "failed": failed,
+        "ran": len(rows) - len(done),
+        "skipped_done": len(done),
+        "wall_s": wall,
+        "table": str(out / RESULTS),
+    }
 
 
-def _tune_config(sweep: Mapping[str, Any]):
+def _tuner(sweep: Mapping[str, Any], fn, out: Path, log: Callable[[str], None]):
+    """A new Tuner: the search (grid, or Optuna on a tuning figure), retries, names, the experiment directory."""
     from ray import tune
+    from ray.tune.search.basic_variant import BasicVariantGenerator
 
-    seed = int(sweep["sample"]["seed"])
+    seed, fail = int(sweep["sample"]["seed"]), sweep["failures"]
+    draws = max(1, sweep["sample"]["n"]) if sweep["sample"]["space"] else 1  # each grid point, drawn n times
+    search = dict(search_alg=BasicVariantGenerator(random_state=seed), num_samples=draws)
     if sweep["search"] == "optuna":
         from ray.tune.search.optuna import OptunaSearch
 
-        return tune.TuneConfig(search_alg=OptunaSearch(seed=seed), metric=sweep["metric"], mode=sweep["mode"],
-                               num_samples=sweep["num_samples"], trial_name_creator=_trial_name,
-                               trial_dirname_creator=_trial_name)  # fmt: skip
-    from ray.tune.search.basic_variant import BasicVariantGenerator
-
-    n = max(1, sweep["sample"]["n"]) if sweep["sample"]["space"] else 1
-    return tune.TuneConfig(search_alg=BasicVariantGenerator(random_state=seed), num_samples=n,
-                           trial_name_creator=_trial_name, trial_dirname_creator=_trial_name)  # fmt: skip
+        search = dict(search_alg=OptunaSearch(seed=seed), num_samples=sweep["num_samples"])
+        search.update(metric=sweep["metric"], mode=sweep["mode"])
+    config = tune.TuneConfig(**search, trial_name_creator=_trial_name, trial_dirname_creator=_trial_name)
+    failures = tune.FailureConfig(max_failures=fail["max_retries"], fail_fast=fail["on_failure"] == "stop")
+    run = tune.RunConfig(out.name, str(out.parent), failure_config=failures, verbose=0, callbacks=[_callback(log)])
+    return tune.Tuner(fn, param_space=param_space(sweep), tune_config=config, run_config=run)
 
 
 # -- the results --------------------------------------------------------------------------------------
@@ -422,6 +418,7 @@ def load_results(out: str | Path) -> list[dict[str, Any]]:
     """One row per trial of the Tune experiment in ``out`` (trial order): its settings, status, attempts, error,
     figures, and the ``profile`` and ``run_dir`` paths (relative to ``out``)."""
     from ray.tune import ExperimentAnalysis
+    from ray.tune.result import AUTO_RESULT_KEYS
 
     out = Path(out).resolve()
     sweep = json.loads((out / "sweep.json").read_text())["config"]
@@ -432,7 +429,7 @@ def load_results(out: str | Path) -> list[dict[str, Any]]:
         row.update(status="ok" if ok else "failed", attempts=t.num_failures + (1 if ok else 0), error="")
         if ok:
             rel = Path(t.checkpoint.path).resolve().relative_to(out)
-            row.update({k: v for k, v in t.last_result.items() if k not in _TUNE_KEYS and k not in row})
+            row.update({k: v for k, v in t.last_result.items() if k not in {*_TUNE_KEYS, *AUTO_RESULT_KEYS, *row}})
             row.update(profile=str(rel / "profile.yaml"), run_dir=str(rel / "run"))
         else:
             row["error"] = _reason(t) if t.status == "ERROR" else f"not finished ({t.status})"
@@ -454,8 +451,4 @@ def write_results(out: str | Path) -> list[dict[str, Any]]:
     return rows
 
 
-_TUNE_KEYS = {
-    "training_iteration", "time_total_s", "episodes_total", "timesteps_total", "node_ip", "hostname", "pid",
-    "time_this_iter_s", "timestamp", "date", "time_since_restore", "timesteps_since_restore", "done",
-    "iterations_since_restore", "config", "checkpoint_dir_name", "experiment_tag", "should_checkpoint", "trial_id",
-}  # fmt: skip
+_TUNE_KEYS = {"done", "experiment_tag", "should_checkpoint", "trial_id", "timesteps_since_restore"}  # + Tune's AUTO_

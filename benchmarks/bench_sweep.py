@@ -1,9 +1,9 @@
-"""Sweep throughput: trials per minute on a local Ray instance with 1 and 2 workers, and the speed-up.
+"""Sweep throughput: trials per minute with Ray Tune on a local instance of 1 and 2 CPUs, and the speed-up.
 
 Each trial is a real one (random search on the contact scenario, then a held-out evaluation and a profile
-export), as in configs/sweep/tiny.yaml but with a few more episodes. Ray's start and each worker's first
-imports are done before the clock starts (a warm-up task per worker), so the figure is the steady throughput.
-Goal: >= 1.8x with 2 workers (the trials are independent).
+export), as in configs/sweep/tiny.yaml but with a few more episodes, 1 CPU each. Ray's start is not timed
+(:func:`agents.sweep.run_sweep` times the trials); the workers' first imports are. Goal: >= 1.8x with 2 CPUs
+(the trials are independent).
 
     .venv/bin/python benchmarks/bench_sweep.py [--trials 8] [--episodes 40] [--repeat 2]
 """
@@ -12,20 +12,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
+import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-
-def _warm(_: int) -> float:
-    t0 = time.perf_counter()
-    import importlib
-
-    for name in ("agents", "agents.evaluation", "agents.sweep", "admitgym.sim.rollout"):
-        importlib.import_module(name)
-
-    return time.perf_counter() - t0
 
 
 def sweep_config(trials: int, episodes: int) -> dict:
@@ -38,33 +28,18 @@ def sweep_config(trials: int, episodes: int) -> dict:
         },
         "grid": {"method": ["random"], "seed": {"range": [0, trials]}},
         "evaluation": {"scenarios": ["contact"], "episodes": 1, "contexts": "heldout", "overrides": {"duration": 1.8}},
+        "resources": {"num_cpus": 1},
     }
 
 
 def measure(workers: int, trials: int, episodes: int) -> tuple[float, float]:
     """(trials per minute, wall s) with ``workers`` single-CPU trials at a time."""
-    import ray
+    from agents.sweep import run_sweep
 
-    from admitgym import distributed
-    from agents.sweep import expand, load_sweep_config, run_trial
-
-    specs = expand(load_sweep_config(sweep_config(trials, episodes)))
-    with distributed.session(num_cpus=workers):
-        warm = ray.remote(num_cpus=1)(_warm)
-        ray.get([warm.remote(i) for i in range(workers)])
-        done = []
-        t0 = time.perf_counter()
-        distributed.run_trials(
-            specs,
-            1,
-            0,
-            lambda s, r, a: done.append(s["trial_id"]),
-            lambda s, why, a, f: print(why) or True,
-            trial_fn=run_trial,
-        )
-        wall = time.perf_counter() - t0
-    assert len(done) == trials, f"{len(done)} of {trials} trials finished"
-    return 60.0 * trials / wall, wall
+    with tempfile.TemporaryDirectory() as tmp:
+        summary = run_sweep(sweep_config(trials, episodes), Path(tmp) / "bench", num_cpus=workers, log=lambda s: None)
+    assert summary["ok"] == trials, f"{summary['ok']} of {trials} trials finished"
+    return 60.0 * trials / summary["wall_s"], summary["wall_s"]
 
 
 def main() -> int:

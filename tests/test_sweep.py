@@ -21,8 +21,7 @@ pytest.importorskip("ray.tune")
 
 from admitgym import profile as prof  # noqa: E402
 from admitgym.errors import AdmitgymError, ConfigError  # noqa: E402
-from agents.sweep import grid_points, load_results, load_sweep_config, param_space, run_sweep, run_trial  # noqa: E402
-from agents.sweep import trial_spec  # noqa: E402
+from agents import sweep as sw  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "configs" / "sweep" / "tiny.yaml"
@@ -54,56 +53,59 @@ def _small(seeds: list[int]) -> dict:
 def tiny_sweep(local_ray, tmp_path_factory):
     out = tmp_path_factory.mktemp("sweep") / "tiny"
     logs: list[str] = []
-    summary = run_sweep(TINY, out, log=logs.append)
+    summary = sw.run_sweep(TINY, out, log=logs.append)
     return out, summary, logs
 
 
 def test_grid_and_samples_become_tunes_search_space():
-    cfg = load_sweep_config(
+    cfg = sw.load_sweep_config(
         _tiny(
-            grid=[{"method": ["random"], "seed": {"range": [0, 3]}}, {"method": ["cmaes"], "env.weights.vibration": [2.0]}],
+            grid=[
+                {"method": ["random"], "seed": {"range": [0, 3]}},
+                {"method": ["cmaes"], "env.weights.vibration": [2.0]},
+            ],
             sample={"n": 2, "seed": 0, "space": {"random.repeats": {"randint": [1, 3]}}},
         )
     )
-    points = grid_points(cfg)
+    points = sw.grid_points(cfg)
     assert points == [{"method": "random", "seed": s} for s in range(3)] + [
         {"method": "cmaes", "env.weights.vibration": 2.0}
     ]
-    space = param_space(cfg)
+    space = sw.param_space(cfg)
     assert space["grid"] == {"grid_search": points}
     assert (space["sample"]["random.repeats"].lower, space["sample"]["random.repeats"].upper) == (1, 4)
-    spec = trial_spec(cfg, {"grid": points[3], "sample": {"random.repeats": 3}})
+    spec = sw.trial_spec(cfg, {"grid": points[3], "sample": {"random.repeats": 3}})
     assert spec["config"]["env"]["weights"] == {"vibration": 2.0} and spec["config"]["random"]["repeats"] == 3
     assert spec["row"]["w_vibration"] == 2.0 and spec["num_cpus"] == 1.0
 
 
 def test_optuna_search_takes_the_distributions():
-    cfg = load_sweep_config(
+    cfg = sw.load_sweep_config(
         _tiny(grid={"method": ["cmaes"]}, search="optuna", num_samples=3,
               sample={"space": {"cmaes.sigma0": {"loguniform": [0.1, 0.5]}}})
     )  # fmt: skip
-    space = param_space(cfg)
+    space = sw.param_space(cfg)
     assert space["grid"] == {"method": "cmaes"} and (space["sample"]["cmaes.sigma0"].lower == 0.1)
     with pytest.raises(ConfigError, match="one value per grid key"):
-        load_sweep_config({**cfg, "grid": {"method": ["cmaes", "random"]}})
+        sw.load_sweep_config({**cfg, "grid": {"method": ["cmaes", "random"]}})
 
 
 def test_context_axis_restricts_training_contexts():
-    cfg = load_sweep_config(_tiny(grid={"method": ["random"], "context.stiffness_class": ["stiff"]}))
-    env = yaml.safe_load(trial_spec(cfg, {"grid": grid_points(cfg)[0], "sample": {}})["env_config"])
+    cfg = sw.load_sweep_config(_tiny(grid={"method": ["random"], "context.stiffness_class": ["stiff"]}))
+    env = yaml.safe_load(sw.trial_spec(cfg, {"grid": sw.grid_points(cfg)[0], "sample": {}})["env_config"])
     assert list(env["contexts"]["train"]["stiffness_class"]) == ["stiff"]
     assert env["contexts"]["heldout"]["stiffness_class"].keys() >= {"soft", "stiff"}
 
 
 def test_bad_config_names_the_key():
     with pytest.raises(ConfigError, match="unknown key 'gird'"):
-        load_sweep_config({"gird": {}})
+        sw.load_sweep_config({"gird": {}})
     with pytest.raises(ConfigError, match=r"grid\.method"):
-        load_sweep_config(_tiny(grid={"method": ["annealing"]}))
+        sw.load_sweep_config(_tiny(grid={"method": ["annealing"]}))
     with pytest.raises(ConfigError, match="nosuch"):
-        load_sweep_config(_tiny(grid={"nosuch.key": [1]}))
+        sw.load_sweep_config(_tiny(grid={"nosuch.key": [1]}))
     with pytest.raises(ConfigError, match="search must be grid or optuna"):
-        load_sweep_config(_tiny(search="hyperband"))
+        sw.load_sweep_config(_tiny(search="hyperband"))
 
 
 def test_tiny_sweep_table(tiny_sweep):
@@ -111,7 +113,7 @@ def test_tiny_sweep_table(tiny_sweep):
     assert summary["ok"] == summary["trials"] == 4 and not summary["failed"]
     with (out / "results.csv").open(newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert [(r["method"], r["seed"]) for r in rows] == [("random", "0"), ("random", "1"), ("cmaes", "0"), ("cmaes", "1")]
+    assert [(r["method"], r["seed"]) for r in rows] == [(m, s) for m in ("random", "cmaes") for s in ("0", "1")]
     from agents.evaluation import DEFAULT_SEEDS
 
     for r in rows:
@@ -135,12 +137,12 @@ def test_killed_trial_is_retried_and_a_failing_one_recorded(local_ray, tmp_path)
             os._exit(17)
         if seed == 2:
             raise RuntimeError("injected failure")
-        run_trial(config, sweep)
+        sw.run_trial(config, sweep)
 
     logs: list[str] = []
-    summary = run_sweep(_small([0, 1, 2]), tmp_path / "crash", log=logs.append, trainable=trainable)
+    summary = sw.run_sweep(_small([0, 1, 2]), tmp_path / "crash", log=logs.append, trainable=trainable)
     assert summary["ok"] == 2 and [f["attempts"] for f in summary["failed"]] == [2]
-    rows = {r["seed"]: r for r in load_results(tmp_path / "crash")}
+    rows = {r["seed"]: r for r in sw.load_results(tmp_path / "crash")}
     assert rows[1]["status"] == "ok" and rows[1]["attempts"] == 2 and rows[0]["attempts"] == 1
     assert rows[2]["status"] == "failed" and "injected failure" in rows[2]["error"]
     assert any("attempt 1 failed" in line and "died" in line for line in logs), logs
@@ -157,20 +159,41 @@ def test_resume_after_interruption_runs_only_the_unfinished_trials(local_ray, tm
             import time
 
             time.sleep(60)  # still running when Tune stops
-        run_trial(config, sweep)
+        sw.run_trial(config, sweep)
 
     out = tmp_path / "sweep"
     cfg = _small([0, 1, 2])
     cfg["resources"] = {"num_cpus": 2}  # one trial at a time: seeds 0 and 1 finish before seed 2 starts
-    first = run_sweep(cfg, out, log=lambda s: None, trainable=trainable)
+    first = sw.run_sweep(cfg, out, log=lambda s: None, trainable=trainable)
     assert first["ok"] == 2 and marker.exists()
-    done = {r["trial_id"]: (out / r["profile"]).stat().st_mtime_ns for r in load_results(out) if r["status"] == "ok"}
+    done = {r["trial_id"]: (out / r["profile"]).stat().st_mtime_ns for r in sw.load_results(out) if r["status"] == "ok"}
     with pytest.raises(AdmitgymError, match="--resume"):
-        run_sweep(cfg, out, log=lambda s: None)
-    second = run_sweep(cfg, out, resume=True, log=lambda s: None, trainable=trainable)
+        sw.run_sweep(cfg, out, log=lambda s: None)
+    second = sw.run_sweep(cfg, out, resume=True, log=lambda s: None, trainable=trainable)
     assert second["ok"] == 3 and second["ran"] == 1 and second["skipped_done"] == 2
-    assert {t: (out / r["profile"]).stat().st_mtime_ns for t, r in ((r["trial_id"], r) for r in load_results(out))
+    assert {t: (out / r["profile"]).stat().st_mtime_ns for t, r in ((r["trial_id"], r) for r in sw.load_results(out))
             if t in done} == done  # fmt: skip
+
+
+def test_optuna_search_proposes_from_the_space(local_ray, tmp_path):
+    """search: optuna runs num_samples trials, each drawn from sample.space, with the grid's fixed settings."""
+
+    def trainable(config, sweep):  # no tuning: a figure of the drawn value, reported with a checkpoint
+        import tempfile
+
+        from ray import tune
+
+        sigma = config["sample"]["cmaes.sigma0"]
+        assert config["grid"] == {"method": "cmaes"} and 0.1 <= sigma <= 0.5
+        row = {"train_reward": -((sigma - 0.3) ** 2), "train_vibration_ratio": 1.0, "train_responsiveness_ratio": 1.0}
+        tune.report(row, checkpoint=tune.Checkpoint.from_directory(tempfile.mkdtemp()))
+
+    cfg = _tiny(grid={"method": ["cmaes"]}, search="optuna", num_samples=3, sample={"seed": 0, "space": {
+        "cmaes.sigma0": {"loguniform": [0.1, 0.5]}}})  # fmt: skip
+    summary = sw.run_sweep(cfg, tmp_path / "optuna", log=lambda s: None, trainable=trainable)
+    rows = sw.load_results(tmp_path / "optuna")
+    assert summary["ok"] == 3 and len({r["cmaes.sigma0"] for r in rows}) == 3
+    assert all(r["train_reward"] == pytest.approx(-((r["cmaes.sigma0"] - 0.3) ** 2)) for r in rows)
 
 
 def test_evaluate_on_ray_matches_local(local_ray):
@@ -179,7 +202,7 @@ def test_evaluate_on_ray_matches_local(local_ray):
     from agents.evaluation import evaluate, plan_episodes
 
     params = LimiterParams.paper().replace(J=400.0)
-    plan = plan_episodes(["contact"], 1, "heldout", 3, {"duration": 1.5}, seeds=2)
+    plan = plan_episodes(["contact"], 2, "heldout", 3, {"duration": 1.5})
     local = evaluate(params, plan, progress=False)
     with distributed.ray_map() as map_fn:
         remote = evaluate(params, plan, progress=False, map_fn=map_fn)

@@ -46,7 +46,8 @@ def run(args: argparse.Namespace) -> int:
         if sweep["search"] == "optuna":
             print(f"Optuna: {sweep['num_samples']} trials over {space} ({sweep['mode']} {sweep['metric']})")
         else:
-            print(f"{len(points) * (n if space else 1)} trials" + (f" ({n} draws of {space} per point)" if space else ""))
+            draws = f" ({n} draws of {space} per point)" if space else ""
+            print(f"{len(points) * (n if space else 1)} trials{draws}")
         return 0
     summary = run_sweep(args.config, args.out, address=args.address, resume=args.resume, num_cpus=args.num_cpus)
     for f in summary["failed"]:
