@@ -189,6 +189,9 @@ def context_effects(ep: Mapping[str, np.ndarray]) -> list[dict[str, Any]]:
         if np.ptp(x) == 0:
             out.append({"key": label, "verdict": "not varied in this sweep"})
             continue
+        if np.ptp(ep["loss"]) == 0:
+            out.append({"key": label, "verdict": f"contact was {'always' if ep['loss'][0] else 'never'} lost"})
+            continue
         rho, p = (float(v) for v in spearmanr(x, ep["loss"]))
         levels = [float(v) for v in np.unique(x)]
         rates = {v: float(ep["loss"][x == v].mean()) for v in levels}
@@ -525,7 +528,7 @@ def section_picks(data: SweepData, out: Path) -> list[str]:
             "",
         ]
         return md + markdown_table([*head, "profile"], ([*c, r["profile"]] for c, r in zip(cells, picks)))
-    plot_heldout(data.rows, picks, out / "heldout.png", data.heldout)
+    plot_heldout(data.rows, picks, out / "heldout.png", "held-out")
     held = ("heldout_ratio_vibration", "heldout_ratio_responsiveness", "heldout_contact_losses")
     md += ["![held-out](heldout.png)", ""]
     md += markdown_table(
@@ -535,7 +538,8 @@ def section_picks(data: SweepData, out: Path) -> list[str]:
     dom = sorted((r for r in picks if _dominates_table1(r)), key=lambda r: r["heldout_ratio_vibration"])
     quietest = f" The quietest: `{dom[0]['profile']}`." if dom else ""
     md += [
-        f"{len(dom)} of the {len(picks)} picks dominate Table 1 on the {data.heldout} contexts (less vibration, "
+        f"{len(dom)} of the {len(picks)} picks dominate Table 1 on the held-out ({data.heldout}) contexts (less "
+        "vibration, "
         f"no worse responsiveness error, no contact loss).{quietest}",
         "",
     ]

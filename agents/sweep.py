@@ -423,18 +423,18 @@ def load_results(out: str | Path) -> list[dict[str, Any]]:
     out = Path(out).resolve()
     sweep = json.loads((out / "sweep.json").read_text())["config"]
     rows = []
-    for t in ExperimentAnalysis(str(out)).trials:
+    for index, t in enumerate(ExperimentAnalysis(str(out)).trials):  # in the order Tune created them
         ok = t.status == "TERMINATED" and t.checkpoint is not None
-        row = {**trial_spec(sweep, t.config)["row"], "trial_id": t.trial_id, "index": int(t.trial_id.split("_")[-1])}
+        row = {**trial_spec(sweep, t.config)["row"], "trial_id": t.trial_id, "index": index}
         row.update(status="ok" if ok else "failed", attempts=t.num_failures + (1 if ok else 0), error="")
         if ok:
-            rel = Path(t.checkpoint.path).resolve().relative_to(out)
-            row.update({k: v for k, v in t.last_result.items() if k not in {*_TUNE_KEYS, *AUTO_RESULT_KEYS, *row}})
+            rel, skip = Path(t.checkpoint.path).resolve().relative_to(out), {*_TUNE_KEYS, *AUTO_RESULT_KEYS, *row}
+            row.update({k: v for k, v in t.last_result.items() if k not in skip})
             row.update(profile=str(rel / "profile.yaml"), run_dir=str(rel / "run"))
         else:
             row["error"] = _reason(t) if t.status == "ERROR" else f"not finished ({t.status})"
         rows.append(row)
-    return sorted(rows, key=lambda r: r["index"])
+    return rows
 
 
 def write_results(out: str | Path) -> list[dict[str, Any]]:
