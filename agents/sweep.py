@@ -43,13 +43,8 @@ SWEEP_DEFAULTS: dict[str, Any] = {
     "resources": {"num_cpus": None},
     "failures": {"max_retries": 1, "on_failure": "skip"},
 }
-SCENARIO_FIGURES = (
-    "vibration",
-    "responsiveness",
-    "ratio_vibration",
-    "ratio_responsiveness",
-    "contact_losses",
-    "violations",
+SCENARIO_FIGURES = tuple(
+    "vibration responsiveness ratio_vibration ratio_responsiveness contact_losses violations".split()
 )
 LEAD_COLUMNS = ("trial_id", "index", "method", "seed", "episodes", "context_set", "status", "attempts", "error")
 
@@ -106,6 +101,10 @@ def load_sweep_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         )
         _check(_count(cfg["failures"]["max_retries"]), f"failures.max_retries must be an integer >= 0, got {c!r}")
         _check(cfg["failures"]["on_failure"] in ("skip", "stop"), "failures.on_failure must be skip or stop")
+        _check(
+            cfg["failures"]["on_failure"] == "skip" or cfg["failures"]["max_retries"] == 0,
+            "failures.on_failure: stop ends the sweep at the first failure (Tune's fail_fast): max_retries must be 0",
+        )
         if cfg["search"] == "optuna":
             _check(bool(space), "search: optuna needs sample.space, the distributions it searches")
             _check(len(grid_points(cfg)) == 1, "search: optuna takes one value per grid key (it searches sample.space)")
@@ -423,7 +422,8 @@ def load_results(out: str | Path) -> list[dict[str, Any]]:
     out = Path(out).resolve()
     sweep = json.loads((out / "sweep.json").read_text())["config"]
     rows = []
-    for index, t in enumerate(ExperimentAnalysis(str(out)).trials):  # in the order Tune created them
+    trials = sorted(ExperimentAnalysis(str(out)).trials, key=lambda t: int(t.experiment_tag.split("_")[0]))
+    for index, t in enumerate(trials):  # in the order Tune created them (the tag's counter)
         ok = t.status == "TERMINATED" and t.checkpoint is not None
         row = {**trial_spec(sweep, t.config)["row"], "trial_id": t.trial_id, "index": index}
         row.update(status="ok" if ok else "failed", attempts=t.num_failures + (1 if ok else 0), error="")

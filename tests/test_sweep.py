@@ -104,6 +104,8 @@ def test_bad_config_names_the_key():
         sw.load_sweep_config(_tiny(grid={"method": ["annealing"]}))
     with pytest.raises(ConfigError, match="nosuch"):
         sw.load_sweep_config(_tiny(grid={"nosuch.key": [1]}))
+    with pytest.raises(ConfigError, match="max_retries must be 0"):
+        sw.load_sweep_config(_tiny(failures={"max_retries": 1, "on_failure": "stop"}))
     with pytest.raises(ConfigError, match="search must be grid or optuna"):
         sw.load_sweep_config(_tiny(search="hyperband"))
 
