@@ -237,15 +237,19 @@ def _plt():
     return plt
 
 
-def _log_axes(ax, x: bool = True) -> None:
-    """Log axes with plain numbers (1, 2, 5 x 10^k), a light grid, small labels."""
+def _log_axes(ax, x: bool = True, y: bool = True) -> None:
+    """Log axes with plain numbers (1, 2, 5 x 10^k; 1-9 x 10^k over a narrow range, decades over a wide one)."""
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-    ax.set(xscale="log" if x else ax.get_xscale(), yscale="log")
-    for axis in (ax.xaxis, ax.yaxis) if x else (ax.yaxis,):
-        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
-        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-        axis.set_minor_formatter(NullFormatter())
+    for on, axis, scale in ((x, ax.xaxis, ax.set_xscale), (y, ax.yaxis, ax.set_yscale)):
+        if on:
+            scale("log")
+            lo, hi = sorted(axis.get_view_interval())
+            ratio = hi / lo if lo > 0 else 10.0
+            subs = tuple(float(k) for k in range(1, 10)) if ratio < 4 else (1.0,) if ratio > 300 else (1.0, 2.0, 5.0)
+            axis.set_major_locator(LogLocator(base=10, subs=subs))
+            axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+            axis.set_minor_formatter(NullFormatter())
     ax.grid(True, which="both", alpha=0.2)
     ax.tick_params(labelsize=7)
 
@@ -343,7 +347,8 @@ def plot_dependence(ep, path: Path) -> None:
             _binned(axes[i][j], x[~lost], ep[fig_key][~lost], log, "k")
             _log_axes(axes[i][j], x=log)
         _binned(axes[2][j], x, ep["loss"], log, "tab:red", stat=np.mean)
-        axes[2][j].set(ylim=(-0.03, 1.03), xlabel=label, xscale="log" if log else "linear")
+        axes[2][j].set(ylim=(-0.03, 1.03), xlabel=label)
+        _log_axes(axes[2][j], x=log, y=False)
         for a in axes[:, j]:
             if k in t1:
                 a.axvline(t1[k], c="gold", lw=1.5, ls="--")
