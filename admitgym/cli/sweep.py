@@ -52,4 +52,6 @@ def run(args: argparse.Namespace) -> int:
     summary = run_sweep(args.config, args.out, address=args.address, resume=args.resume, num_cpus=args.num_cpus)
     for f in summary["failed"]:
         print(f"failed: {f['trial_id']} after {f['attempts']} attempt(s): {f['error']}")
+    if any(f["error"].startswith("not finished") for f in summary["failed"]):
+        print(f"the sweep was interrupted: run it again with --resume --out {summary['out']} to complete it")
     return 1 if summary["failed"] else 0
