@@ -203,3 +203,27 @@ def test_the_gate_checks_every_set_itself(tmp_path):
     object.__setattr__(q.schedule.sets[1], "Js", (27000.0,))
     with pytest.raises(ProfileError, match=r"--joints \[0\]: schedule\.sets\[1\]\.limiter\.J: 26000\.0"):
         check_run(q, [0], RunSettings())
+
+
+def test_the_gate_refuses_the_variant_without_a_limiter():
+    # linear has no jerk limiter: eq. (32) bounds nothing, a 20 Nm push asks for 20x V
+    import dataclasses
+
+    from admitgym.hardware.gate import RunSettings, check_run
+
+    p = prof.load("configs/profiles/paper-table1.yaml")
+    for variant in ("cP", "cN"):
+        check_run(dataclasses.replace(p, variant=variant), [0], RunSettings())
+    with pytest.raises(ProfileError, match=r"variant: 'linear' has no limiter"):
+        check_run(dataclasses.replace(p, variant="linear"), [0], RunSettings())
+
+
+def test_the_gate_refuses_a_schedule_whose_params_are_not_its_set_0():
+    # the runner's velocity clip and the braking margin come from params; the controller runs the sets
+    from admitgym.hardware.gate import RunSettings, check_run
+
+    p = two_mode()
+    check_run(p, [0], RunSettings())
+    object.__setattr__(p, "params", p.params.replace(V=0.5))
+    with pytest.raises(ProfileError, match=r"must be its schedule's set 0"):
+        check_run(p, [0], RunSettings())

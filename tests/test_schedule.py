@@ -238,6 +238,35 @@ def test_batch_set_params_to_a_schedule_for_some_robots():
     assert b.active_set[:, 0].tolist() == [0, 1, 0]
 
 
+def test_batch_given_a_schedule_with_fewer_sets_stays_in_its_last_set():
+    mid = P0.replace(J=800.0, Js=1600.0, Jy=60.0, H=500.0)
+    three = Schedule((FREE, mid, P0), threshold_on=(2.0, 4.0), threshold_off=(1.0, 3.0), dwell=0)
+    b = BatchAdmittanceController(three, "cP", 1, 2)
+    for _ in range(3):
+        b.step(np.full((2, 1), 10.0), np.zeros((2, 1)))
+    assert b.active_set[:, 0].tolist() == [2, 2]
+    two = Schedule((FREE, P0), threshold_on=2.0, threshold_off=1.0, dwell=0)
+    b.set_params(two)  # robots in set 2 of 3: now in set 1, the last of two
+    assert b.active_set[:, 0].tolist() == [1, 1]
+    b.set_params(P0)
+    b.set_params(two, index=[0])
+    assert b.active_set[:, 0].tolist() == [1, 0]
+    q = b.step(np.full((2, 1), 10.0), np.zeros((2, 1)))
+    assert np.isfinite(q).all()
+
+
+def test_the_single_controller_keeps_a_bounded_number_of_compiled_steps():
+    from admitgym.control.admittance import MAX_COMPILED_STEPS
+
+    sets = tuple(P0.replace(J=300.0 + 50 * k, Js=600.0 + 100 * k) for k in range(4))
+    s = Schedule(sets, threshold_on=(1.0, 2.0, 3.0), threshold_off=(0.5, 1.5, 2.5), dwell=0)
+    c = AdmittanceController(s, n_joints=6)
+    rng = np.random.default_rng(0)
+    for _ in range(3000):  # 4^6 = 4096 combinations of active sets
+        c.step(rng.uniform(0, 4, 6), np.zeros(6))
+    assert len(c._steps) <= MAX_COMPILED_STEPS
+
+
 def test_non_finite_force_keeps_the_schedule_state():
     s = Schedule((FREE, P0), threshold_on=2.0, threshold_off=1.0, dwell=5)
     c = AdmittanceController(s)

@@ -41,6 +41,10 @@ import numpy as np
 from admitgym.control.params import LimiterParams, stack_params
 from admitgym.control.schedule import Schedule, switch_arrays, switch_floats
 
+#: The most compiled single-controller steps kept, one per combination of active sets (least recently
+#: built dropped first): a 2-set schedule on 6 joints has 64 combinations.
+MAX_COMPILED_STEPS = 256
+
 VARIANTS: tuple[str, ...] = ("cP", "cN", "linear")
 
 #: What a controller takes: one parameter set, or a schedule of sets.
@@ -234,6 +238,8 @@ class AdmittanceController:
         """The compiled step with joint i on set ``active[i]`` (built once per combination)."""
         step = self._steps.get(active)
         if step is None:
+            if len(self._steps) >= MAX_COMPILED_STEPS:  # bounded memory however long a run chatters
+                self._steps.pop(next(iter(self._steps)))
             coef = [self._coefs[s][i] for i, s in enumerate(active)]
             step = self._steps[active] = self._make(self.T, self._iT, self._iT2, self._iT3, coef)
         return step
@@ -451,6 +457,9 @@ class BatchAdmittanceController:
         if not hasattr(self, "_active"):
             self._active = np.zeros(self.shape, dtype=np.int64)
             self._ticks = np.broadcast_to(self._sched["dwell"], self.shape).copy()
+        else:  # a robot given a schedule with fewer sets stays in its last one (never in a padded set)
+            last = np.array([[len(s.sets) - 1] for s in scheds], dtype=np.int64)
+            self._active = np.minimum(self._active, last)
         self._pick()
 
     def _pick(self) -> None:

@@ -3,8 +3,9 @@ the field (or option) and the value.
 
 The profile's own checks (:func:`admitgym.profile.load`: strict YAML, required fields, T, the UR3e's speed,
 acceleration, jerk, torque-constant, dead-zone and joint-limit ranges) run first; this module adds what
-depends on the run: the joints actually driven (``--joints``), the watchdog against the stall timeout, the
-excursion box against its braking margin, and a ``--pd`` file against the joint limits.
+depends on the run: the variant (cP or cN: ``linear`` has no limiter), the joints actually driven
+(``--joints``), the watchdog against the stall timeout, the excursion box against its braking margin, and a
+``--pd`` file against the joint limits.
 
 A scheduled profile (version 2) has every one of its parameter sets checked as the one set of version 1 is:
 eq. (32) and the other conditions of :class:`~admitgym.control.LimiterParams`, the shared M, B, K, V, A, P, T
@@ -24,6 +25,8 @@ from admitgym.profile import EXCURSION_RANGE, Profile, check_joints_limits
 
 #: --stall-timeout range, s: at least two cycles; ur_rtde itself gives up after 2.5 s.
 STALL_RANGE = (0.004, 2.0)
+#: The variants the runner drives: the ones with a jerk limiter (``linear`` has none).
+RUNNABLE_VARIANTS = ("cP", "cN")
 #: --pd-tolerance range, rad.
 PD_TOLERANCE_RANGE = (0.0, 0.05)
 
@@ -55,6 +58,16 @@ def check_run(profile: Profile, joints: Sequence[int], settings: RunSettings) ->
     lo, hi = PD_TOLERANCE_RANGE
     if not (math.isfinite(s.pd_tolerance) and lo < s.pd_tolerance <= hi):
         raise ConfigError(f"--pd-tolerance: {s.pd_tolerance!r} rad is outside ({lo:g}, {hi:g}]")
+    if profile.variant not in RUNNABLE_VARIANTS:
+        raise ProfileError(
+            f"variant: {profile.variant!r} has no limiter, so eq. (32) bounds nothing; the runner drives "
+            f"{' or '.join(RUNNABLE_VARIANTS)} only"
+        )
+    if profile.schedule is not None and profile.params.to_dict() != profile.schedule.sets[0].to_dict():
+        raise ProfileError(
+            "limiter: a scheduled profile's parameters must be its schedule's set 0 (the runner's velocity clip "
+            "and the braking margin are taken from them)"
+        )
     box = profile.excursion if s.excursion is None else s.excursion
     name = "safety.excursion" if s.excursion is None else "--excursion"
     lo, hi = EXCURSION_RANGE
