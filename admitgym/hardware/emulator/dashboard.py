@@ -17,6 +17,9 @@ from admitgym.hardware.emulator.state import RUNTIME_PLAYING, ControllerState
 POLYSCOPE = "URSoftware 5.11.0.108249 (Jun 14 2021)"
 SERIAL = "20205500000"
 WELCOME = b"Connected: Universal Robots Dashboard Server\n"
+#: what the client sends (ur_rtde 1.6.5's constructor and stopScript, the runner's independent stop); see the
+#: project's RTDE protocol notes, section 3
+COMMANDS_SENT_BY_UR_RTDE = ("PolyscopeVersion", "get serial number", "is in remote control", "stop")
 SAFETY_NAMES = {1: "NORMAL", 2: "REDUCED", 3: "PROTECTIVE_STOP", 5: "SAFEGUARD_STOP", 7: "ROBOT_EMERGENCY_STOP"}
 
 
