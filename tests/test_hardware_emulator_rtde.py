@@ -122,11 +122,12 @@ def test_input_recipes_are_numbered_in_order_and_a_held_register_is_in_use():
     assert ids == [1, 2]
     other = RtdeConn(FakeSock(), 1)
     server.conns.append(other)
+    assert request(server, other, P.SETUP_INPUTS, b"input_int_register_1")[1] == b"\x01INT32"  # not held
     _, payload = request(server, other, P.SETUP_INPUTS, b"input_double_register_0,input_int_register_30,")
     assert payload == b"\x00IN_USE,INT32,"  # id 0, the held one named, the trailing comma kept
-    assert other.inputs == []
+    assert len(other.inputs) == 1
     conn.closed = True  # a closed connection holds nothing
-    assert request(server, other, P.SETUP_INPUTS, b"input_double_register_0")[1] == b"\x01DOUBLE"
+    assert request(server, other, P.SETUP_INPUTS, b"input_double_register_0")[1] == b"\x02DOUBLE"
 
 
 @given(
