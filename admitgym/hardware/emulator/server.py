@@ -19,21 +19,12 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from admitgym.errors import ConfigError
-from admitgym.hardware.emulator.dashboard import POLYSCOPE, SERIAL, Dashboard
+from admitgym.hardware.emulator.dashboard import Dashboard
 from admitgym.hardware.emulator.events import EventLog
 from admitgym.hardware.emulator.faults import Fault
 from admitgym.hardware.emulator.physics import PERIOD_S
-from admitgym.hardware.emulator.rtde import VERSION, RtdeConn, RtdeServer
-from admitgym.hardware.emulator.script import (
-    CMD_SET_WATCHDOG,
-    CMD_SPEEDJ,
-    CMD_SPEEDSTOP,
-    CMD_STOP_SCRIPT,
-    CMD_STOPJ,
-    COMMAND_NAMES,
-    RT_COMMANDS,
-    ScriptProgram,
-)
+from admitgym.hardware.emulator.rtde import RtdeServer
+from admitgym.hardware.emulator.script import ScriptProgram
 from admitgym.hardware.emulator.state import (
     BIT_ESTOP,
     BIT_NORMAL,
@@ -43,8 +34,6 @@ from admitgym.hardware.emulator.state import (
     BIT_SAFEGUARD,
     RUNTIME_PAUSED,
     RUNTIME_PLAYING,
-    RUNTIME_STOPPED,
-    SAFETY_NORMAL,
     SAFETY_PROTECTIVE,
     SAFETY_REDUCED,
     SAFETY_ROBOT_ESTOP,
@@ -52,15 +41,6 @@ from admitgym.hardware.emulator.state import (
     STOP_DECEL,
     ControllerState,
 )
-
-__all__ = [
-    "BIT_ESTOP", "BIT_NORMAL", "BIT_PROTECTIVE", "BIT_REDUCED", "BIT_ROBOT_ESTOP", "BIT_SAFEGUARD",
-    "CMD_SET_WATCHDOG", "CMD_SPEEDJ", "CMD_SPEEDSTOP", "CMD_STOPJ", "CMD_STOP_SCRIPT", "COMMAND_NAMES",
-    "DASHBOARD_PORT", "POLYSCOPE", "RTDE_PORT", "RT_COMMANDS", "RUNTIME_PAUSED", "RUNTIME_PLAYING",
-    "RUNTIME_STOPPED", "SAFETY_NORMAL", "SAFETY_PROTECTIVE", "SAFETY_REDUCED", "SAFETY_ROBOT_ESTOP",
-    "SAFETY_SAFEGUARD", "SCRIPT_PORT", "SERIAL", "STOP_DECEL", "VERSION", "Emulator", "RtdeConn",
-    "check_loopback",
-]  # fmt: skip
 
 RTDE_PORT, DASHBOARD_PORT, SCRIPT_PORT = 30004, 29999, 30003
 
