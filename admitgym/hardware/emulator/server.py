@@ -98,6 +98,9 @@ class Emulator:
             "freeze": self._freeze,
             "latency": self._delay_stream,
         }
+        unknown = sorted({f.kind for f in self.faults} - set(self._fault_actions))
+        if unknown:
+            raise ConfigError(f"faults {unknown}: unknown kind; known: {', '.join(self._fault_actions)}")
 
     # ------------------------------------------------------------------ sockets
     def start(self) -> None:
