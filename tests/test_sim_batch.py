@@ -68,3 +68,17 @@ def test_argument_errors():
     tw = Twin(sc)
     with pytest.raises(ValueError, match="own twin"):
         run_batch([sc, sc], twins=[tw, tw])
+
+
+def test_scheduled_robots_in_a_batch_equal_single_rollouts_with_their_active_sets():
+    from admitgym.control.schedule import Schedule
+
+    free = P.replace(J=1000.0, Js=2000.0, Jy=100.0, H=200.0)
+    sched = Schedule((free, P), threshold_on=0.5, threshold_off=0.2, dwell=20)
+    scs = [load_scenario("contact", {"duration": 2.0}), load_scenario("hand", {"duration": 2.6}),
+           load_scenario("contact", {"duration": 1.8, "servo.dead_time": 0.0045})]  # fmt: skip
+    plist, seeds = [sched, sched, P], [0, 1, 2]
+    batch = run_batch(scs, plist, "cP", seeds)
+    for sc, p, s, b in zip(scs, plist, seeds, batch):
+        assert_same(run_scenario(sc, p, "cP", s), b)
+    assert batch[2].active_set is None and max(int(b.active_set.max()) for b in batch[:2]) == 1  # a switch ran

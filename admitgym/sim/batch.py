@@ -34,6 +34,7 @@ import numpy as np
 
 from admitgym.control.admittance import BatchAdmittanceController, _check_variant
 from admitgym.control.params import LimiterParams
+from admitgym.control.schedule import Schedule
 from admitgym.sim.rollout import (
     Rollout,
     as_scenario,
@@ -64,7 +65,7 @@ class _Robot:
     index: int
     scenario: Scenario
     twin: Twin
-    params: LimiterParams
+    params: LimiterParams | Schedule
     variant: str
     joints: tuple[int, ...]
     n: int  # ticks
@@ -72,7 +73,9 @@ class _Robot:
     pd: np.ndarray  # desired position over the batch's ticks, (n_max, nc)
 
 
-def _robot(i: int, scenario: Any, params: LimiterParams | None, variant: str, seed: int | None, twin: Twin | None):
+def _robot(
+    i: int, scenario: Any, params: LimiterParams | Schedule | None, variant: str, seed: int | None, twin: Twin | None
+):
     sc = as_scenario(scenario)
     cfg = sc.config
     p = controller_params(cfg, params)
@@ -92,7 +95,7 @@ def _robot(i: int, scenario: Any, params: LimiterParams | None, variant: str, se
 
 def run_batch(
     scenarios: Sequence[Scenario | Mapping[str, Any] | str],
-    params_list: Sequence[LimiterParams | None] | LimiterParams | None = None,
+    params_list: Sequence[LimiterParams | Schedule | None] | LimiterParams | Schedule | None = None,
     variants: Sequence[str] | str = "cP",
     seeds: Sequence[int | None] | int | None = None,
     twins: Sequence[Twin | None] | None = None,
@@ -113,7 +116,7 @@ def run_batch(
         return []
 
     def per_robot(x: Any, name: str) -> list[Any]:
-        if x is None or isinstance(x, (LimiterParams, str, int)):
+        if x is None or isinstance(x, (LimiterParams, Schedule, str, int)):
             return [x] * b
         x = list(x)
         if len(x) != b:
@@ -255,6 +258,8 @@ class _Lockstep:
                 f = x - np.minimum(np.maximum(x, g.nF), g.F)  # dzn_[-F, F](x), eq. (38b)
                 g.q_rec[k] = g.ctrl.step(f, g.pd[k])
                 g.f_rec[k] = f
+                if g.active_rec is not None:
+                    g.active_rec[k] = g.ctrl.active_set
                 kd = k + g.dmax
                 g.hist[kd] = g.ctrl.velocity
                 # the servo: the command of tick k - D reaches it; A* ramp on the leading axis (SpeedJServo.update)
@@ -307,6 +312,8 @@ class _Lockstep:
                     "servo_torque": servo_tau[:n, i].copy(), "ncon": ncon[:n, i].copy(), "ee": after[:n, i, _EE].copy(),
                     "hand_force": hf[:n, i].copy(), "anchor": anchor[:n, i].copy(),
                 }  # fmt: skip
+                if isinstance(r.params, Schedule):  # as run_scenario records it
+                    rec["active"] = g.active_rec[:n, col].copy()
                 out[i] = finish_rollout(
                     r.scenario,
                     r.variant,
@@ -368,3 +375,5 @@ class _Group:
         self.ar = np.arange(bg)
         self.v_r = np.zeros((bg, nc))  # the servos' target velocities (the other joints' stay 0)
         self.q_rec, self.f_rec, self.vr_rec = (np.empty((n_max, bg, nc)) for _ in range(3))
+        scheduled = any(isinstance(p, Schedule) for p in self.ctrl.params)
+        self.active_rec = np.zeros((n_max, bg, nc), dtype=np.int64) if scheduled else None
