@@ -1,38 +1,61 @@
-"""CMA-ES (the ``cma`` package, ask/tell) over the 4-D action box, maximising the episode reward.
+"""CMA-ES (the ``cma`` package, ask/tell) over the tuners' one search space, maximising the episode reward.
 
-Common random numbers: each generation draws ``cmaes.repeats`` contexts from the training set and every
-candidate of the generation is scored on those same contexts (mean reward), so the ranking CMA-ES learns from
-compares parameter sets, not lucky against unlucky contexts (the reward's spread across contexts is larger
-than its spread across good parameter sets). The search starts at Table 1's action (``cmaes.x0: table1``) or
-the box centre with step size ``cmaes.sigma0`` (capped at ``cmaes.maxstd``) and population ``cmaes.popsize``,
-bounded to [-1, 1]^4.
+Search space: :mod:`admitgym.envs.space` on the action box ([-1, 1]^4, u = (x + 1) / 2; the environment runs
+with ``action_space: wide`` whatever the config says), where Table 1 is interior, so the search starts
+exactly at Table 1's point (``cmaes.x0: table1``, the default; ``center`` or four numbers otherwise) with step
+size ``cmaes.sigma0`` (capped at ``cmaes.maxstd``) and population ``cmaes.popsize``, bounded to the box.
 
-``best``: the last ``k = max(1, min(popsize, episodes // 10))`` episodes of the budget evaluate the final
-distribution mean (CMA-ES's estimate of the optimum, less biased by lucky contexts than the best single
-candidate); best.json holds that mean and its mean reward over those episodes. The best-seen candidate is
-recorded under ``best_seen`` for reference.
+Common random numbers: each generation draws ``cmaes.repeats`` (k, default 4) training contexts and every
+candidate of the generation is scored on those same k contexts (mean reward), so a generation is ranked on
+the same draws and the objective does not flip between contact and hand from one candidate to the next.
+
+Budget: ``episodes`` simulated episodes, every one counted (:class:`agents.common.EpisodeRunner`: candidates
+and the Table 1 references of new contexts); :func:`agents.selection.reserve` of them are kept for the
+selection. A generation that would not fit whole is not started.
+
+Result (:mod:`agents.selection`): the candidates are every evaluated point, each with its generation's mean
+reward as its estimate; the top ones are re-scored on the common selection contexts and the best is
+best.json. CMA-ES's final distribution mean is recorded under ``final_mean``.
 """
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from agents.common import EpisodeRunner, context_sampler, table1_action, write_best
+from agents.common import EpisodeRunner, context_sampler, env_twins, table1_action, write_best
+from agents.selection import Candidate, budget_record, reserve, select
+
+
+def wide_config(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The config with the environment on the tuners' search space (``env.action_space: wide``)."""
+    out = copy.deepcopy(cfg)
+    out["env"]["action_space"] = "wide"
+    return out
 
 
 def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool = True) -> dict[str, Any]:
     import cma
 
+    from admitgym.control.params import LimiterParams
+    from admitgym.envs.space import WideMap
+    from admitgym.errors import ConfigError
+
+    cfg = wide_config(cfg)
     c = cfg["cmaes"]
-    repeats, popsize = int(c["repeats"]), int(c["popsize"])
-    x0 = table1_action() if c["x0"] == "table1" else np.zeros(4) if c["x0"] == "center" else np.asarray(c["x0"])
-    x0 = np.clip(np.asarray(x0, dtype=float), -0.95, 0.95)
-    final_k = max(1, min(popsize, episodes // 10))
+    k, popsize = int(c["repeats"]), int(c["popsize"])
+    search = int(episodes) - reserve(cfg)
+    if search < popsize * k + k:
+        raise ConfigError(
+            f"cmaes: episodes = {episodes} leaves {search} after the selection's {reserve(cfg)}; "
+            f"one generation needs {popsize * k + k}"
+        )
+    x0 = table1_action("wide") if c["x0"] == "table1" else np.zeros(4) if c["x0"] == "center" else np.asarray(c["x0"])
     es = cma.CMAEvolutionStrategy(
-        x0.tolist(),
+        np.asarray(x0, dtype=float).tolist(),
         float(c["sigma0"]),
         {
             "bounds": [-1.0, 1.0],
@@ -42,40 +65,51 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
             "maxstd": float(c["maxstd"]),  # the reward is jagged across contexts: keep the search from diverging
         },
     )
-    runner = EpisodeRunner(cfg, out, seed, episodes, progress)
+    runner = EpisodeRunner(cfg, out, seed, search, progress)
     contexts = context_sampler(cfg)
+    n_twins = env_twins(cfg)
     ctx_rng = np.random.default_rng([int(seed), 7919])
-    best_seen: tuple[float, np.ndarray] | None = None
+    evaluated: list[tuple[float, np.ndarray, int]] = []
     generations = 0
     try:
-        while runner.left - final_k >= 1:
+        while runner.left >= popsize * k + k + 2 * runner.n_envs:
             xs = es.ask()
-            room = runner.left - final_k
-            n_eval = min(len(xs), room // repeats) if room >= repeats else 1
-            reps = repeats if room >= repeats else room
-            gen_ctx = [contexts.sample(ctx_rng) for _ in range(reps)]
-            results = runner.run_many([x for x in xs[:n_eval] for _ in range(reps)], gen_ctx * n_eval)
-            scores = [float(np.mean([r for r, _ in results[j * reps : (j + 1) * reps]])) for j in range(n_eval)]
-            for x, score in zip(xs, scores):
-                if best_seen is None or score > best_seen[0]:
-                    best_seen = (score, np.asarray(x, dtype=float))
-            if len(scores) == len(xs):
-                es.tell(xs, [-v for v in scores])
-                generations += 1
-        mean_x = np.clip(np.asarray(es.result.xfavorite, dtype=float), -1.0, 1.0)  # in the box, not genotype
-        infos = [info for _, info in runner.run_many([mean_x] * runner.left)]
+            gen_ctx = [contexts.sample(ctx_rng, n_twins) for _ in range(k)]
+            results = runner.run_many([x for x in xs for _ in range(k)], gen_ctx * len(xs))
+            if len(results) < len(xs) * k:
+                break
+            scores = [float(np.mean([r for r, _ in results[j * k : (j + 1) * k]])) for j in range(len(xs))]
+            evaluated += [(s, np.asarray(x, dtype=float), generations) for x, s in zip(xs, scores)]
+            es.tell(xs, [-v for v in scores])
+            generations += 1
     finally:
         runner.close()
+    mean_x = np.clip(np.asarray(es.result.xfavorite, dtype=float), -1.0, 1.0)
+    wm, base = WideMap(), LimiterParams.paper()
+    cands = [
+        Candidate(f"generation {g} candidate", s, params=wm.to_params(x, base), extra={"action": x.tolist()})
+        for s, x, g in evaluated
+    ]
+    if not cands:
+        raise ConfigError(f"cmaes: episodes = {episodes} ran no whole generation")
+    sel = select(cfg, cands, seed, out, progress)
+    chosen = sel["candidate"]
     return write_best(
         out,
         "cmaes",
-        mean_x,
-        float(np.mean([i["reward"] for i in infos])),
-        n_episodes=len(infos),
-        vibration_ratio=float(np.mean([i["vibration_ratio"] for i in infos])),
-        responsiveness_ratio=float(np.mean([i["responsiveness_ratio"] for i in infos])),
+        chosen.extra["action"],
+        sel["reward"],
+        space="wide",
+        n_episodes=sel["contexts"],
+        vibration_ratio=sel["vibration_ratio"],
+        responsiveness_ratio=sel["responsiveness_ratio"],
         generations=generations,
         sigma=float(es.sigma),
-        best_seen=None if best_seen is None else {"reward": best_seen[0], "action": best_seen[1].tolist()},
-        selection=f"final distribution mean, re-evaluated on the last {len(infos)} episodes",
+        x0=np.asarray(x0, dtype=float).tolist(),
+        final_mean={"action": mean_x.tolist()},
+        estimate=chosen.estimate,
+        table1_reward=sel["table1_reward"],
+        selection=sel["rule"],
+        selection_scores=sel["scores"],
+        budget=budget_record(episodes, runner.episode, runner.references, sel["episodes"]),
     )

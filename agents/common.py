@@ -55,6 +55,7 @@ DEFAULTS: dict[str, Any] = {
         "weights": None,
         "episode_overrides": None,
         "calibration": None,
+        "action_space": None,
     },
     "ppo": {
         "n_steps": 32,
@@ -81,9 +82,12 @@ DEFAULTS: dict[str, Any] = {
         "net_arch": [64, 64],
     },
     "random": {"repeats": 1, "center": None, "radius": 0.2, "common": False},
-    "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 1, "x0": "table1", "maxstd": 0.5},
+    # cmaes.repeats: the common contexts every candidate of a generation is scored on
+    "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 4, "x0": "table1", "maxstd": 0.5},
     # agents/optuna_tuner.py: every trial on the same `contexts` training contexts, `batch` trials at a time
     "optuna": {"sampler": "nsga2", "population": 16, "contexts": 8, "batch": 4, "storage": None, "study_name": None},
+    # agents/selection.py: every tuner's `top` candidates re-scored on `contexts` common training contexts
+    "selection": {"top": 4, "contexts": 8},
 }
 
 
@@ -151,6 +155,8 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
         from admitgym.sim.calibration import calibration_overrides
 
         calibration_overrides(env["calibration"])  # a bad file is reported before anything runs
+    if env["action_space"] is not None and env["action_space"] not in ("box", "wide"):
+        raise ConfigError(f"config: env.action_space must be 'box' or 'wide', got {env['action_space']!r}")
     if env["episode_overrides"] is not None and not isinstance(env["episode_overrides"], Mapping):
         raise ConfigError("config: env.episode_overrides must map scenario names to override mappings")
     p = cfg["ppo"]
@@ -183,6 +189,8 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     _int(c, "repeats", 1, "cmaes.")
     if not (c["x0"] in ("table1", "center") or (isinstance(c["x0"], list) and len(c["x0"]) == 4)):
         raise ConfigError(f"config: cmaes.x0 must be 'table1', 'center' or a list of 4 numbers, got {c['x0']!r}")
+    _int(cfg["selection"], "top", 1, "selection.")
+    _int(cfg["selection"], "contexts", 1, "selection.")
     o = cfg["optuna"]
     if o["sampler"] not in ("nsga2", "tpe"):
         raise ConfigError(f"config: optuna.sampler must be 'nsga2' or 'tpe', got {o['sampler']!r}")
@@ -231,6 +239,14 @@ def make_env(cfg: Mapping[str, Any]):
     from admitgym.envs.limiter_tuning import LimiterTuningEnv
 
     return LimiterTuningEnv(**env_kwargs(cfg))
+
+
+def env_twins(cfg: Mapping[str, Any]) -> int:
+    """How many twins the config's environment draws its episodes' unknowns from."""
+    env = make_env(cfg)
+    n = env.n_twins
+    env.close()
+    return n
 
 
 def context_sampler(cfg: Mapping[str, Any]):
@@ -391,29 +407,49 @@ def _code_version() -> str:
     return code_version()
 
 
-def write_best(out: Path, method: str, action: Iterable[float], reward: float, base=None, **extra: Any) -> dict:
-    """Write ``best.json`` for an action (the Table 1 M, B, K, V, A, P, T stay fixed); return its content."""
+def space_of(cfg: Mapping[str, Any]) -> str:
+    """The action space a config's environment uses: ``env.action_space`` (None: the environment's ``box``)."""
+    return cfg["env"].get("action_space") or "box"
+
+
+def write_best(
+    out: Path, method: str, action: Iterable[float], reward: float, base=None, space: str = "box", **extra: Any
+) -> dict:
+    """Write ``best.json`` for an action of the ``space`` map (Table 1's M, B, K, V, A, T stay fixed; the box
+    keeps P too); return its content."""
     from admitgym.control.params import LimiterParams
-    from admitgym.envs.action import ActionMap
+    from admitgym.envs.space import action_map
 
     a = np.clip(np.asarray(list(action), dtype=float), -1.0, 1.0)
-    params = ActionMap().to_params(a, base or LimiterParams.paper(), 1)
-    best = {"params": params.to_dict(), "action": [float(x) for x in a], "reward": float(reward), "method": method}
+    params = action_map(space).to_params(a, base or LimiterParams.paper(), 1)
+    best = {
+        "params": params.to_dict(),
+        "action": [float(x) for x in a],
+        "action_space": space,
+        "reward": float(reward),
+        "method": method,
+    }
     best.update(extra)
     write_json(Path(out) / "best.json", best)
     return best
 
 
-def table1_action() -> np.ndarray:
-    """The action of the paper's Table 1 parameters (J sits just inside the box's lower edge)."""
+def table1_action(space: str = "box") -> np.ndarray:
+    """The action of the paper's Table 1 parameters: exact and interior in ``wide``; in ``box`` J sits just
+    inside the lower edge (clipped to the box)."""
     from admitgym.control.params import LimiterParams
-    from admitgym.envs.action import ActionMap
+    from admitgym.envs.space import action_map
 
-    return np.clip(ActionMap().to_action(LimiterParams.paper()), -1.0, 1.0)
+    return np.clip(action_map(space).to_action(LimiterParams.paper()), -1.0, 1.0)
 
 
 class EpisodeRunner:
     """Runs episodes for the black-box tuners, ``n_envs`` at a time, and records each in the history.
+
+    Budget: ``simulated`` counts every scenario rollout, the tuner's episodes and the Table 1 references the
+    environments' caches had to run (``info["simulated_episodes"]``); ``left`` is ``budget`` minus that, and a
+    batch runs only as many episodes as fit even if each needs its reference (2 rollouts; a vector step runs
+    every environment, padding included, and the padding is counted), so ``simulated`` never exceeds ``budget``.
 
     With ``n_envs`` 1 the environment runs in this process: its first reset is seeded with ``seed`` and later
     ones continue its generator (pinned contexts do not consume draws). With more, a ``SubprocVecEnv`` like
@@ -428,6 +464,7 @@ class EpisodeRunner:
         self.seed = int(seed)
         self.budget = int(budget)
         self.episode = 0
+        self.simulated = 0
         self.env = self.venv = None
         if self.n_envs > 1:
             import functools
@@ -450,21 +487,31 @@ class EpisodeRunner:
 
     @property
     def left(self) -> int:
-        return self.budget - self.episode
+        """Simulated episodes left in the budget."""
+        return self.budget - self.simulated
+
+    @property
+    def references(self) -> int:
+        """Table 1 reference rollouts run so far (counted in ``simulated``)."""
+        return self.simulated - self.episode
 
     def run(self, action: np.ndarray) -> tuple[float, dict[str, Any]]:
         """One episode with ``action`` on the next context; returns its reward and info."""
         return self.run_many([action])[0]
 
     def run_many(self, actions: list[np.ndarray], contexts: list | None = None) -> list[tuple[float, dict[str, Any]]]:
-        """One episode per action (at most ``left``), ``n_envs`` in parallel; (reward, info) each, in order.
+        """One episode per action while the budget lasts, ``n_envs`` in parallel; (reward, info) each, in order.
 
         ``contexts`` (a Context per action) pins each episode's context instead of drawing the next one.
         """
-        actions = [np.asarray(a, dtype=np.float32) for a in actions][: self.left]
+        actions = [np.asarray(a, dtype=np.float32) for a in actions]
         results: list[tuple[float, dict[str, Any]]] = []
         for k in range(0, len(actions), self.n_envs):
-            chunk = actions[k : k + self.n_envs]
+            # each episode may need its Table 1 reference too; a vector step runs all n_envs environments
+            fit = self.left // 2 if self.venv is None else (self.n_envs if self.left >= 2 * self.n_envs else 0)
+            if fit < 1:
+                break
+            chunk = actions[k : k + min(self.n_envs, fit)]
             ctxs = None if contexts is None else contexts[k : k + len(chunk)]
             if self.venv is None:
                 if ctxs is not None:
@@ -480,12 +527,14 @@ class EpisodeRunner:
                 batch = np.stack(chunk + [chunk[-1]] * (self.n_envs - len(chunk)))
                 _, _, _, all_infos = self.venv.step(batch)
                 infos = list(all_infos[: len(chunk)])
+                self.simulated += sum(int(i.get("simulated_episodes", 1)) for i in all_infos[len(chunk) :])
             for info in infos:
                 self.episode += 1
+                self.simulated += int(info.get("simulated_episodes", 1))
                 self.history.write(history_row(self.episode, info))
                 results.append((float(info["reward"]), info))
                 if self._bar is not None:
-                    self._bar.update(1)
+                    self._bar.update(int(info.get("simulated_episodes", 1)))
                     self._bar.set_postfix(reward=f"{info['reward']:.3f}")
         return results
 

@@ -1,173 +1,546 @@
-"""The comparison of tuning runs: ``comparison.md``, ``reward_vs_episodes.png`` and ``front.png``.
+"""Comparing tuners fairly: each (tuner, seed) at the same budget, re-scored on the held-out grid with intervals.
 
-For each method directory (``OUT/<method>/``): the budget, the best reward the method reports (best.json), the
-final mean reward (last 10 % of its episodes), the best parameters and their vibration and responsiveness
-ratios against Table 1. Because each method scores its best set on its own draws, every best set is also
-re-scored on the same few common contexts (the most frequent training contexts), together with Table 1 (reward
--2 with unit weights) and cN (Table 1's parameters with the simple jerk limit J = [-J, J]); the winner is decided there.
+For each tuner of the config and each seed: run the tuner (:func:`agents.tune`) on the config's ``train``
+section with ``budget`` simulated episodes (every episode counted, references and selection included; see
+:mod:`agents.selection` for the one selection rule), then score its result on the held-out grid
+(:func:`agents.evaluation.plan_episodes` with ``contexts="heldout"``, ``heldout.seeds`` replicates, or
+``heldout.contexts`` drawn contexts per scenario) against Table 1 and cN on the same episodes:
+
+- a parameter set (random search, CMA-ES, Optuna): :func:`agents.evaluation.evaluate`;
+- a context-conditioned policy (PPO, SAC): each held-out context with the policy's own action there (what a
+  user at that context would export), Table 1 on the same episodes, by the same aggregation rule
+  (:func:`agents.evaluation.paired_statistics`).
+
+Rollouts go through :class:`EpisodeCache`: worker processes, and each distinct rollout run once, so Table 1's
+and cN's held-out episodes are shared by every tuner and seed. A finished (tuner, seed) is kept in
+``OUT/results/`` and not run again.
+
+Output: ``comparison.json`` (the config, the code version, every figure with its 95 % interval),
+``comparison.md`` (the table and the verdict) and ``comparison.png``. The verdict is computed from the
+figures (:func:`verdict`), never written in advance.
 """
 
 from __future__ import annotations
 
+import copy
+import hashlib
 import json
-from collections import Counter
+import pickle
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from agents.common import read_history
-from agents.pareto import pareto_indices
+from admitgym.errors import ConfigError
 
-KEYS = ("scenario", "dead_time", "bandwidth_hz", "stiffness_class", "pole_stiffness", "payload")
-
-
-def _score(contexts, params, variant, cfg) -> dict[str, float]:
-    from admitgym.envs.scoring import ReferenceCache, RewardWeights, reward_terms, rollout_metrics
-
-    env_cfg = cfg["env"]
-    from admitgym.envs.context import load_env_config
-
-    ov_all = env_cfg["episode_overrides"]
-    if ov_all is None:
-        ov_all = load_env_config(env_cfg["config"]).get("episode_overrides") or {}
-    weights = RewardWeights(**(env_cfg["weights"] or {}))
-    cache = _score.cache  # type: ignore[attr-defined]
-    out = []
-    for ctx in contexts:
-        ov = dict(ov_all.get(ctx.scenario, {}) or {})
-        ref = cache.setdefault(id(cfg), ReferenceCache()).get(ctx, ov)
-        out.append(reward_terms(rollout_metrics(ctx, params, variant, ov), ref, weights))
-    return {k: float(np.mean([t[k] for t in out])) for k in ("reward", "vibration_ratio", "responsiveness_ratio")}
+TUNERS = ("ppo", "sac", "random", "cmaes", "optuna")
+POLICY_TUNERS = ("ppo", "sac")
+DEFAULTS: dict[str, Any] = {
+    "tuners": list(TUNERS),
+    "seeds": [0, 1, 2],
+    "budget": 1000,
+    "workers": 2,
+    "heldout": {"seeds": 5, "contexts": None},
+    "train": {},
+}
+#: the table's figures: (key, scenario, interval metric, heading)
+FIGURES = (
+    ("contact_vibration", "contact", "vibration", "contact vibration x T1"),
+    ("contact_response", "contact", "response", "contact response x T1"),
+    ("hand_vibration", "hand", "vibration", "hand vibration x T1"),
+    ("hand_lag", "hand", "response", "hand lag x T1"),
+)
+SCENARIOS = ("contact", "hand")
 
 
-_score.cache = {}  # type: ignore[attr-defined]
+# -- config ---------------------------------------------------------------------------------------------
+def load_compare_config(source: str | Path | Mapping[str, Any] | None) -> dict[str, Any]:
+    """The comparison config (defaults filled in, ``train`` validated as a training config); ConfigError
+    naming a bad key or value."""
+    from admitgym.paths import resolve_config
+    from admitgym.yamlfile import read_yaml
+    from agents.common import load_config
+
+    where = "compare config"
+    if source is None:
+        data: Mapping[str, Any] = {}
+    elif isinstance(source, Mapping):
+        data = source
+    else:
+        path = resolve_config(source, "train")
+        where = str(path)
+        data = read_yaml(path, "compare config") or {}
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{where}: must be a YAML mapping")
+    unknown = sorted(set(data) - set(DEFAULTS))
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {unknown} (known: {sorted(DEFAULTS)})")
+    cfg = copy.deepcopy(DEFAULTS)
+    cfg.update(copy.deepcopy(dict(data)))
+    tuners = cfg["tuners"]
+    if (
+        not isinstance(tuners, list)
+        or not tuners
+        or any(t not in TUNERS for t in tuners)
+        or len(set(tuners)) < len(tuners)
+    ):
+        raise ConfigError(f"{where}: tuners must be a list of distinct names among {list(TUNERS)}, got {tuners!r}")
+    seeds = cfg["seeds"]
+    if not isinstance(seeds, list) or not seeds or any(isinstance(s, bool) or not isinstance(s, int) or s < 0
+                                                       for s in seeds) or len(set(seeds)) < len(seeds):  # fmt: skip
+        raise ConfigError(f"{where}: seeds must be a list of distinct integers >= 0, got {seeds!r}")
+    for key in ("budget", "workers"):
+        v = cfg[key]
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ConfigError(f"{where}: {key} must be an integer >= 1, got {v!r}")
+    ho = {**DEFAULTS["heldout"], **(cfg["heldout"] or {})}
+    if set(ho) - set(DEFAULTS["heldout"]):
+        raise ConfigError(f"{where}: unknown heldout key(s) {sorted(set(ho) - set(DEFAULTS['heldout']))}")
+    if isinstance(ho["seeds"], bool) or not isinstance(ho["seeds"], int) or ho["seeds"] < 1:
+        raise ConfigError(f"{where}: heldout.seeds must be an integer >= 1, got {ho['seeds']!r}")
+    if ho["contexts"] is not None and (
+        isinstance(ho["contexts"], bool) or not isinstance(ho["contexts"], int) or ho["contexts"] < 2
+    ):
+        raise ConfigError(f"{where}: heldout.contexts must be null (the whole grid) or >= 2, got {ho['contexts']!r}")
+    cfg["heldout"] = ho
+    try:
+        train = load_config(cfg["train"] or {})
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: train: {exc}") from None
+    if train["env"]["scenarios"] is not None and set(train["env"]["scenarios"]) != set(SCENARIOS):
+        raise ConfigError(f"{where}: train.env.scenarios must be {list(SCENARIOS)}, got {train['env']['scenarios']}")
+    train["env"]["scenarios"] = list(SCENARIOS)
+    cfg["train"] = train
+    return cfg
 
 
-def compare(out: Path, methods: list[str], n_contexts: int = 6) -> dict[str, Any]:
-    """Write the comparison of ``OUT/<method>/`` runs into ``out``; return the figures."""
+# -- rollouts -------------------------------------------------------------------------------------------
+def _rollout(job: tuple) -> dict[str, Any]:
+    """(episode, label, params, variant) -> the episode's metrics."""
+    from agents.evaluation import run_episode
+
+    return run_episode(job[0], job[2], job[3])
+
+
+class EpisodeCache:
+    """A ``map_fn`` for :func:`agents.evaluation.evaluate` that runs each distinct job once, in ``workers``
+    spawned processes, and keeps the results (in ``path`` too, so an interrupted comparison keeps them).
+
+    A job's key is the sha256 of ``repr((function, job))``: equal episodes, parameter sets and variants give
+    equal keys, so Table 1's and cN's held-out rollouts run once for every tuner and seed.
+    """
+
+    def __init__(self, workers: int, path: Path | None = None, progress: bool = False) -> None:
+        self.workers = int(workers)
+        self.path = None if path is None else Path(path)
+        self.progress = progress
+        self.store: dict[str, dict[str, Any]] = {}
+        self.runs = 0
+        if self.path is not None and self.path.exists():
+            try:
+                self.store = pickle.loads(self.path.read_bytes())
+            except (OSError, pickle.UnpicklingError, EOFError):
+                self.store = {}
+        self._pool = None
+
+    @staticmethod
+    def key(fn: Callable, job: Any) -> str:
+        return hashlib.sha256(repr((f"{fn.__module__}.{fn.__qualname__}", job)).encode()).hexdigest()
+
+    def __call__(self, fn: Callable, jobs: Sequence[Any]) -> list[dict[str, Any]]:
+        jobs = list(jobs)
+        keys = [self.key(fn, j) for j in jobs]
+        todo: dict[str, Any] = {}
+        for k, j in zip(keys, jobs):
+            if k not in self.store and k not in todo:
+                todo[k] = j
+        if todo:
+            bar = None
+            if self.progress:
+                from tqdm import tqdm
+
+                bar = tqdm(total=len(todo), desc="held-out rollouts", unit="ep", leave=False, dynamic_ncols=True)
+            if self.workers > 1 and len(todo) > 1:
+                if self._pool is None:
+                    import multiprocessing as mp
+
+                    self._pool = mp.get_context("spawn").Pool(self.workers)
+                it = self._pool.imap(fn, list(todo.values()), chunksize=max(1, min(8, len(todo) // (8 * self.workers))))
+            else:
+                it = map(fn, list(todo.values()))
+            for k, m in zip(list(todo), it):
+                self.store[k] = m
+                self.runs += 1
+                if bar is not None:
+                    bar.update(1)
+            if bar is not None:
+                bar.close()
+            self.save()
+        return [self.store[k] for k in keys]
+
+    def save(self) -> None:
+        if self.path is None:
+            return
+        import os
+
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        tmp.write_bytes(pickle.dumps(self.store))
+        os.replace(tmp, self.path)
+
+    def close(self, terminate: bool = False) -> None:
+        if self._pool is not None:
+            if terminate:
+                self._pool.terminate()
+            else:
+                self._pool.close()
+            self._pool.join()
+            self._pool = None
+
+
+def heldout_plan(cfg: Mapping[str, Any]) -> list:
+    """The held-out episodes every (tuner, seed) is scored on (contact and hand)."""
+    from agents.evaluation import plan_episodes
+
+    ho = cfg["heldout"]
+    return plan_episodes(
+        list(SCENARIOS), ho["contexts"], "heldout", 0, env_config=cfg["train"]["env"]["config"], seeds=ho["seeds"]
+    )
+
+
+def _heldout_contexts(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """repr(context.key()) -> Context of the held-out grid (how a plan's episode names its context)."""
+    from agents.common import context_sampler
+
+    train = copy.deepcopy(dict(cfg["train"]))
+    train["env"] = {**train["env"], "context_set": "heldout", "calibration": None}
+    return {repr(c.key()): c for c in context_sampler(train).grid()}
+
+
+def _summary(iv: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+    return {k: dict(v) for k, v in iv.items()}
+
+
+def score_params(params, plan: list, cache: EpisodeCache) -> dict[str, Any]:
+    """A parameter set on the plan against Table 1 and cN (:func:`agents.evaluation.evaluate`)."""
+    from agents.evaluation import evaluate
+
+    res = evaluate(params, plan, progress=False, map_fn=cache)
+    return {s: {"profile": _summary(res[s]["profile"]["intervals"]), "cN": _summary(res[s]["cN"]["intervals"]),
+                "episodes": res[s]["paper"]["episodes"], "contexts": res[s]["paper"]["contexts"]}
+            for s in SCENARIOS if s in res}  # fmt: skip
+
+
+def score_policy(policy: Callable[[Any], Any], plan: list, contexts: Mapping[str, Any], cache: EpisodeCache) -> dict:
+    """A policy on the plan: each episode with the policy's parameters for its context, Table 1 on the same
+    episodes, by the evaluation's aggregation rule (:func:`agents.evaluation.paired_statistics`)."""
+    from admitgym.control.params import LimiterParams
+    from agents.evaluation import paired_statistics
+
+    paper = LimiterParams.paper()
+    own: dict[str, Any] = {}
+    jobs, refs = [], []
+    for ep in plan:
+        if ep.group not in contexts:
+            raise ConfigError(f"held-out episode of group {ep.group!r}: no such context in the held-out grid")
+        if ep.group not in own:
+            own[ep.group] = policy(contexts[ep.group])
+        jobs.append((ep, "profile", own[ep.group], "cP"))
+        refs.append((ep, "paper", paper, "cP"))
+    mine, ref = cache(_rollout, jobs), cache(_rollout, refs)
+    out = {}
+    for s in SCENARIOS:
+        idx = [i for i, ep in enumerate(plan) if ep.scenario == s]
+        if idx:
+            eps = [plan[i] for i in idx]
+            iv = paired_statistics(eps, [mine[i] for i in idx], [ref[i] for i in idx])
+            out[s] = {"profile": _summary(iv), "episodes": len(idx), "contexts": len({e.key() for e in eps})}
+    return out
+
+
+# -- the comparison -------------------------------------------------------------------------------------
+def pair_hash(cfg: Mapping[str, Any]) -> str:
+    """The hash a finished (tuner, seed) is kept under: what its figures depend on (train, budget, heldout)."""
+    from agents.common import config_hash
+
+    return config_hash({k: cfg[k] for k in ("train", "budget", "heldout")})
+
+
+def _pair_done(d: Path, cfg_hash: str) -> bool:
+    f = d / "result.json"
+    if not f.exists():
+        return False
+    try:
+        return json.loads(f.read_text()).get("config_hash") == cfg_hash
+    except (OSError, json.JSONDecodeError):
+        return False
+
+
+def run_pair(cfg: Mapping[str, Any], tuner: str, seed: int, out: Path, cache: EpisodeCache, plan: list,
+             contexts: Mapping[str, Any], progress: bool = True) -> dict[str, Any]:  # fmt: skip
+    """Tune with ``tuner`` at ``seed`` into OUT/runs/TUNER-SEED, score the result on the plan, write result.json."""
+    import time
+
+    import agents
+    from admitgym.control.params import LimiterParams
+    from agents.common import write_json
+
+    d = Path(out) / "runs" / f"{tuner}-{seed}"
+    d.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    best = agents.tune(tuner, cfg["train"], d, episodes=cfg["budget"], seed=seed, progress=progress)
+    t_tune = time.perf_counter() - t0
+    if tuner in POLICY_TUNERS:
+        from admitgym.envs.space import action_map
+        from agents.sb3 import load_model
+
+        model, amap, base = load_model(d), action_map(best.get("action_space", "box")), LimiterParams.paper()
+
+        def policy(ctx):
+            a, _ = model.predict(ctx.observation(), deterministic=True)
+            return amap.to_params(np.clip(np.asarray(a, dtype=float).ravel(), -1.0, 1.0), base, 1)
+
+        heldout = score_policy(policy, plan, contexts, cache)
+        result_kind = "policy: its own action on each held-out context"
+    else:
+        heldout = score_params(LimiterParams.from_mapping(best["params"]), plan, cache)
+        result_kind = "one parameter set"
+    doc = {
+        "tuner": tuner,
+        "seed": int(seed),
+        "config_hash": pair_hash(cfg),
+        "result": result_kind,
+        "params": best.get("params"),
+        "budget": best.get("budget"),
+        "training_reward": best.get("reward"),
+        "selection": best.get("selection"),
+        "heldout": heldout,
+        "wall_s": {"tune": round(t_tune, 1), "heldout": round(time.perf_counter() - t0 - t_tune, 1)},
+    }
+    write_json(d / "result.json", doc)
+    return doc
+
+
+def run_compare(cfg: Mapping[str, Any], out: Path, progress: bool = True) -> dict[str, Any]:
+    """Run every (tuner, seed) not finished yet, then write comparison.json, comparison.md, comparison.png."""
+    from agents.common import _code_version, config_hash, write_json
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    h = pair_hash(cfg)
+    pairs = [(t, s) for t in cfg["tuners"] for s in cfg["seeds"]]
+    plan = heldout_plan(cfg)
+    contexts = _heldout_contexts(cfg)
+    cache = EpisodeCache(cfg["workers"], out / "heldout_cache.pkl", progress=progress)
+    results = []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(pairs), desc="compare", unit="run", position=0, dynamic_ncols=True)
+    try:
+        for t, s in pairs:
+            d = out / "runs" / f"{t}-{s}"
+            if _pair_done(d, h):
+                results.append(json.loads((d / "result.json").read_text()))
+            else:
+                if bar is not None:
+                    bar.set_description(f"compare: {t} seed {s}")
+                results.append(run_pair(cfg, t, s, out, cache, plan, contexts, progress))
+            if bar is not None:
+                bar.update(1)
+    except BaseException:
+        cache.close(terminate=True)
+        raise
+    else:
+        cache.close()
+    finally:
+        if bar is not None:
+            bar.close()
+    cn = next((r["heldout"] for r in results if "cN" in r["heldout"].get("contact", {})), None)
+    if cn is None:  # only policies: cN's figures from Table 1's parameters through evaluate
+        from admitgym.control.params import LimiterParams
+
+        cache = EpisodeCache(cfg["workers"], out / "heldout_cache.pkl", progress=progress)
+        try:
+            cn = score_params(LimiterParams.paper(), plan, cache)
+        finally:
+            cache.close()
+    doc = summarise(cfg, results, {s: cn[s]["cN"] for s in SCENARIOS if s in cn and "cN" in cn[s]})
+    doc["config"] = cfg
+    doc["config_hash"] = config_hash(cfg)
+    doc["code_version"] = _code_version()
+    doc["heldout_episodes"] = len(plan)
+    write_json(out / "comparison.json", doc)
+    (out / "comparison.md").write_text(format_markdown(doc))
+    plot(doc, out / "comparison.png")
+    return doc
+
+
+# -- figures, verdict, table ----------------------------------------------------------------------------
+def _row(r: Mapping[str, Any]) -> dict[str, Any]:
+    ho = r["heldout"]
+    row: dict[str, Any] = {"tuner": r["tuner"], "seed": r["seed"], "budget_used": (r.get("budget") or {}).get("total"),
+                           "budget_limit": (r.get("budget") or {}).get("limit"), "result": r["result"]}  # fmt: skip
+    for key, scen, metric, _ in FIGURES:
+        row[key] = dict(ho[scen]["profile"][metric]) if scen in ho else None
+    row["extra_contact_losses"] = dict(ho["contact"]["profile"]["contact_losses"]) if "contact" in ho else None
+    viol = [ho[s]["profile"]["violations"] for s in SCENARIOS if s in ho]
+    row["extra_violations"] = {
+        "diff": float(sum(v["diff"] for v in viol)),
+        "by_scenario": {s: dict(ho[s]["profile"]["violations"]) for s in SCENARIOS if s in ho},
+    }
+    return row
+
+
+def _over_seeds(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """A tuner's figures over its seeds: the geometric mean of the seeds' ratios and the seeds' range."""
+    out: dict[str, Any] = {"tuner": rows[0]["tuner"], "seeds": [r["seed"] for r in rows]}
+    used = [r["budget_used"] for r in rows if r["budget_used"] is not None]
+    out["budget_used"] = float(np.mean(used)) if used else None
+    for key, *_ in FIGURES:
+        v = np.array([r[key]["ratio"] for r in rows if r[key]])
+        out[key] = (
+            {"ratio": float(np.exp(np.mean(np.log(v)))), "seeds_min": float(v.min()), "seeds_max": float(v.max())}
+            if v.size
+            else None
+        )
+    out["extra_contact_losses"] = float(np.mean([r["extra_contact_losses"]["diff"] for r in rows
+                                                 if r["extra_contact_losses"]]))  # fmt: skip
+    out["extra_violations"] = float(np.mean([r["extra_violations"]["diff"] for r in rows]))
+    return out
+
+
+def verdict(rows: list[dict[str, Any]], key: str) -> dict[str, Any]:
+    """Which tuner is best on figure ``key`` beyond the noise: the one whose every seed's interval lies below
+    every other tuner's every seed's interval (ratio to Table 1, lower is better). ``winner`` is None if none."""
+    by: dict[str, list[dict[str, Any]]] = {}
+    for r in rows:
+        if r[key]:
+            by.setdefault(r["tuner"], []).append(r[key])
+    winner = None
+    for t, ivs in by.items():
+        others = [iv for u, v in by.items() if u != t for iv in v]
+        if others and all(a["ci_high"] < b["ci_low"] for a in ivs for b in others):
+            winner = t
+    beats = {t: sum(iv["ci_high"] < 1.0 for iv in ivs) for t, ivs in by.items()}
+    worse = {t: sum(iv["ci_low"] > 1.0 for iv in ivs) for t, ivs in by.items()}
+    return {"figure": key, "winner": winner, "seeds_better_than_table1": beats, "seeds_worse_than_table1": worse,
+            "seeds": {t: len(v) for t, v in by.items()}}  # fmt: skip
+
+
+def summarise(cfg: Mapping[str, Any], results: list[dict[str, Any]], cn: Mapping[str, Any]) -> dict[str, Any]:
+    """The comparison document: per (tuner, seed) rows, per-tuner rows, cN's figures and the verdicts."""
+    rows = [_row(r) for r in results]
+    tuners = [t for t in cfg["tuners"] if any(r["tuner"] == t for r in rows)]
+    per_tuner = [_over_seeds([r for r in rows if r["tuner"] == t]) for t in tuners]
+    cn_fig = {key: dict(cn[scen][metric]) for key, scen, metric, _ in FIGURES if scen in cn}
+    return {"rows": rows, "tuners": per_tuner, "cN": cn_fig, "verdicts": [verdict(rows, k) for k, *_ in FIGURES],
+            "results": results}  # fmt: skip
+
+
+def _ci(iv: Mapping[str, Any] | None) -> str:
+    if not iv:
+        return "-"
+    return f"{iv['ratio']:.3f} [{iv['ci_low']:.3f}, {iv['ci_high']:.3f}]"
+
+
+def _diff(iv: Mapping[str, Any] | None) -> str:
+    if not iv:
+        return "-"
+    if "ci_low" in iv and np.isfinite(iv["ci_low"]):
+        return f"{iv['diff']:+.0f} [{iv['ci_low']:+.0f}, {iv['ci_high']:+.0f}]"
+    return f"{iv['diff']:+.0f}"
+
+
+def verdict_sentence(v: Mapping[str, Any], heading: str) -> str:
+    """One sentence from a verdict's numbers."""
+    n = max(v["seeds"].values()) if v["seeds"] else 0
+    if v["winner"] is not None:
+        head = f"{heading}: {v['winner']} is better than every other tuner beyond the noise (every seed's 95 % "
+        head += "interval below every other tuner's)"
+    else:
+        head = f"{heading}: no tuner is better than the others beyond the noise"
+    better = ", ".join(f"{t} {k}/{v['seeds'][t]}" for t, k in v["seeds_better_than_table1"].items())
+    worse = ", ".join(f"{t} {k}/{v['seeds'][t]}" for t, k in v["seeds_worse_than_table1"].items())
+    return f"{head}. Seeds better than Table 1 beyond the noise (of {n}): {better}; worse: {worse}."
+
+
+def format_markdown(doc: Mapping[str, Any]) -> str:
+    """comparison.md: the table per (tuner, seed), the rows over seeds, cN, and the verdicts."""
+    cfg = doc["config"]
+    heads = [h for *_, h in FIGURES]
+    lines = [
+        "# Tuner comparison",
+        "",
+        f"Every tuner at the same budget of {cfg['budget']} simulated episodes (every episode counted: training, "
+        "Table 1 references, selection), on the same training config; each result re-scored on the held-out grid "
+        f"({doc['heldout_episodes']} episodes: contact and hand contexts x {cfg['heldout']['seeds']} replicates) "
+        "against Table 1 on the same episodes. Ratios: geometric mean over contexts of the per-context ratio to "
+        "Table 1 [95 % bootstrap interval over contexts]; losses and violations: totals minus Table 1's. PPO and "
+        "SAC are scored with their own action on each held-out context. Code "
+        f"{doc.get('code_version', '?')}.",
+        "",
+        "| tuner | seed | budget used | "
+        + " | ".join(f"{h} [CI]" for h in heads)
+        + " | extra contact losses | extra violations |",
+        "|---|---|---|" + "---|" * len(heads) + "---|---|",
+    ]
+    for r in doc["rows"]:
+        cells = [_ci(r[k]) for k, *_ in FIGURES]
+        used = "-" if r["budget_used"] is None else f"{r['budget_used']}/{r['budget_limit']}"
+        lines.append(f"| {r['tuner']} | {r['seed']} | {used} | " + " | ".join(cells)
+                     + f" | {_diff(r['extra_contact_losses'])} | {_diff(r['extra_violations'])} |")  # fmt: skip
+    lines += [
+        "",
+        "Over the seeds (geometric mean of the seeds' ratios [lowest, highest seed]; losses and violations: mean):",
+        "",
+        "| tuner | seeds | budget used | " + " | ".join(heads) + " | extra contact losses | extra violations |",
+        "|---|---|---|" + "---|" * len(heads) + "---|---|",
+    ]
+    for t in doc["tuners"]:
+        cells = [("-" if not t[k] else f"{t[k]['ratio']:.3f} [{t[k]['seeds_min']:.3f}, {t[k]['seeds_max']:.3f}]")
+                 for k, *_ in FIGURES]  # fmt: skip
+        used = "-" if t["budget_used"] is None else f"{t['budget_used']:.0f}"
+        lines.append(f"| {t['tuner']} | {len(t['seeds'])} | {used} | " + " | ".join(cells)
+                     + f" | {t['extra_contact_losses']:+.1f} | {t['extra_violations']:+.1f} |")  # fmt: skip
+    if doc["cN"]:
+        lines.append(
+            "| cN (Table 1, J = [-J, J]) | - | - | " + " | ".join(_ci(doc["cN"].get(k)) for k, *_ in FIGURES) + " | | |"
+        )
+    lines += ["", "## Verdict (computed from the intervals above)", ""]
+    for v, (_, _, _, h) in zip(doc["verdicts"], FIGURES):
+        lines.append(f"- {verdict_sentence(v, h)}")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def plot(doc: Mapping[str, Any], path: Path) -> None:
+    """comparison.png: each figure's ratio to Table 1 per (tuner, seed) with its interval."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from admitgym.control.params import LimiterParams
-    from admitgym.envs.context import Context
-
-    out = Path(out)
-    runs = {}
-    for m in methods:
-        d = out / m
-        runs[m] = {
-            "history": read_history(d / "history.csv"),
-            "best": json.loads((d / "best.json").read_text()),
-            "run": json.loads((d / "run.json").read_text()),
-        }
-    cfg = runs[methods[0]]["run"]["config"]
-    counts = Counter(tuple(r[k] for k in KEYS) for m in methods for r in runs[m]["history"])
-    contexts = [Context(**dict(zip(KEYS, key))) for key, _ in counts.most_common(n_contexts)]
-    paper = LimiterParams.paper()
-    cn = _score(contexts, paper, "cN", cfg)
-    table1 = _score(contexts, paper, "cP", cfg)
-
-    rows = []
-    for m in methods:
-        h, b, r = runs[m]["history"], runs[m]["best"], runs[m]["run"]
-        rewards = np.array([x["reward"] for x in h])
-        tail = rewards[-max(1, len(rewards) // 10) :]
-        common = _score(contexts, LimiterParams.from_mapping(b["params"]), "cP", cfg)
-        rows.append(
-            {
-                "method": m,
-                "episodes": len(h),
-                "best_reward": float(b["reward"]),
-                "final_mean": float(tail.mean()),
-                "params": {k: float(b["params"][k]) for k in ("J", "Js", "Jy", "H")},
-                "vibration_ratio": float(b.get("vibration_ratio", np.nan)),
-                "responsiveness_ratio": float(b.get("responsiveness_ratio", np.nan)),
-                "common": common,
-                "wall_s": float(r.get("wall_s") or np.nan),
-            }
-        )
-    winner = max(rows, key=lambda x: x["common"]["reward"])
-
-    lines = [
-        "# Tuning comparison",
-        "",
-        f"Same environment, reward and budget for every method; contexts from `{cfg['env']['context_set']}`, "
-        f"seed {runs[methods[0]]['run']['seed']}. Table 1 scores {table1['reward']:.3f} on the common contexts "
-        f"(-2 with unit weights, less its own contact-loss and violation penalties), "
-        f"cN (Table 1 parameters, simple jerk limit J = [-J, J]) {cn['reward']:.3f} "
-        f"(vibration x{cn['vibration_ratio']:.2f}, responsiveness x{cn['responsiveness_ratio']:.2f}).",
-        "",
-        "| method | episodes | best reward | final mean (last 10 %) | J | Js | Jy | H | vib. ratio | resp. ratio "
-        f"| reward on {len(contexts)} common contexts (vib., resp.) | wall s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for x in rows:
-        p, c = x["params"], x["common"]
-        lines.append(
-            f"| {x['method']} | {x['episodes']} | {x['best_reward']:.3f} | {x['final_mean']:.3f} | {p['J']:.0f} "
-            f"| {p['Js']:.0f} | {p['Jy']:.0f} | {p['H']:.0f} | {x['vibration_ratio']:.2f} "
-            f"| {x['responsiveness_ratio']:.2f} | {c['reward']:.3f} ({c['vibration_ratio']:.2f}, "
-            f"{c['responsiveness_ratio']:.2f}) | {x['wall_s']:.1f} |"
-        )
-    lines += [
-        f"| Table 1 | - | {table1['reward']:.3f} | - | {paper.J:.0f} | {paper.Js:.0f} | {paper.Jy:.0f} | {paper.H:.0f} "
-        f"| 1.00 | 1.00 | {table1['reward']:.3f} "
-        "(1.00, 1.00) | - |",
-        "",
-        f"**Winner: {winner['method']}** (highest reward of its best parameter set on the common contexts, "
-        f"{winner['common']['reward']:.3f} against Table 1's {table1['reward']:.3f}).",
-        "",
-    ]
-    if winner["common"]["reward"] < table1["reward"]:
-        lines += ["No method beats Table 1 on the common contexts at this budget; a larger budget is needed.", ""]
-    lines += [
-        "`best reward` is what each method reports for its own best set (random search: best candidate, "
-        "optimistic with one episode per candidate; CMA-ES: final mean re-evaluated; RL: deterministic action on "
-        "the most common context). Plots: `reward_vs_episodes.png`, `front.png`.",
-        "",
-    ]
-    (out / "comparison.md").write_text("\n".join(lines))
-
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for i, m in enumerate(methods):
-        r = np.array([x["reward"] for x in runs[m]["history"]])
-        ep = np.arange(1, len(r) + 1)
-        w = max(1, min(50, len(r) // 10))
-        ma = np.convolve(r, np.ones(w) / w, mode="valid")
-        color = f"C{i}"
-        ax.plot(ep, np.maximum.accumulate(r), color=color, label=f"{m}: running best")
-        ax.plot(ep[w - 1 :], ma, color=color, ls="--", alpha=0.8, label=f"{m}: moving average ({w})")
-    ax.axhline(table1["reward"], color="k", lw=0.8, label="Table 1")
-    ax.set_xlabel("simulated episodes")
-    ax.set_ylabel("reward")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+    tuners = [t["tuner"] for t in doc["tuners"]]
+    fig, axes = plt.subplots(1, len(FIGURES), figsize=(4 * len(FIGURES), 4.2), sharey=False)
+    for ax, (key, _, _, head) in zip(np.atleast_1d(axes), FIGURES):
+        for i, t in enumerate(tuners):
+            rs = [r for r in doc["rows"] if r["tuner"] == t and r[key]]
+            for j, r in enumerate(rs):
+                x = i + (j - (len(rs) - 1) / 2) * 0.15
+                iv = r[key]
+                ax.errorbar([x], [iv["ratio"]], yerr=[[iv["ratio"] - iv["ci_low"]], [iv["ci_high"] - iv["ratio"]]],
+                            fmt="o", color=f"C{i}", ms=4, capsize=2)  # fmt: skip
+        if doc["cN"].get(key):
+            ax.axhline(doc["cN"][key]["ratio"], color="r", ls=":", lw=1, label="cN")
+        ax.axhline(1.0, color="k", lw=0.8, label="Table 1")
+        ax.set_xticks(range(len(tuners)))
+        ax.set_xticklabels(tuners)
+        ax.set_title(head + " (95 % CI)", fontsize=9)
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].legend(fontsize=8)
+    fig.suptitle("held-out grid; one point per seed", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out / "reward_vs_episodes.png", dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(7, 6))
-    allpts = []
-    for i, m in enumerate(methods):
-        pts = np.array([[x["vibration_ratio"], x["responsiveness_ratio"]] for x in runs[m]["history"]])
-        allpts.append(pts)
-        ax.scatter(pts[:, 0], pts[:, 1], s=6, alpha=0.4, color=f"C{i}", label=m)
-    pts = np.vstack(allpts)
-    front = pts[pareto_indices(pts)]
-    ax.plot(front[:, 0], front[:, 1], "k-", lw=1.2, label="Pareto front")
-    ax.scatter([1.0], [1.0], marker="*", s=250, color="gold", edgecolor="k", zorder=5, label="Table 1")
-    ax.scatter([cn["vibration_ratio"]], [cn["responsiveness_ratio"]], marker="X", s=150, color="red", zorder=5,
-               label=f"cN (mean of {len(contexts)} contexts)")  # fmt: skip
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("vibration / Table 1")
-    ax.set_ylabel("responsiveness error / Table 1")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(out / "front.png", dpi=120)
-    plt.close(fig)
-    return {"rows": rows, "winner": winner["method"], "table1": table1, "cN": cn, "contexts": len(contexts)}

@@ -9,33 +9,31 @@ construction, checked anyway). Sampler: NSGA-II (``optuna.sampler: nsga2``, popu
 ``optuna.population``) or multi-objective TPE (``tpe``), seeded.
 
 Common random numbers: every trial runs on the same ``optuna.contexts`` training contexts (drawn once with the
-seed, half per scenario, each on one of the environment's drawn twins), so trials compare parameter sets,
-not lucky contexts. Trial 0 is Table 1 itself (its episodes are the references, counted in the budget); the
-budget is ``episodes`` simulated episodes, ``episodes // contexts`` trials.
+seed, alternating over the scenarios, each on one of the environment's drawn twins), so trials compare
+parameter sets, not lucky contexts. Trial 0 is Table 1 itself; its episodes are the references, run once per
+study and stored in it (a resumed study does not run them again).
 
-Search space (:func:`params_from_unit`), four numbers in [0, 1], wider than the environment's box and valid by
-construction (:class:`admitgym.control.params.LimiterParams` checks it):
+Budget: ``episodes`` simulated episodes, every one counted: the references (``optuna.contexts``), the trials
+(``optuna.contexts`` each) and the selection (:func:`agents.selection.reserve`), so a study has
+``1 + (episodes - reserve - contexts) // contexts`` trials, Table 1's included. The default study name hashes
+the config without ``episodes``: run again with a larger ``--episodes`` and the study continues.
 
-- J, log-uniform on [100, 6000] rad/s^3; P = max(P_Table1, 1.001 (A/J - T)) so eq. (32)'s P >= A/J - T holds
-  below Table 1's J floor of A / (P + T) = 294;
-- Jy / J, log-uniform on [0.005, 0.98];
-- h = HT / (1 + HT), uniform on [h(1.02 / P), 0.99]: the discrete slope, which saturates at 1/T, so equal steps
-  in h are equal steps of the limiter's behaviour (H >= 1/P, eq. (32));
-- the knee Js / H (rad/s^2, the acceleration where the bound Js - H a crosses 0), log-uniform on
-  [1.02 J / H, max(2 A, 10.2 J / H)], so Js > J.
+Search space: the tuners' one space, :mod:`admitgym.envs.space` (J, Jy / J, h = HT / (1 + HT), the knee
+Js / H; P raised to keep eq. (32)), valid by construction, Table 1 interior.
 
 Storage: an SQLite file ``OUT/study.db`` by default (``optuna.storage`` or ``--storage`` for a shared RDB such
 as ``postgresql://...``): an interrupted study resumes where it stopped, several machines can work on one
-study, and ``optuna-dashboard sqlite:///OUT/study.db`` browses it. Output: ``front.csv`` and ``front.png``
-(the feasible Pareto front from ``study.best_trials``, with 95 % bootstrap intervals over the study's
-contexts), ``best.json`` (the front point with the highest mean reward, the selection rule every tuner uses),
-``history.csv``.
+study, and ``optuna-dashboard sqlite:///OUT/study.db`` browses it. Ctrl-C terminates the worker processes at
+once (the completed trials are in the storage). Output: ``front.csv`` and ``front.png`` (the feasible Pareto
+front from ``study.best_trials``, with 95 % bootstrap intervals over the study's contexts: **training**
+contexts, not held out; the ``evaluated_on`` column says so), ``best.json`` (by the selection rule every
+tuner uses, :mod:`agents.selection`: the front points with the highest mean reward re-scored on the common
+selection contexts), ``selection.csv``, ``history.csv``.
 """
 
 from __future__ import annotations
 
 import csv
-import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -43,86 +41,44 @@ from typing import Any
 import numpy as np
 
 from admitgym.control.params import LimiterParams
+from admitgym.envs.space import UNIT_KEYS, params_from_unit, unit_from_params
 from admitgym.errors import ConfigError
 
-J_RANGE = (100.0, 6000.0)
-JY_RANGE = (0.005, 0.98)
-H_TOP = 0.99
-UNIT_KEYS = ("J_unit", "Jy_unit", "h_unit", "knee_unit")
+__all__ = ["UNIT_KEYS", "front_rows", "params_from_unit", "pick_front_point", "run", "unit_from_params", "write_front"]
+
 FRONT_COLUMNS = (
     "point", "trial", "J", "Js", "Jy", "H", "P", "reward", "vibration", "vibration_ci_low", "vibration_ci_high",
     "response", "response_ci_low", "response_ci_high", "contact_vibration", "contact_settling", "contact_impact",
-    "hand_vibration", "hand_lag", "extra_contact_losses", "extra_violations",
+    "hand_vibration", "hand_lag", "extra_contact_losses", "extra_violations", "evaluated_on",
 )  # fmt: skip
-
-
-def _log_map(u: float, lo: float, hi: float) -> float:
-    return lo * (hi / lo) ** float(np.clip(u, 0.0, 1.0))
-
-
-def _log_unmap(v: float, lo: float, hi: float) -> float:
-    return math.log(v / lo) / math.log(hi / lo)
-
-
-def _bounds(J: float, base: LimiterParams) -> tuple[float, float, float]:
-    A, P0, T = float(base.A), float(base.P), float(base.T)
-    P = max(P0, 1.001 * (A / J - T))
-    h_lo = (1.02 / P) * T / (1.0 + (1.02 / P) * T)
-    return P, h_lo, A
-
-
-def params_from_unit(u: Mapping[str, float], base: LimiterParams | None = None) -> LimiterParams:
-    """The parameter set of a point of the unit search space (see module); always valid."""
-    base = base or LimiterParams.paper()
-    J = _log_map(u["J_unit"], *J_RANGE)
-    P, h_lo, A = _bounds(J, base)
-    T = float(base.T)
-    Jy = J * _log_map(u["Jy_unit"], *JY_RANGE)
-    h = h_lo + float(np.clip(u["h_unit"], 0.0, 1.0)) * (H_TOP - h_lo)
-    H = h / (T * (1.0 - h))
-    k_lo = 1.02 * J / H
-    knee = _log_map(u["knee_unit"], k_lo, max(2.0 * A, 10.0 * k_lo))
-    return base.replace(J=J, Jy=Jy, H=H, Js=knee * H, P=P)
-
-
-def unit_from_params(p: LimiterParams) -> dict[str, float]:
-    """The inverse of :func:`params_from_unit` (for one-joint sets with the base's A, T)."""
-    J, Jy, H, Js = float(p.J), float(p.Jy), float(p.H), float(p.Js)
-    _, h_lo, A = _bounds(J, p)
-    T = float(p.T)
-    h = H * T / (1.0 + H * T)
-    k_lo = 1.02 * J / H
-    return {
-        "J_unit": _log_unmap(J, *J_RANGE),
-        "Jy_unit": _log_unmap(Jy / J, *JY_RANGE),
-        "h_unit": (h - h_lo) / (H_TOP - h_lo),
-        "knee_unit": _log_unmap(Js / H, k_lo, max(2.0 * A, 10.0 * k_lo)),
-    }
-
-
-# -- episodes -------------------------------------------------------------------------------------------
-def _episode(job: tuple) -> dict[str, Any]:
-    from admitgym.envs.scoring import rollout_metrics
-
-    ctx, ov, params = job
-    return rollout_metrics(ctx, params, "cP", ov)
+TEXT_COLUMNS = ("evaluated_on",)
 
 
 def study_contexts(cfg: Mapping[str, Any], n: int, seed: int) -> list:
-    """``n`` training contexts drawn once (seeded), split evenly over the config's scenarios, each on a drawn twin."""
-    from dataclasses import replace
+    """``n`` training contexts drawn once (seeded), alternating over the config's scenarios, each on a drawn twin."""
+    from agents.selection import pinned_contexts
 
-    from agents.common import context_sampler, make_env
+    return pinned_contexts(cfg, n, 31337, seed)
 
-    cs = context_sampler(cfg)
-    env = make_env(cfg)
-    rng = np.random.default_rng([int(seed), 31337])
-    out = []
-    for i in range(n):
-        s = cs.scenarios[i % len(cs.scenarios)]
-        c = replace(replace(cs, scenarios=(s,)).sample(rng, env.n_twins))
-        out.append(c)
-    env.close()
+
+def study_name(cfg: Mapping[str, Any]) -> str:
+    """The default study name: a hash of the config without ``episodes``, so a study resumed with a larger
+    budget continues the same study."""
+    from agents.common import config_hash
+
+    return f"admitgym-{config_hash({k: v for k, v in cfg.items() if k != 'episodes'})[:12]}"
+
+
+def _jsonable_metrics(m: Mapping[str, Any]) -> dict[str, Any]:
+    """A rollout's scalar metrics as JSON values (for the study's stored references)."""
+    out: dict[str, Any] = {}
+    for k, v in m.items():
+        if isinstance(v, (bool, np.bool_)):
+            out[k] = bool(v)
+        elif isinstance(v, (int, float, np.integer, np.floating)):
+            out[k] = float(v) if isinstance(v, (float, np.floating)) else int(v)
+        elif isinstance(v, str):
+            out[k] = v
     return out
 
 
@@ -169,17 +125,21 @@ def run(
 
     from agents.common import HistoryWriter, config_hash, history_row, make_env, write_json
     from agents.common import _code_version as code_version_str
-    from agents.evaluation import default_workers
+    from agents.selection import Candidate, EpisodePool, budget_record, reserve, select
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     oc = cfg["optuna"]
     n_ctx = int(oc["contexts"])
-    n_trials = episodes // n_ctx
+    # the budget: Table 1 on the study's contexts (the references, also trial 0), the trials, the selection
+    n_trials = 1 + (int(episodes) - reserve(cfg) - n_ctx) // n_ctx
     if n_trials < 2:
-        raise ConfigError(f"optuna: episodes = {episodes} gives fewer than 2 trials of {n_ctx} contexts each")
+        raise ConfigError(
+            f"optuna: episodes = {episodes} gives fewer than 2 trials of {n_ctx} contexts each after the "
+            f"references ({n_ctx}) and the selection ({reserve(cfg)})"
+        )
     out = Path(out)
     storage = storage or oc.get("storage") or f"sqlite:///{(out / 'study.db').resolve()}"
-    name = oc.get("study_name") or f"admitgym-{config_hash(cfg)[:12]}"
+    name = oc.get("study_name") or study_name(cfg)
     study = optuna.create_study(
         study_name=name, storage=storage, directions=["minimize", "minimize"], sampler=_sampler(oc, seed),
         load_if_exists=True,
@@ -194,33 +154,33 @@ def run(
     base = LimiterParams.paper()
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     history = HistoryWriter(out / "history.csv", append=bool(done))
-    workers = default_workers()
-    import multiprocessing as mp
-
-    pool = mp.get_context("spawn").Pool(workers) if workers > 1 else None
-    pmap = pool.imap if pool is not None else map
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=n_trials, initial=len(done), unit="trial", dynamic_ncols=True)
+    pool = EpisodePool(int(cfg.get("n_envs", 1)))
+    simulated = 0
     try:
-        # the references: Table 1 on the study's contexts (trial 0 of a new study, counted in the budget)
-        refs = list(pmap(_episode, [(c, o, base) for c, o in zip(ctxs, ovs)]))
-        if not done:
-            study.enqueue_trial(unit_from_params(base), user_attrs={"table1": True})
+        # the references: Table 1 on the study's contexts, run once per study and stored with it
+        refs = study.user_attrs.get("references")
+        if refs is None or len(refs) != n_ctx:
+            refs = [_jsonable_metrics(m) for m in pool.map([(c, o, base) for c, o in zip(ctxs, ovs)])]
+            study.set_user_attr("references", refs)
+            simulated += n_ctx
         episode = len(done) * n_ctx
         batch = max(1, int(oc["batch"]))
+        if not done:  # trial 0: Table 1, whose episodes are the references (not run twice)
+            study.enqueue_trial(unit_from_params(base), user_attrs={"table1": True})
         while len(done) < n_trials:
             trials = [study.ask() for _ in range(min(batch, n_trials - len(done)))]
-            plist = []
-            for tr in trials:
-                u = {k: tr.suggest_float(k, 0.0, 1.0) for k in UNIT_KEYS}
-                plist.append(params_from_unit(u, base))
-            jobs = [(c, o, p) for p in plist for c, o in zip(ctxs, ovs)]
-            ms = list(pmap(_episode, jobs))
-            for j, (tr, p) in enumerate(zip(trials, plist)):
-                m = ms[j * n_ctx : (j + 1) * n_ctx]
+            plist = [params_from_unit({k: tr.suggest_float(k, 0.0, 1.0) for k in UNIT_KEYS}, base) for tr in trials]
+            is_t1 = [bool(tr.user_attrs.get("table1")) for tr in trials]
+            jobs = [(c, o, p) for p, t1 in zip(plist, is_t1) if not t1 for c, o in zip(ctxs, ovs)]
+            ran = iter(pool.map(jobs))
+            simulated += len(jobs)
+            for tr, p, t1 in zip(trials, plist, is_t1):
+                m = list(refs) if t1 else [next(ran) for _ in range(n_ctx)]
                 sc = _score(m, refs, ctxs)
                 margin = float(p.A) / float(p.J) - float(p.T) - float(p.P)
                 cons = [float(sc["extra_contact_losses"]), float(sc["extra_violations"]), margin]
@@ -237,29 +197,44 @@ def run(
                 done.append(tr)
                 if bar is not None:
                     bar.update(1)
+    except BaseException:
+        pool.terminate()  # Ctrl-C or an error: do not wait for the queued rollouts
+        raise
+    else:
+        pool.close()
     finally:
         history.close()
         if bar is not None:
             bar.close()
-        if pool is not None:
-            pool.close()
-            pool.join()
     front = write_front(study, out, seed)
     if not front:
         raise ConfigError("optuna: no feasible trial (every set lost contact or hit a torque cap more than Table 1)")
-    best = max(front, key=lambda r: r["reward"])
+    cands = [
+        Candidate(f"front point {r['point']} (trial {r['trial']})", r["reward"],
+                  params=base.replace(**{k: r[k] for k in ("J", "Js", "Jy", "H", "P")}),
+                  extra={"point": r["point"], "trial": r["trial"]})
+        for r in front
+    ]  # fmt: skip
+    sel = select(cfg, cands, seed, out, progress)
+    chosen = sel["candidate"]
+    trials_run = sum(1 for t in done if not t.user_attrs.get("table1"))
     doc = {
-        "params": {k: best[k] for k in ("J", "Js", "Jy", "H", "P")} | _rest(base),
-        "reward": best["reward"],
+        "params": chosen.params.to_dict(),
+        "reward": sel["reward"],
         "method": "optuna",
-        "vibration_ratio": best["vibration"],
-        "responsiveness_ratio": best["response"],
-        "front_point": best["point"],
-        "trial": best["trial"],
+        "vibration_ratio": sel["vibration_ratio"],
+        "responsiveness_ratio": sel["responsiveness_ratio"],
+        "n_episodes": sel["contexts"],
+        "front_point": chosen.extra["point"],
+        "trial": chosen.extra["trial"],
+        "estimate": chosen.estimate,
         "n_trials": len(study.trials),
-        "n_episodes": episode,
         "study": {"storage": storage if storage.startswith("sqlite") else "(RDB)", "name": name},
-        "selection": "the front point with the highest mean reward on the study's common contexts",
+        "table1_reward": sel["table1_reward"],
+        "selection": sel["rule"],
+        "selection_scores": sel["scores"],
+        "simulated_this_session": simulated + sel["episodes"],
+        "budget": budget_record(episodes, trials_run * n_ctx, n_ctx, sel["episodes"]),
     }
     write_json(out / "best.json", doc)
     return doc
@@ -291,6 +266,7 @@ def front_rows(study, seed: int = 0) -> list[dict[str, Any]]:
         for k in ("contact_vibration", "contact_settling", "contact_impact", "hand_vibration", "hand_lag",
                   "extra_contact_losses", "extra_violations"):  # fmt: skip
             r[k] = a.get(k, float("nan"))
+        r["evaluated_on"] = f"{len(a['log_vibration'])} training contexts of the study (not held out)"
         rows.append(r)
     for i, r in enumerate(rows):
         r["point"] = i
@@ -323,7 +299,7 @@ def write_front(study, out: Path, seed: int = 0) -> list[dict[str, Any]]:
         xe = [x - [r["vibration_ci_low"] for r in rows], [r["vibration_ci_high"] for r in rows] - x]
         ye = [y - [r["response_ci_low"] for r in rows], [r["response_ci_high"] for r in rows] - y]
         ax.errorbar(x, y, xerr=xe, yerr=ye, fmt="o-", c="k", ms=4, lw=1, elinewidth=0.6,
-                    label="Pareto front (95 % CI over the study's contexts)")  # fmt: skip
+                    label="Pareto front (95 % CI over the study's training contexts)")  # fmt: skip
         for r in rows:
             ax.annotate(str(r["point"]), (r["vibration"], r["response"]), fontsize=7, xytext=(3, 3),
                         textcoords="offset points")  # fmt: skip
@@ -334,7 +310,11 @@ def write_front(study, out: Path, seed: int = 0) -> list[dict[str, Any]]:
     ax.set_ylabel("response (settling time; hand lag error) / Table 1")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
-    ax.set_title(f"{len(done)} trials, study {study.study_name}", fontsize=9)
+    ax.set_title(
+        f"{len(done)} trials, study {study.study_name}; figures on its {len(study.user_attrs.get('references') or [])} "
+        "training contexts (not held out)",
+        fontsize=9,
+    )
     fig.tight_layout()
     fig.savefig(Path(out) / "front.png", dpi=120)
     plt.close(fig)
@@ -347,7 +327,8 @@ def read_front(run_dir: Path) -> list[dict[str, Any]]:
         raise ConfigError(f"{path}: missing; --front-point and --target need a run of `admitgym tune --method optuna`")
     with path.open(newline="") as fh:
         return [
-            {k: (int(v) if k in ("point", "trial") else float(v)) for k, v in r.items()} for r in csv.DictReader(fh)
+            {k: (int(v) if k in ("point", "trial") else v if k in TEXT_COLUMNS else float(v)) for k, v in r.items()}
+            for r in csv.DictReader(fh)
         ]
 
 
@@ -359,8 +340,9 @@ def parse_target(expr: str) -> list[tuple[str, str, float]]:
             if op in part:
                 col, _, val = part.partition(op)
                 col = col.strip()
-                if col not in FRONT_COLUMNS:
-                    raise ConfigError(f"--target {part!r}: unknown column {col!r} (known: {list(FRONT_COLUMNS)})")
+                known = [c for c in FRONT_COLUMNS if c not in TEXT_COLUMNS]
+                if col not in known:
+                    raise ConfigError(f"--target {part!r}: unknown column {col!r} (known: {known})")
                 try:
                     out.append((col, op, float(val)))
                 except ValueError:

@@ -1,12 +1,17 @@
-"""Random search: actions drawn from the box, each scored on ``random.repeats`` episodes.
+"""Random search over the tuners' one search space, each candidate scored on ``random.repeats`` episodes.
 
-``random.center: null`` (default) draws uniformly from the box; ``table1`` (or four numbers) draws from a normal
-distribution of std ``random.radius`` around that action, clipped to the box: a local search. With
-``random.common: true`` every candidate is scored on the same ``repeats`` contexts, drawn once (common random
-numbers: candidates are compared on equal terms, not lucky against unlucky contexts).
+Search space: :mod:`admitgym.envs.space` on the action box (the environment runs with ``action_space:
+wide``). ``random.center: null`` (default) draws uniformly from the box; ``table1`` (or four numbers) draws
+from a normal distribution of std ``random.radius`` around that action, clipped to the box: a local search.
+With ``random.common: true`` every candidate is scored on the same ``repeats`` contexts, drawn once (common
+random numbers). The first candidate is Table 1 itself (exact: it is interior to the space).
 
-The first candidate is Table 1 itself (so the search can only report a set at least as good as the paper's on
-its own draws). ``best`` is the candidate with the highest mean reward over its episodes.
+Budget: ``episodes`` simulated episodes, every one counted (candidates and the Table 1 references of new
+contexts, :class:`agents.common.EpisodeRunner`), less :func:`agents.selection.reserve` kept for the selection.
+
+Result (:mod:`agents.selection`): not the best of a few noisy episodes. Each candidate's estimate is its
+mean reward over its episodes; the top ones are re-scored on the common selection contexts, and the best
+there is best.json.
 """
 
 from __future__ import annotations
@@ -16,52 +21,82 @@ from typing import Any
 
 import numpy as np
 
-from agents.common import EpisodeRunner, context_sampler, table1_action, write_best
+from agents.cmaes import wide_config
+from agents.common import EpisodeRunner, context_sampler, env_twins, table1_action, write_best
+from agents.selection import Candidate, budget_record, reserve, select
 
 
 def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool = True) -> dict[str, Any]:
+    from admitgym.control.params import LimiterParams
+    from admitgym.envs.space import WideMap
+    from admitgym.errors import ConfigError
+
+    cfg = wide_config(cfg)
     repeats = int(cfg["random"]["repeats"])
+    search = int(episodes) - reserve(cfg)
+    if search < 2 * repeats:
+        raise ConfigError(
+            f"random: episodes = {episodes} leaves {search} after the selection's {reserve(cfg)}; "
+            f"one candidate needs up to {2 * repeats}"
+        )
     rng = np.random.default_rng(seed)
-    runner = EpisodeRunner(cfg, out, seed, episodes, progress)
-    best: tuple[float, np.ndarray, list] | None = None
-    n_cand = -(-episodes // repeats)
     center = cfg["random"].get("center")
-    if center is None:
-        candidates = [table1_action()] + [rng.uniform(-1.0, 1.0, 4) for _ in range(n_cand - 1)]
-    else:
-        c0 = table1_action() if center == "table1" else np.asarray(center, dtype=float)
-        radius = float(cfg["random"]["radius"])
-        candidates = [table1_action()] + [np.clip(c0 + rng.normal(0.0, radius, 4), -1, 1) for _ in range(n_cand - 1)]
+    t1 = table1_action("wide")
+    c0 = None if center is None else t1 if center == "table1" else np.asarray(center, dtype=float)
+    radius = float(cfg["random"]["radius"])
+
+    def draw(i: int) -> np.ndarray:
+        if i == 0:
+            return t1
+        if c0 is None:
+            return rng.uniform(-1.0, 1.0, 4)
+        return np.clip(c0 + rng.normal(0.0, radius, 4), -1.0, 1.0)
+
     common = None
     if cfg["random"].get("common"):
         ctx_rng = np.random.default_rng([int(seed), 104729])
         sampler = context_sampler(cfg)
-        common = [sampler.sample(ctx_rng) for _ in range(repeats)]
+        n_twins = env_twins(cfg)
+        common = [sampler.sample(ctx_rng, n_twins) for _ in range(repeats)]
+    runner = EpisodeRunner(cfg, out, seed, search, progress)
     per_batch = max(1, runner.n_envs)
+    scored: list[tuple[float, np.ndarray]] = []
+    i = 0
     try:
-        for k in range(0, n_cand, per_batch):
-            group = candidates[k : k + per_batch]
+        while runner.left >= 2 * max(repeats * per_batch, runner.n_envs):
+            group = [draw(i + j) for j in range(per_batch)]
+            i += per_batch
             results = runner.run_many(
                 [a for a in group for _ in range(repeats)], None if common is None else common * len(group)
             )
             for j, action in enumerate(group):
-                infos = [info for _, info in results[j * repeats : (j + 1) * repeats]]
-                if not infos:
-                    break
-                mean = float(np.mean([i["reward"] for i in infos]))
-                if best is None or mean > best[0]:
-                    best = (mean, action, infos)
+                rs = [r for r, _ in results[j * repeats : (j + 1) * repeats]]
+                if len(rs) == repeats:
+                    scored.append((float(np.mean(rs)), action))
     finally:
         runner.close()
-    mean, action, infos = best
+    if not scored:
+        raise ConfigError(f"random: episodes = {episodes} scored no candidate")
+    wm, base = WideMap(), LimiterParams.paper()
+    cands = [
+        Candidate(f"candidate {n}", s, params=wm.to_params(a, base), extra={"action": np.asarray(a).tolist()})
+        for n, (s, a) in enumerate(scored)
+    ]
+    sel = select(cfg, cands, seed, out, progress)
+    chosen = sel["candidate"]
     return write_best(
         out,
         "random",
-        action,
-        mean,
-        n_episodes=len(infos),
-        vibration_ratio=float(np.mean([i["vibration_ratio"] for i in infos])),
-        responsiveness_ratio=float(np.mean([i["responsiveness_ratio"] for i in infos])),
-        selection="best mean reward among the candidates ("
-        + ("all on the same contexts)" if common is not None else "each on its own episodes)"),
+        chosen.extra["action"],
+        sel["reward"],
+        space="wide",
+        n_episodes=sel["contexts"],
+        vibration_ratio=sel["vibration_ratio"],
+        responsiveness_ratio=sel["responsiveness_ratio"],
+        candidates=len(scored),
+        estimate=chosen.estimate,
+        table1_reward=sel["table1_reward"],
+        selection=sel["rule"],
+        selection_scores=sel["scores"],
+        budget=budget_record(episodes, runner.episode, runner.references, sel["episodes"]),
     )

@@ -8,9 +8,18 @@ Resume (``resume=True``) loads the newest of the checkpoints and ``model.zip``, 
 cuts ``history.csv`` back to that episode (so nothing is counted twice; at most one checkpoint interval is
 lost), reseeds the environments past the used draws and trains on to the total budget, appending to the history.
 
-best.json holds the deterministic policy action for the most common context of the training history, scored
-on one extra episode on that context (not counted in the budget). :func:`policy_action` gives the action
-for any observation.
+Budget: every simulated episode counts, the training steps' episodes and the Table 1 references the
+environments' caches had to run (``info["simulated_episodes"]``), kept in ``OUT/budget.json`` (a resume
+continues the count, the episodes lost since the last checkpoint included); training stops before a step
+could exceed ``episodes`` less the selection's :func:`agents.selection.reserve`.
+
+Result (:mod:`agents.selection`): the candidates are the saved policies (every checkpoint and the final
+model), each estimated by the mean reward of the ``checkpoint_every`` training episodes before it; the top
+ones are re-scored on the common selection contexts, each with its own deterministic action per context,
+and the best is copied to ``OUT/policy.zip``. A context-conditioned policy has no single profile: best.json's
+``params`` are its action at the nominal context (the scenarios' own servo), and ``admitgym export
+--calibration FILE`` acts at the user's measured context. :func:`policy_action` gives the action for any
+observation.
 """
 
 from __future__ import annotations
@@ -18,13 +27,21 @@ from __future__ import annotations
 import functools
 import json
 import re
-from collections import Counter
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from agents.common import HistoryWriter, history_row, make_env, read_history, truncate_history, write_best
+from agents.common import (
+    HistoryWriter,
+    history_row,
+    make_env,
+    read_history,
+    space_of,
+    truncate_history,
+    write_best,
+    write_json,
+)
 
 _CKPT = re.compile(r"model_(\d+)_steps\.zip$")
 
@@ -104,12 +121,14 @@ def _newest_checkpoint(out: Path) -> tuple[Path, int] | None:
     return path, steps
 
 
-def _history_callback(path: Path, append: bool, budget: int):
+def _history_callback(path: Path, append: bool, limit: int, count: dict[str, int]):
+    """One history row per finished episode; counts every simulated episode into ``count`` (``episodes``,
+    ``references``; saved as budget.json beside the history) and stops before a step could pass ``limit``."""
     from stable_baselines3.common.callbacks import BaseCallback
 
-    class HistoryCallback(BaseCallback):
-        """One history row per finished episode (every step finishes one per environment); stops at the budget."""
+    budget_file = Path(path).with_name("budget.json")
 
+    class HistoryCallback(BaseCallback):
         def _on_training_start(self) -> None:
             self.writer = HistoryWriter(path, append=append)
 
@@ -118,9 +137,12 @@ def _history_callback(path: Path, append: bool, budget: int):
             n = len(infos)
             first = self.num_timesteps - n + 1
             for i, info in enumerate(infos):
+                count["episodes"] += 1
+                count["references"] += int(info.get("simulated_episodes", 1)) - 1
                 if "reward" in info:
                     self.writer.write(history_row(first + i, info))
-            return self.num_timesteps < budget
+            write_json(budget_file, {**count, "num_timesteps": int(self.num_timesteps)})
+            return count["episodes"] + count["references"] + 2 * n <= limit
 
         def _on_training_end(self) -> None:
             self.writer.close()
@@ -144,12 +166,24 @@ def run(
     if resume:
         start = _newest_checkpoint(out)
     done_steps = 0 if start is None else start[1]
+    count = {"episodes": 0, "references": 0}
     if start is not None:
         truncate_history(out / "history.csv", done_steps)
+        if (out / "budget.json").exists():
+            saved = json.loads((out / "budget.json").read_text())
+            count = {k: int(saved.get(k, 0)) for k in count}
     else:  # a fresh run: checkpoints of an earlier run in OUT must not be resumed from later
         for p in (out / "checkpoints").glob("model_*_steps.*"):
             p.unlink()
         (out / "model.json").unlink(missing_ok=True)
+        (out / "budget.json").unlink(missing_ok=True)
+    from agents.selection import reserve
+
+    limit = int(episodes) - reserve(cfg)
+    if limit < 2 * n_envs:
+        from admitgym.errors import ConfigError
+
+        raise ConfigError(f"{algo}: episodes = {episodes} leaves {limit} after the selection's {reserve(cfg)}")
     fns = [functools.partial(_env_fn, cfg) for _ in range(n_envs)]
     venv = SubprocVecEnv(fns) if n_envs > 1 else DummyVecEnv(fns)
     venv = VecMonitor(venv)
@@ -169,7 +203,7 @@ def run(
             if algo == "ppo":
                 policy_kwargs["log_std_init"] = float(section.pop("log_std_init"))
                 # tiny budgets: at least one full rollout per run, minibatches no larger than a rollout
-                section["n_steps"] = max(2, min(int(section["n_steps"]), int(episodes) // n_envs))
+                section["n_steps"] = max(2, min(int(section["n_steps"]), limit // (2 * n_envs)))
                 section["batch_size"] = min(int(section["batch_size"]), section["n_steps"] * n_envs)
             model = Algo(
                 "MlpPolicy",
@@ -181,15 +215,15 @@ def run(
                 verbose=0,
                 **section,
             )
-        remaining = int(episodes) - done_steps
-        if remaining > 0:
+        remaining = limit - count["episodes"] - count["references"]
+        if remaining >= 2 * n_envs:
             ckpt = CheckpointCallback(
                 save_freq=max(int(cfg["checkpoint_every"]) // n_envs, 1),
                 save_path=str(out / "checkpoints"),
                 name_prefix="model",
                 save_replay_buffer=algo == "sac",
             )
-            history = _history_callback(out / "history.csv", start is not None, int(episodes))
+            history = _history_callback(out / "history.csv", start is not None, limit, count)
             with _StopOnSignal() as stop:
                 model.learn(
                     total_timesteps=remaining,
@@ -204,38 +238,85 @@ def run(
         (out / "model.json").write_text(json.dumps({"algo": algo, "num_timesteps": int(model.num_timesteps)}) + "\n")
     finally:
         venv.close()
-    return _write_best(algo, cfg, out, model)
+    return _write_best(algo, cfg, out, model, int(episodes), count)
 
 
-def _write_best(algo: str, cfg: dict[str, Any], out: Path, model) -> dict[str, Any]:
+def _policy(model, space: str):
+    """Context -> parameter set of a model's deterministic action (the tuning env's action map)."""
+    from admitgym.control.params import LimiterParams
+    from admitgym.envs.space import action_map
+
+    amap, base = action_map(space), LimiterParams.paper()
+
+    def params_at(ctx) -> LimiterParams:
+        action, _ = model.predict(np.asarray(ctx.observation(), dtype=np.float32), deterministic=True)
+        return amap.to_params(np.clip(np.asarray(action, dtype=float).ravel(), -1.0, 1.0), base, 1)
+
+    return params_at
+
+
+def _saved_policies(out: Path) -> list[tuple[int, Path]]:
+    found = []
+    for p in (out / "checkpoints").glob("model_*_steps.zip"):
+        m = _CKPT.search(p.name)
+        if m:
+            found.append((int(m.group(1)), p))
+    return sorted(found)
+
+
+def _write_best(algo: str, cfg: dict[str, Any], out: Path, model, episodes: int, count: dict[str, int]) -> dict:
+    import shutil
+
     from admitgym.envs.context import Context
+    from agents.selection import Candidate, budget_record, select
 
+    space = space_of(cfg)
     rows = read_history(out / "history.csv")
-    keys = ("scenario", "dead_time", "bandwidth_hz", "stiffness_class", "pole_stiffness", "payload")
-    common = Counter(tuple(r[k] for k in keys) for r in rows).most_common(1)
-    ctx = Context(**dict(zip(keys, common[0][0]))) if common else Context()
-    action, _ = model.predict(ctx.observation(), deterministic=True)
-    action = np.clip(np.asarray(action, dtype=float).ravel(), -1.0, 1.0)
-    env = make_env(cfg)
-    env.reset(options={"context": ctx})
-    _, reward, _, _, info = env.step(action.astype(np.float32))
-    env.close()
+    window = max(1, int(cfg["checkpoint_every"]))
+
+    def estimate(steps: int) -> float:
+        r = [x["reward"] for x in rows if steps - window < x["episode"] <= steps]
+        return float(np.mean(r)) if r else float("-inf")
+
+    saved = [(s, p) for s, p in _saved_policies(out) if s < int(model.num_timesteps)]
+    ranked = sorted([*saved, (int(model.num_timesteps), out / "model.zip")], key=lambda t: -estimate(t[0]))
+    top = ranked[: int(cfg["selection"]["top"])]
+    cands = []
+    for steps, path in top:
+        m = model if path == out / "model.zip" else _algo_class(algo).load(path, device="cpu")
+        cands.append(Candidate(f"policy at {steps} steps", estimate(steps), policy=_policy(m, space),
+                               extra={"path": path, "steps": steps, "model": m}))  # fmt: skip
+    sel = select(cfg, cands, int(cfg["seed"]), out, progress=False)
+    chosen = sel["candidate"]
+    shutil.copyfile(chosen.extra["path"], out / "policy.zip")
+    ctx = Context()
+    action, _ = chosen.extra["model"].predict(ctx.observation().astype(np.float32), deterministic=True)
     return write_best(
         out,
         algo,
-        action,
-        reward,
-        n_episodes=1,
+        np.clip(np.asarray(action, dtype=float).ravel(), -1.0, 1.0),
+        sel["reward"],
+        space=space,
+        policy="policy.zip",
+        policy_steps=int(chosen.extra["steps"]),
         context=ctx.to_dict(),
+        context_note="a policy: params are its action at the nominal context; export --calibration FILE acts at "
+        "the user's measured context",
         num_timesteps=int(model.num_timesteps),
-        vibration_ratio=float(info["vibration_ratio"]),
-        responsiveness_ratio=float(info["responsiveness_ratio"]),
-        selection="deterministic policy action on the most common training context, scored on one episode there",
+        n_episodes=sel["contexts"],
+        vibration_ratio=sel["vibration_ratio"],
+        responsiveness_ratio=sel["responsiveness_ratio"],
+        estimate=chosen.estimate,
+        table1_reward=sel["table1_reward"],
+        selection=sel["rule"],
+        selection_scores=sel["scores"],
+        budget=budget_record(episodes, count["episodes"], count["references"], sel["episodes"]),
     )
 
 
 def load_model(run_dir: str | Path):
-    """The trained model of an RL run directory (``model.zip``; the algorithm from model.json or run.json)."""
+    """The selected model of an RL run directory (``policy.zip``, else ``model.zip``; the algorithm from
+    model.json or run.json)."""
     run_dir = Path(run_dir)
     algo = None
     for meta in ("model.json", "run.json"):
@@ -248,9 +329,12 @@ def load_model(run_dir: str | Path):
         from admitgym.errors import ConfigError
 
         raise ConfigError(f"{run_dir}: not a PPO or SAC run (no model.json / run.json naming ppo or sac)")
-    if not (run_dir / "model.zip").exists():
+    path = run_dir / "policy.zip"  # the selected policy (agents.selection); model.zip is the last one
+    if not path.exists():
+        path = run_dir / "model.zip"
+    if not path.exists():
         raise FileNotFoundError(f"{run_dir / 'model.zip'}: no trained model")
-    return _algo_class(algo).load(run_dir / "model.zip", device="cpu")
+    return _algo_class(algo).load(path, device="cpu")
 
 
 def policy_action(run_dir: str | Path, observation) -> np.ndarray:

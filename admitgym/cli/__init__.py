@@ -17,7 +17,7 @@ from admitgym._version import __version__
 from admitgym.errors import AdmitgymError
 
 _ORDER = (
-    "quickstart", "describe", "reproduce", "train", "tune", "evaluate", "export",
+    "quickstart", "describe", "reproduce", "train", "tune", "compare", "evaluate", "export",
     "run", "emulate", "identify", "calibrate", "sweep", "report",
 )  # fmt: skip
 

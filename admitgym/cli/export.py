@@ -100,7 +100,6 @@ def run(args: argparse.Namespace) -> int:
     from admitgym import profile as prof
     from admitgym._version import code_version
     from admitgym.control.params import LimiterParams
-    from admitgym.envs.action import ActionMap
     from admitgym.errors import AdmitgymError
 
     run_dir = Path(args.run)
@@ -119,13 +118,20 @@ def run(args: argparse.Namespace) -> int:
         front_pick = pick_front_point(run_dir, args.front_point, args.target)
         params = LimiterParams.from_mapping(front_pick["params"])
         source = f"front point {front_pick['point']} of {run_dir} (optuna trial {front_pick['trial']})"
-    elif context is not None and (run_dir / "model.zip").exists():
+    elif (run_dir / "model.zip").exists():
+        # a context-conditioned policy: its action at the user's measured context (--calibration, --context),
+        # else at the nominal context (the scenarios' own servo), never at some context of the training draws
+        from admitgym.envs.context import Context
+        from admitgym.envs.space import action_map
         from agents.sb3 import policy_action
 
+        where = "context" if context is not None else "the nominal context (no --calibration given)"
+        context = context if context is not None else Context()
         action = np.asarray(policy_action(run_dir, context.observation()), dtype=float)
         n = action.size // 4
-        params = ActionMap().to_params(action, base, n)
-        source = f"policy of {run_dir} at context {context.to_dict()}"
+        space = best.get("action_space") or (meta.get("config", {}).get("env", {}) or {}).get("action_space") or "box"
+        params = action_map(space).to_params(action, base, n)
+        source = f"policy of {run_dir} at {where} {context.to_dict()}"
     else:
         if "params" not in best:
             raise AdmitgymError(f"{run_dir / 'best.json'}: has no 'params'")

@@ -1,4 +1,4 @@
-"""``admitgym tune``: tune the jerk limiter with random search, CMA-ES, PPO or SAC, and compare them."""
+"""``admitgym tune``: tune the jerk limiter with random search, CMA-ES, PPO, SAC or Optuna."""
 
 from __future__ import annotations
 
@@ -6,12 +6,13 @@ import argparse
 from pathlib import Path
 
 COMMAND = "tune"
-HELP = "tune (J, Js, Jy, H) with random search, CMA-ES, PPO, SAC or Optuna on the same budget, and compare them"
+HELP = "tune (J, Js, Jy, H) with random search, CMA-ES, PPO, SAC or Optuna on the same budget"
 DESCRIPTION = """\
 Every method uses the same environment, the same reward and the same number of simulated episodes (for PPO
-and SAC, total_timesteps = episodes, since an episode is one step). One method writes its run directory
-into OUT; a comma list (e.g. random,cmaes,ppo) runs each into OUT/<method>/ and writes OUT/comparison.md,
-OUT/reward_vs_episodes.png and OUT/front.png (the vibration-responsiveness front with Table 1 and cN).
+and SAC, one step per episode), every simulated episode counted (Table 1's reference rollouts and the
+selection too), and one selection rule (agents/selection.py). One method writes its run directory into
+OUT; a comma list (e.g. random,cmaes,ppo) runs each into OUT/<method>/. To compare tuners fairly (several
+seeds, held-out contexts, intervals), use `admitgym compare`.
 
 --method optuna runs a constrained multi-objective study (NSGA-II; agents/optuna_tuner.py) in an SQLite file
 OUT/study.db (resumes when run again; --storage URL for a shared RDB; browse with `optuna-dashboard
@@ -22,7 +23,7 @@ picks a profile from it.
 Examples:
   admitgym tune --method optuna --config configs/train/quick.yaml --out runs/optuna
   admitgym tune --method cmaes --episodes 600
-  admitgym tune --method random,cmaes,ppo --config configs/train/quick.yaml --out runs/compare
+  admitgym tune --method random,cmaes,ppo --config configs/train/quick.yaml --out runs/tune-three
 """
 
 
@@ -67,12 +68,7 @@ def run(args: argparse.Namespace) -> int:
         )
         if m == "optuna":
             print(
-                f"optuna: Pareto front ({best['n_trials']} trials) -> {d}/front.csv, {d}/front.png; study {d}/study.db"
+                f"optuna: Pareto front ({best['n_trials']} trials; intervals on the study's training contexts, not "
+                f"held out) -> {d}/front.csv, {d}/front.png; study {d}/study.db"
             )
-    if len(methods) > 1:
-        from agents.compare import compare
-
-        res = compare(out, methods)
-        print((out / "comparison.md").read_text())
-        print(f"winner: {res['winner']}; plots: {out}/reward_vs_episodes.png, {out}/front.png")
     return 0

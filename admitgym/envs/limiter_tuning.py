@@ -10,9 +10,10 @@ import numpy as np
 from gymnasium import spaces
 
 from admitgym.control.params import LimiterParams
-from admitgym.envs.action import N_ACTION, ActionMap
+from admitgym.envs.action import N_ACTION
 from admitgym.envs.context import CONTEXT_KEYS, SCENARIOS, Context, apply_calibration, context_set, load_env_config
 from admitgym.envs.scoring import ReferenceCache, RewardWeights, reward_terms, rollout_metrics
+from admitgym.envs.space import action_map
 
 
 class LimiterTuningEnv(gym.Env):
@@ -38,7 +39,13 @@ class LimiterTuningEnv(gym.Env):
     | 3 | H P | [1.02, 500] |
 
     Every action in the box gives Jy < J < Js and eq. (32) (P >= A/J - T, H >= 1/P) with the fixed M, B, K,
-    V, A, P, T of ``base_params`` (Table 1). Actions outside the box are clipped.
+    V, A, P, T of ``base_params`` (Table 1). Actions outside the box are clipped. Table 1 sits on this box's
+    edge (x[0] = -0.987: J's floor A / (P + T) binds).
+
+    ``action_space="wide"`` maps the same box to the tuners' one search space instead
+    (:class:`admitgym.envs.space.WideMap`, u = (x + 1) / 2): J on [100, 6000] with P raised below Table 1's
+    floor to keep eq. (32), Jy / J, h = H T / (1 + H T) and the knee Js / H; Table 1 is interior
+    (x = (-0.46, 0.14, 0.69, -0.79)). ``info["params"]`` then carries the episode's P too.
 
     ## Observation Space
 
@@ -61,7 +68,9 @@ class LimiterTuningEnv(gym.Env):
     ``vibration`` and ``resp`` the scenario's ``response`` below. ``info`` holds every term
     (``reward_vibration``, ``reward_responsiveness``, ``reward_contact_loss``, ``reward_violation``), the
     ratios (``vibration_ratio``, ``responsiveness_ratio`` and their logs), the raw ``metrics``, the
-    ``reference`` metrics, the context and the resulting ``params``.
+    ``reference`` metrics, the context and the resulting ``params``. ``simulated_episodes`` is how many
+    scenario rollouts the step ran: 1, plus 1 when Table 1's reference on that context was not cached yet
+    (the tuners count both in their budget).
 
     ## Metrics (``info["metrics"]``; :func:`admitgym.sim.metrics.evaluate_rollout`)
 
@@ -116,6 +125,7 @@ class LimiterTuningEnv(gym.Env):
     | ``base_params`` | Table 1 | the fixed M, B, K, V, A, P, T |
     | ``episode_overrides`` | from the config | scenario overrides per scenario (e.g. shorter durations) |
     | ``calibration`` | ``None`` | an ``admitgym identify`` file: its dead time, bandwidth, A* replace the drawn |
+    | ``action_space`` | ``"box"`` | ``"wide"``: the tuners' search space (:mod:`admitgym.envs.space`) |
     | ``render_mode`` | ``None`` | ``"rgb_array"``: MuJoCo's offscreen renderer (``MUJOCO_GL=egl`` headless) |
 
     ## Version History
@@ -123,6 +133,7 @@ class LimiterTuningEnv(gym.Env):
     * v0: first version. Issue 11 (same id, documented change): the reward became log-ratios of vibration
       and the scenario's ``response`` (settling time or low-passed lag error instead of the unfiltered free-motion
       velocity error), violations are no longer capped at 1, and the metrics table above was added.
+      The ``action_space`` argument (default ``"box"``, unchanged) and ``info["simulated_episodes"]`` were added.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -139,6 +150,7 @@ class LimiterTuningEnv(gym.Env):
         base_params: LimiterParams | None = None,
         episode_overrides: dict[str, dict[str, Any]] | None = None,
         calibration: str | Path | None = None,
+        action_space: str = "box",
         render_mode: str | None = None,
         render_size: tuple[int, int] = (480, 640),
     ) -> None:
@@ -163,7 +175,8 @@ class LimiterTuningEnv(gym.Env):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
         self.render_size = render_size
-        self.action_map = ActionMap()
+        self.action_space_name = action_space
+        self.action_map = action_map(action_space)
         n_act = N_ACTION * (self.n_joints if self.per_joint else 1)
         self.action_space = spaces.Box(-1.0, 1.0, (n_act,), dtype=np.float32)
         self.observation_space = spaces.Box(0.0, 5.0, (9,), dtype=np.float32)
@@ -225,6 +238,7 @@ class LimiterTuningEnv(gym.Env):
         ov = self.overrides_for(ctx)
         metrics = rollout_metrics(ctx, params, "cP", ov, keep_rollout=self.render_mode is not None)
         self._last_rollout = metrics.pop("rollout", None)
+        misses = self.references.misses
         ref = self.references.get(ctx, ov)
         terms = reward_terms(metrics, ref, self.weights)
         info = {
@@ -233,6 +247,7 @@ class LimiterTuningEnv(gym.Env):
             "reference": {k: v for k, v in ref.items() if k != "rollout"},
             "context": ctx.to_dict(),
             "params": params.to_dict(),
+            "simulated_episodes": 1 + self.references.misses - misses,
         }
         return ctx.observation(), float(terms["reward"]), True, False, info
 

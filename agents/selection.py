@@ -1,0 +1,208 @@
+"""The one selection rule of every tuner, and the scoring of parameter sets on pinned training contexts.
+
+**Rule.** A tuner ends with candidates, each with its own estimate of its reward (random search: mean reward
+over its episodes; CMA-ES: each generation's distribution mean and best candidates, by their generation's
+common contexts; Optuna: its feasible front, by the mean reward on the study's contexts; PPO/SAC: its saved
+policies, by the mean reward of the training episodes just before each). The ``selection.top`` candidates
+with the highest estimates are re-scored on the same ``selection.contexts`` training contexts
+(:func:`selection_contexts`: drawn with the run's seed, alternating over the config's scenarios, each on one
+of the environment's twins, the same for every tuner at that seed), and the candidate with the highest mean
+reward there is the tuner's result. A policy is scored with its own action on each context.
+
+**Budget.** The re-scoring runs Table 1 on those contexts once (the rewards' references) and each candidate on
+each: ``contexts * (top + 1)`` simulated episodes (:func:`reserve`), counted in the tuner's budget, which
+keeps them back from its search.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from admitgym.control.params import LimiterParams
+
+SELECTION_COLUMNS = (
+    "candidate", "label", "context", "reward", "vibration_ratio", "responsiveness_ratio", "contact_losses",
+    "violations", "scenario", "dead_time", "bandwidth_hz", "stiffness_class", "pole_stiffness", "payload",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A candidate result: ``params`` (one set), or ``policy`` (context -> set); ``estimate`` is the tuner's own
+    estimate of its reward, ``label`` says where it came from, ``extra`` goes to best.json."""
+
+    label: str
+    estimate: float
+    params: LimiterParams | None = None
+    policy: Callable[[Any], LimiterParams] | None = None
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+    def params_at(self, context: Any) -> LimiterParams:
+        if self.policy is not None:
+            return self.policy(context)
+        if self.params is None:
+            raise ValueError(f"candidate {self.label!r} has neither params nor a policy")
+        return self.params
+
+
+def reserve(cfg: Mapping[str, Any]) -> int:
+    """Simulated episodes the selection needs: Table 1 and ``top`` candidates on ``contexts`` contexts."""
+    s = cfg["selection"]
+    return int(s["contexts"]) * (int(s["top"]) + 1)
+
+
+def pinned_contexts(cfg: Mapping[str, Any], n: int, stream: int, seed: int) -> list:
+    """``n`` training contexts drawn once (``numpy.random.default_rng([seed, stream])``), alternating over
+    the config's scenarios, each on one of the environment's drawn twins."""
+    from agents.common import context_sampler, make_env
+
+    cs = context_sampler(cfg)
+    env = make_env(cfg)
+    n_twins = env.n_twins
+    env.close()
+    rng = np.random.default_rng([int(seed), int(stream)])
+    return [replace(cs, scenarios=(cs.scenarios[i % len(cs.scenarios)],)).sample(rng, n_twins) for i in range(n)]
+
+
+def selection_contexts(cfg: Mapping[str, Any], seed: int) -> list:
+    """The selection's common training contexts at ``seed`` (the same for every tuner)."""
+    return pinned_contexts(cfg, int(cfg["selection"]["contexts"]), 65537, seed)
+
+
+def _episode(job: tuple) -> dict[str, Any]:
+    from admitgym.envs.scoring import rollout_metrics
+
+    ctx, ov, params = job
+    return rollout_metrics(ctx, params, "cP", ov)
+
+
+class EpisodePool:
+    """Runs (context, overrides, params) rollouts in ``workers`` spawned processes (in this one with 1).
+
+    ``close()`` after a normal end; ``terminate()`` on an error or Ctrl-C, so nothing waits on queued work.
+    Use as a context manager to get that right.
+    """
+
+    def __init__(self, workers: int) -> None:
+        self._pool = None
+        if int(workers) > 1:
+            import multiprocessing as mp
+
+            self._pool = mp.get_context("spawn").Pool(int(workers))
+
+    def map(self, jobs: Sequence[tuple]) -> list[dict[str, Any]]:
+        if self._pool is None:
+            return [_episode(j) for j in jobs]
+        return list(self._pool.imap(_episode, jobs))
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.close()
+            self._pool.join()
+            self._pool = None
+
+    def terminate(self) -> None:
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = None
+
+    def __enter__(self) -> EpisodePool:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.terminate()
+
+
+def select(
+    cfg: Mapping[str, Any], candidates: Sequence[Candidate], seed: int, out: Path, progress: bool = False
+) -> dict[str, Any]:
+    """Apply the rule (see module) to ``candidates``; write ``OUT/selection.csv``; return the chosen one's
+    figures: ``{"candidate": Candidate, "reward", "vibration_ratio", "responsiveness_ratio", "episodes",
+    "table1_reward", "scores": [...]}``."""
+    from admitgym.envs.scoring import reward_terms
+    from agents.common import make_env
+
+    if not candidates:
+        raise ValueError("select: no candidates")
+    top = sorted(candidates, key=lambda c: -c.estimate)[: int(cfg["selection"]["top"])]
+    ctxs = selection_contexts(cfg, seed)
+    env = make_env(cfg)
+    ovs = [env.overrides_for(c) for c in ctxs]
+    weights = env.weights
+    env.close()
+    paper = LimiterParams.paper()
+    jobs = [(c, o, paper) for c, o in zip(ctxs, ovs)]
+    jobs += [(c, o, cand.params_at(c)) for cand in top for c, o in zip(ctxs, ovs)]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(jobs), desc="selection", unit="ep", leave=False)
+    with EpisodePool(int(cfg.get("n_envs", 1))) as pool:
+        ms = pool.map(jobs)
+    if bar is not None:
+        bar.update(len(jobs))
+        bar.close()
+    n = len(ctxs)
+    refs, rest = ms[:n], ms[n:]
+    table1 = [reward_terms(r, r, weights) for r in refs]
+    scores, rows = [], []
+    for i, cand in enumerate(top):
+        terms = [reward_terms(m, r, weights) for m, r in zip(rest[i * n : (i + 1) * n], refs)]
+        scores.append(
+            {
+                "label": cand.label,
+                "estimate": float(cand.estimate),
+                "reward": float(np.mean([t["reward"] for t in terms])),
+                # the project's aggregation rule: geometric mean of the per-episode ratios
+                "vibration_ratio": float(np.exp(np.mean([t["log_vibration_ratio"] for t in terms]))),
+                "responsiveness_ratio": float(np.exp(np.mean([t["log_responsiveness_ratio"] for t in terms]))),
+            }
+        )
+        for j, (t, m, c) in enumerate(zip(terms, rest[i * n : (i + 1) * n], ctxs)):
+            d = c.to_dict()
+            rows.append({"candidate": i, "label": cand.label, "context": j, "reward": t["reward"],
+                         "vibration_ratio": t["vibration_ratio"], "responsiveness_ratio": t["responsiveness_ratio"],
+                         "contact_losses": m["contact_losses"], "violations": m["violations"],
+                         **{k: d[k] for k in SELECTION_COLUMNS[8:]}})  # fmt: skip
+    with (Path(out) / "selection.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=SELECTION_COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    k = int(np.argmax([s["reward"] for s in scores]))
+    return {
+        "candidate": top[k],
+        **{key: scores[k][key] for key in ("reward", "vibration_ratio", "responsiveness_ratio")},
+        "episodes": len(jobs),
+        "contexts": n,
+        "table1_reward": float(np.mean([t["reward"] for t in table1])),
+        "scores": scores,
+        "rule": (
+            f"the top {len(top)} candidates by the tuner's own estimate re-scored on {n} common training contexts "
+            "(agents/selection.py); the best mean reward there"
+        ),
+    }
+
+
+def budget_record(limit: int, search: int, references: int, selection: int) -> dict[str, int]:
+    """best.json's ``budget``: every simulated episode, by kind, and the limit it stays within."""
+    total = int(search) + int(references) + int(selection)
+    if total > int(limit):
+        raise RuntimeError(f"budget: {total} simulated episodes exceed the limit of {limit}")
+    return {
+        "limit": int(limit),
+        "search": int(search),
+        "references": int(references),
+        "selection": int(selection),
+        "total": total,
+    }
