@@ -165,7 +165,9 @@ class EpisodeCache:
                 if self._pool is None:
                     import multiprocessing as mp
 
-                    self._pool = mp.get_context("spawn").Pool(self.workers)
+                    from agents.selection import ignore_sigint
+
+                    self._pool = mp.get_context("spawn").Pool(self.workers, initializer=ignore_sigint)
                 it = self._pool.imap(fn, list(todo.values()), chunksize=max(1, min(8, len(todo) // (8 * self.workers))))
             else:
                 it = map(fn, list(todo.values()))

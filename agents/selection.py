@@ -75,6 +75,14 @@ def selection_contexts(cfg: Mapping[str, Any], seed: int) -> list:
     return pinned_contexts(cfg, int(cfg["selection"]["contexts"]), 65537, seed)
 
 
+def ignore_sigint() -> None:
+    """A pool worker's initializer: Ctrl-C reaches the whole process group, and a worker killed mid-task
+    leaves the pool waiting forever for its result; the parent handles it (terminates the pool) instead."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _episode(job: tuple) -> dict[str, Any]:
     from admitgym.envs.scoring import rollout_metrics
 
@@ -94,7 +102,7 @@ class EpisodePool:
         if int(workers) > 1:
             import multiprocessing as mp
 
-            self._pool = mp.get_context("spawn").Pool(int(workers))
+            self._pool = mp.get_context("spawn").Pool(int(workers), initializer=ignore_sigint)
 
     def map(self, jobs: Sequence[tuple]) -> list[dict[str, Any]]:
         if self._pool is None:

@@ -46,7 +46,7 @@ def _tiny_config(tmp_path):
         "seed": 0, "episodes": 12, "n_envs": 1,
         "env": {"scenarios": ["contact", "hand"],
                 "episode_overrides": {"contact": {"duration": 2.2}, "hand": {"duration": 2.8}}},
-        "optuna": {"contexts": 2, "batch": 2, "population": 4},
+        "optuna": {"contexts": 2, "batch": 2, "population": 4}, "selection": {"top": 2, "contexts": 2},
     }  # fmt: skip
 
 
@@ -60,7 +60,8 @@ def test_a_study_writes_its_front_resumes_and_export_picks_from_it(tmp_path):
     best = agents.tune("optuna", _tiny_config(tmp_path), out, progress=False)
     for f in ("front.csv", "front.png", "study.db", "history.csv", "best.json", "run.json"):
         assert (out / f).exists(), f
-    assert best["n_trials"] == 6
+    assert best["n_trials"] == 1 + (12 - 6 - 2) // 2  # references and selection (2 x 3) come off the budget
+    assert best["budget"]["total"] <= 12
     rows = list(csv.DictReader((out / "front.csv").open()))
     assert rows and all(float(r["vibration_ci_low"]) <= float(r["vibration"]) <= float(r["vibration_ci_high"])
                         for r in rows)  # fmt: skip
@@ -68,7 +69,8 @@ def test_a_study_writes_its_front_resumes_and_export_picks_from_it(tmp_path):
     assert study.trials[0].user_attrs.get("table1") and study.trials[0].params == pytest.approx(
         unit_from_params(LimiterParams.paper()))  # fmt: skip
     again = agents.tune("optuna", _tiny_config(tmp_path), out, episodes=16, progress=False)  # resumes
-    assert again["n_trials"] == 8
+    assert again["study"]["name"] == best["study"]["name"]  # the name does not depend on the budget
+    assert again["n_trials"] == 1 + (16 - 6 - 2) // 2
     assert sum(bool(t.user_attrs.get("table1")) for t in optuna.load_study(
         study_name=best["study"]["name"], storage=f"sqlite:///{out / 'study.db'}").trials) == 1  # fmt: skip
     prof = tmp_path / "p.yaml"
@@ -79,3 +81,49 @@ def test_a_study_writes_its_front_resumes_and_export_picks_from_it(tmp_path):
     assert p.provenance["front_point"]["point"] == 0 and not p.provenance["tuned"]
     assert json.loads((out / "run.json").read_text())["code_version"]
     assert cli(["export", "--run", str(out), "--out", str(prof), "--front-point", "99", "--no-evaluate"]) == 2
+
+
+def test_front_csv_says_its_intervals_are_on_training_contexts(tmp_path):
+    import agents
+
+    out = tmp_path / "opt"
+    agents.tune("optuna", _tiny_config(tmp_path), out, progress=False)
+    rows = list(csv.DictReader((out / "front.csv").open()))
+    assert rows and all("training contexts" in r["evaluated_on"] and "not held out" in r["evaluated_on"] for r in rows)
+
+
+def test_ctrl_c_stops_a_study_and_its_workers_at_once(tmp_path):
+    """Ctrl-C reaches the whole process group; workers die mid-rollout, and the tuner must not wait for them."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import yaml
+
+    cfg = {**_tiny_config(tmp_path), "n_envs": 2, "episodes": 400, "optuna": {"contexts": 2, "batch": 4, "population": 4}}
+    path = tmp_path / "cfg.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "opt"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "admitgym", "tune", "--method", "optuna", "--config", str(path), "--out", str(out),
+         "--no-progress"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True, env={**os.environ},
+    )  # fmt: skip
+    t0 = time.perf_counter()
+    while not (out / "history.csv").exists() or (out / "history.csv").stat().st_size < 200:
+        assert proc.poll() is None, proc.stderr.read().decode()
+        assert time.perf_counter() - t0 < 120
+        time.sleep(0.5)
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        pytest.fail("the interrupted study did not stop within 30 s")
+    assert proc.returncode == 130, proc.stderr.read().decode()
+    time.sleep(1.0)
+    ps = subprocess.run(["ps", "-o", "stat=,args=", "-g", str(proc.pid)], capture_output=True, text=True).stdout
+    alive = [line for line in ps.splitlines() if line.strip() and not line.strip().startswith("Z")]
+    assert not alive, alive  # no worker left running in the group (exited ones may wait to be reaped)
