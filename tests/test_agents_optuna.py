@@ -102,7 +102,12 @@ def test_ctrl_c_stops_a_study_and_its_workers_at_once(tmp_path):
 
     import yaml
 
-    cfg = {**_tiny_config(tmp_path), "n_envs": 2, "episodes": 400, "optuna": {"contexts": 2, "batch": 4, "population": 4}}
+    cfg = {
+        **_tiny_config(tmp_path),
+        "n_envs": 2,
+        "episodes": 400,
+        "optuna": {"contexts": 2, "batch": 4, "population": 4},
+    }
     path = tmp_path / "cfg.yaml"
     path.write_text(yaml.safe_dump(cfg))
     out = tmp_path / "opt"

@@ -1,4 +1,4 @@
-"""`admitgym tune` end to end: random search and CMA-ES on 8 episodes each, the comparison and its plots."""
+"""`admitgym tune` end to end: random search and CMA-ES on 24 episodes each, each in its own directory."""
 
 from __future__ import annotations
 
@@ -12,7 +12,6 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-PNG = b"\x89PNG\r\n\x1a\n"
 
 
 def admitgym(*args: str) -> subprocess.CompletedProcess:
@@ -27,31 +26,30 @@ def tiny_config(tmp_path):
     cfg = {
         "n_envs": 1,
         "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
-        "cmaes": {"popsize": 4},
+        "cmaes": {"popsize": 4, "repeats": 1},
+        "selection": {"top": 2, "contexts": 2},
     }
     path.write_text(yaml.safe_dump(cfg))
     return path
 
 
-def test_tune_random_and_cmaes_writes_the_comparison(tmp_path, tiny_config):
-    out = tmp_path / "cmp"
+def test_tune_random_and_cmaes_each_write_their_run(tmp_path, tiny_config):
+    out = tmp_path / "two"
     r = admitgym(
-        "tune", "--method", "random,cmaes", "--episodes", "8", "--config", str(tiny_config), "--out", str(out),
+        "tune", "--method", "random,cmaes", "--episodes", "24", "--config", str(tiny_config), "--out", str(out),
         "--seed", "5", "--no-progress",
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
     for m in ("random", "cmaes"):
+        best = json.loads((out / m / "best.json").read_text())
         with (out / m / "history.csv").open() as fh:
-            assert len(list(csv.DictReader(fh))) == 8
+            assert len(list(csv.DictReader(fh))) == best["budget"]["search"]
+        assert best["budget"]["total"] <= 24
         run = json.loads((out / m / "run.json").read_text())
-        assert run["seed"] == 5 and run["episodes"] == 8 and run["method"] == m
-        assert json.loads((out / m / "best.json").read_text())["method"] == m
-    text = (out / "comparison.md").read_text()
-    assert "| random | 8 |" in text and "| cmaes | 8 |" in text and "Table 1" in text and "cN" in text
-    assert "Winner:" in text
-    assert (out / "reward_vs_episodes.png").read_bytes()[:8] == PNG
-    assert (out / "front.png").read_bytes()[:8] == PNG
-    assert "winner:" in r.stdout
+        assert run["seed"] == 5 and run["episodes"] == 24 and run["method"] == m
+        assert best["method"] == m and best["action_space"] == "wide"
+        assert f"{m}: best J=" in r.stdout
+    assert not (out / "comparison.md").exists()  # comparing tuners is `admitgym compare`
 
 
 def test_tune_rejects_an_unknown_method_and_a_bad_key(tmp_path, tiny_config):
