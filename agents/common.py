@@ -447,9 +447,10 @@ class EpisodeRunner:
     """Runs episodes for the black-box tuners, ``n_envs`` at a time, and records each in the history.
 
     Budget: ``simulated`` counts every scenario rollout, the tuner's episodes and the Table 1 references the
-    environments' caches had to run (``info["simulated_episodes"]``); ``left`` is ``budget`` minus that, and a
-    batch runs only as many episodes as fit even if each needs its reference (2 rollouts; a vector step runs
-    every environment, padding included, and the padding is counted), so ``simulated`` never exceeds ``budget``.
+    environments' caches had to run (their ``simulated_episodes`` counters); ``left`` is ``budget`` minus
+    that, and a batch runs only as many episodes as fit even if each needs its reference (2 rollouts; a
+    vector step runs every environment, padding included, and the padding is counted), so ``simulated``
+    never exceeds ``budget``.
 
     With ``n_envs`` 1 the environment runs in this process: its first reset is seeded with ``seed`` and later
     ones continue its generator (pinned contexts do not consume draws). With more, a ``SubprocVecEnv`` like
@@ -478,6 +479,7 @@ class EpisodeRunner:
             self.env = make_env(cfg)
             self.env.reset(seed=self.seed)  # draws the first context, as a vector env's first reset does
         self._fresh = True
+        self._counted = 0  # the environments' simulated_episodes, summed, at the last count
         self.history = HistoryWriter(Path(out) / "history.csv")
         self._bar = None
         if progress:
@@ -527,16 +529,22 @@ class EpisodeRunner:
                 batch = np.stack(chunk + [chunk[-1]] * (self.n_envs - len(chunk)))
                 _, _, _, all_infos = self.venv.step(batch)
                 infos = list(all_infos[: len(chunk)])
-                self.simulated += sum(int(i.get("simulated_episodes", 1)) for i in all_infos[len(chunk) :])
+            now = self._env_count()
+            step_sims, self._counted = now - self._counted, now
+            self.simulated += step_sims
             for info in infos:
                 self.episode += 1
-                self.simulated += int(info.get("simulated_episodes", 1))
                 self.history.write(history_row(self.episode, info))
                 results.append((float(info["reward"]), info))
                 if self._bar is not None:
-                    self._bar.update(int(info.get("simulated_episodes", 1)))
+                    self._bar.update(1)
                     self._bar.set_postfix(reward=f"{info['reward']:.3f}")
         return results
+
+    def _env_count(self) -> int:
+        if self.venv is None:
+            return int(self.env.simulated_episodes)
+        return int(sum(self.venv.get_attr("simulated_episodes")))
 
     def close(self) -> None:
         self.history.close()

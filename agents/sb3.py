@@ -9,7 +9,7 @@ cuts ``history.csv`` back to that episode (so nothing is counted twice; at most 
 lost), reseeds the environments past the used draws and trains on to the total budget, appending to the history.
 
 Budget: every simulated episode counts, the training steps' episodes and the Table 1 references the
-environments' caches had to run (``info["simulated_episodes"]``), kept in ``OUT/budget.json`` (a resume
+environments' caches had to run (their ``simulated_episodes`` counters), kept in ``OUT/budget.json`` (a resume
 continues the count, the episodes lost since the last checkpoint included); training stops before a step
 could exceed ``episodes`` less the selection's :func:`agents.selection.reserve`.
 
@@ -131,14 +131,17 @@ def _history_callback(path: Path, append: bool, limit: int, count: dict[str, int
     class HistoryCallback(BaseCallback):
         def _on_training_start(self) -> None:
             self.writer = HistoryWriter(path, append=append)
+            self.counted = 0  # the environments' simulated_episodes, summed, at the last step
 
         def _on_step(self) -> bool:
             infos = self.locals["infos"]
             n = len(infos)
             first = self.num_timesteps - n + 1
+            now = int(sum(self.training_env.get_attr("simulated_episodes")))
+            count["episodes"] += n
+            count["references"] += now - self.counted - n
+            self.counted = now
             for i, info in enumerate(infos):
-                count["episodes"] += 1
-                count["references"] += int(info.get("simulated_episodes", 1)) - 1
                 if "reward" in info:
                     self.writer.write(history_row(first + i, info))
             write_json(budget_file, {**count, "num_timesteps": int(self.num_timesteps)})

@@ -13,11 +13,12 @@ from admitgym.errors import ConfigError
 from agents.common import HISTORY_COLUMNS, config_hash, load_config, truncate_history, validate_config
 
 TINY = {
-    "episodes": 12,
+    "episodes": 30,
     "n_envs": 1,
     "checkpoint_every": 8,
     "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
-    "cmaes": {"popsize": 4, "sigma0": 0.4},
+    "cmaes": {"popsize": 4, "sigma0": 0.4, "repeats": 1},
+    "selection": {"top": 2, "contexts": 2},
 }
 
 
@@ -64,22 +65,23 @@ def test_black_box_tuner_writes_the_run_directory(tmp_path, method):
     d = tmp_path / "a"
     cols, rows = _rows(d / "history.csv")
     assert tuple(cols) == HISTORY_COLUMNS
-    assert [int(r["episode"]) for r in rows] == list(range(1, 13))
+    assert [int(r["episode"]) for r in rows] == list(range(1, best["budget"]["search"] + 1))
     assert all(r["scenario"] == "contact" for r in rows)
+    assert best["budget"]["total"] <= 30
     run = json.loads((d / "run.json").read_text())
-    assert run["method"] == method and run["episodes"] == 12 and run["seed"] == 3
+    assert run["method"] == method and run["episodes"] == 30 and run["seed"] == 3
     assert run["config_hash"] == config_hash(run["config"]) and run["wall_s"] > 0 and run["finished"]
     assert json.loads((d / "best.json").read_text()) == best
     assert best["method"] == method and len(best["action"]) == 4 and np.isfinite(best["reward"])
     p = best["params"]
     assert p["Jy"] < p["J"] < p["Js"] and p["H"] >= 1 / p["P"]
     rewards = [float(r["reward"]) for r in rows]
-    if method == "random":  # best = the best single candidate (one episode each)
-        assert best["reward"] == pytest.approx(max(rewards))
-        assert float(rows[0]["J"]) == pytest.approx(300.0, rel=0.01)  # candidate 0 is Table 1
-    else:  # best = the final mean, re-evaluated on the last episodes
-        k = best["n_episodes"]
-        assert best["reward"] == pytest.approx(np.mean(rewards[-k:]))
+    # the selection rule: the top 2 by the tuner's estimate, re-scored on 2 common contexts, the best there
+    assert best["n_episodes"] == 2 and len(best["selection_scores"]) == 2
+    assert max(s["estimate"] for s in best["selection_scores"]) == pytest.approx(max(rewards))
+    assert best["reward"] == pytest.approx(max(s["reward"] for s in best["selection_scores"]))
+    if method == "random":
+        assert float(rows[0]["J"]) == pytest.approx(300.0, rel=1e-6)  # candidate 0 is Table 1
 
     # the same seed gives the same history
     agents.tune(method, TINY, tmp_path / "b", seed=3, progress=False)
@@ -89,17 +91,17 @@ def test_black_box_tuner_writes_the_run_directory(tmp_path, method):
 
 
 def test_truncate_history_keeps_the_first_episodes(tmp_path):
-    agents.tune("random", {**TINY, "episodes": 6}, tmp_path, progress=False)
+    agents.tune("random", {**TINY, "episodes": 16}, tmp_path, progress=False)
     assert truncate_history(tmp_path / "history.csv", 4) == 4
     assert [int(r["episode"]) for r in _rows(tmp_path / "history.csv")[1]] == [1, 2, 3, 4]
 
 
 def test_random_search_on_two_parallel_envs_is_seeded_and_sees_the_ppo_contexts(tmp_path):
-    cfg = {**TINY, "episodes": 7, "n_envs": 2, "random": {"repeats": 2}}
+    cfg = {**TINY, "episodes": 30, "n_envs": 2, "random": {"repeats": 2}}
     for name in ("a", "b"):
         agents.tune("random", cfg, tmp_path / name, seed=9, progress=False)
     a, b = (_rows(tmp_path / n / "history.csv")[1] for n in ("a", "b"))
-    assert a == b and [int(r["episode"]) for r in a] == list(range(1, 8))
-    assert a[0]["J"] == a[1]["J"] and a[2]["J"] == a[3]["J"] != a[0]["J"]  # each candidate on 2 episodes
     best = json.loads((tmp_path / "a" / "best.json").read_text())
-    assert best["reward"] >= max(np.mean([float(r["reward"]) for r in a[i : i + 2]]) for i in (0, 2, 4)) - 1e-9
+    assert a == b and [int(r["episode"]) for r in a] == list(range(1, best["budget"]["search"] + 1))
+    assert len(a) >= 4 and a[0]["J"] == a[1]["J"] and a[2]["J"] == a[3]["J"] != a[0]["J"]  # 2 episodes each
+    assert best["budget"]["total"] <= 30

@@ -13,11 +13,12 @@ from agents.common import HISTORY_COLUMNS
 from agents.sb3 import policy_action
 
 CFG = {
-    "episodes": 48,
+    "episodes": 80,
     "n_envs": 1,
     "checkpoint_every": 16,
     "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
     "ppo": {"n_steps": 16, "batch_size": 16, "n_epochs": 2},
+    "selection": {"top": 2, "contexts": 2},
 }
 
 
@@ -30,43 +31,52 @@ def _episodes(path):
 
 def test_ppo_trains_and_resumes_after_an_interruption(tmp_path):
     best = agents.tune("ppo", CFG, tmp_path, seed=1, progress=False)
-    assert _episodes(tmp_path / "history.csv") == list(range(1, 49))
-    assert sorted(p.name for p in (tmp_path / "checkpoints").glob("*.zip")) == [
-        "model_16_steps.zip", "model_32_steps.zip", "model_48_steps.zip",
-    ]  # fmt: skip
+    n = best["num_timesteps"]
+    assert _episodes(tmp_path / "history.csv") == list(range(1, n + 1))
+    assert best["budget"]["search"] == n and best["budget"]["total"] <= 80  # references counted too
+    ckpts = sorted(int(p.name.split("_")[1]) for p in (tmp_path / "checkpoints").glob("model_*_steps.zip"))
+    assert ckpts[:2] == [16, 32] and ckpts == list(range(16, n + 1, 16))
     assert (tmp_path / "model.zip").exists() and any((tmp_path / "tb").rglob("events.out.tfevents.*"))
-    assert best["method"] == "ppo" and best["num_timesteps"] == 48 and len(best["action"]) == 4
+    assert best["method"] == "ppo" and len(best["action"]) == 4 and (tmp_path / "policy.zip").exists()
+    assert all(s["label"].startswith("policy at") for s in best["selection_scores"])
     run = json.loads((tmp_path / "run.json").read_text())
-    assert run["method"] == "ppo" and run["episodes"] == 48 and run["config"]["algo"] == "ppo"
+    assert run["method"] == "ppo" and run["episodes"] == 80 and run["config"]["algo"] == "ppo"
 
-    # the action for an observation is the deterministic policy's, and best.json's is the one for its context
+    # the action for an observation is the selected policy's, and best.json's is the one at its context
     ctx = Context(**best["context"])
+    assert ctx == Context()  # the nominal context, not one of the training draws
     a = policy_action(tmp_path, ctx.observation())
     assert a.shape == (4,) and np.all(np.abs(a) <= 1)
     assert np.allclose(a, best["action"], atol=1e-6)
 
-    # interrupted after the 32-episode checkpoint: the final model and the last checkpoint never got written
+    # interrupted after the 32-episode checkpoint: the final model and later checkpoints never got written
     (tmp_path / "model.zip").unlink()
     (tmp_path / "model.json").unlink()
-    (tmp_path / "checkpoints" / "model_48_steps.zip").unlink()
-    best2 = agents.tune("ppo", {**CFG, "episodes": 80}, tmp_path, seed=1, resume=True, progress=False)
-    assert best2["num_timesteps"] == 80
-    assert _episodes(tmp_path / "history.csv") == list(range(1, 81))  # no gap, no duplicate
-    assert json.loads((tmp_path / "model.json").read_text())["num_timesteps"] == 80
-    assert (tmp_path / "checkpoints" / "model_64_steps.zip").exists()
+    for k in ckpts[2:]:
+        (tmp_path / "checkpoints" / f"model_{k}_steps.zip").unlink()
+    best2 = agents.tune("ppo", {**CFG, "episodes": 120}, tmp_path, seed=1, resume=True, progress=False)
+    m = best2["num_timesteps"]
+    assert m > 32 and _episodes(tmp_path / "history.csv") == list(range(1, m + 1))  # no gap, no duplicate
+    assert best2["budget"]["search"] >= m  # the episodes lost since the checkpoint were simulated too
+    assert best2["budget"]["total"] <= 120
+    assert json.loads((tmp_path / "model.json").read_text())["num_timesteps"] == m
 
     # resuming a finished run does nothing more
-    best3 = agents.tune("ppo", {**CFG, "episodes": 80}, tmp_path, seed=1, resume=True, progress=False)
-    assert best3["num_timesteps"] == 80 and _episodes(tmp_path / "history.csv") == list(range(1, 81))
+    best3 = agents.tune("ppo", {**CFG, "episodes": 120}, tmp_path, seed=1, resume=True, progress=False)
+    assert best3["num_timesteps"] == m and _episodes(tmp_path / "history.csv") == list(range(1, m + 1))
 
 
 def test_sac_trains_and_resumes_with_its_replay_buffer(tmp_path):
-    cfg = {**CFG, "episodes": 16, "checkpoint_every": 8, "sac": {"learning_starts": 8, "batch_size": 8}}
+    cfg = {**CFG, "episodes": 40, "checkpoint_every": 8, "sac": {"learning_starts": 8, "batch_size": 8}}
     best = agents.tune("sac", cfg, tmp_path, seed=0, progress=False)
-    assert best["method"] == "sac" and best["num_timesteps"] == 16
+    n = best["num_timesteps"]
+    assert best["method"] == "sac" and n >= 16 and best["budget"]["total"] <= 40
     assert (tmp_path / "checkpoints" / "model_replay_buffer_8_steps.pkl").exists()
     (tmp_path / "model.zip").unlink()
-    (tmp_path / "checkpoints" / "model_16_steps.zip").unlink()
-    best = agents.tune("sac", {**cfg, "episodes": 24}, tmp_path, seed=0, resume=True, progress=False)
-    assert best["num_timesteps"] == 24 and _episodes(tmp_path / "history.csv") == list(range(1, 25))
+    for p in (tmp_path / "checkpoints").glob("model_*_steps.zip"):
+        if int(p.name.split("_")[1]) > 8:
+            p.unlink()
+    best = agents.tune("sac", {**cfg, "episodes": 60}, tmp_path, seed=0, resume=True, progress=False)
+    m = best["num_timesteps"]
+    assert m > 8 and _episodes(tmp_path / "history.csv") == list(range(1, m + 1))
     assert policy_action(tmp_path, Context()).shape == (4,)

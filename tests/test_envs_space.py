@@ -83,8 +83,8 @@ def test_the_env_uses_the_wide_space_on_request_and_counts_its_rollouts():
     x = WideMap().to_action(LimiterParams.paper()).astype(np.float32)
     _, r, *_, info = env.step(x)
     assert info["params"]["J"] == pytest.approx(300.0, rel=1e-5)
-    assert info["simulated_episodes"] == 2  # the episode and Table 1's reference on a new context
+    assert env.simulated_episodes == 2  # the episode and Table 1's reference on a new context
     assert r == pytest.approx(-info["metrics"]["contact_losses"] - info["metrics"]["violations"] / 50, abs=1e-3)
     env.reset(options={"context": env.context})
-    _, _, *_, info = env.step(x)
-    assert info["simulated_episodes"] == 1  # the reference is cached now
+    env.step(x)
+    assert env.simulated_episodes == 3  # the reference is cached now

@@ -68,9 +68,9 @@ class LimiterTuningEnv(gym.Env):
     ``vibration`` and ``resp`` the scenario's ``response`` below. ``info`` holds every term
     (``reward_vibration``, ``reward_responsiveness``, ``reward_contact_loss``, ``reward_violation``), the
     ratios (``vibration_ratio``, ``responsiveness_ratio`` and their logs), the raw ``metrics``, the
-    ``reference`` metrics, the context and the resulting ``params``. ``simulated_episodes`` is how many
-    scenario rollouts the step ran: 1, plus 1 when Table 1's reference on that context was not cached yet
-    (the tuners count both in their budget).
+    ``reference`` metrics, the context and the resulting ``params``. The attribute ``simulated_episodes``
+    counts the scenario rollouts the environment has run: 1 per step, plus 1 when Table 1's reference on
+    the step's context was not cached yet (the tuners count both in their budget).
 
     ## Metrics (``info["metrics"]``; :func:`admitgym.sim.metrics.evaluate_rollout`)
 
@@ -133,7 +133,7 @@ class LimiterTuningEnv(gym.Env):
     * v0: first version. Issue 11 (same id, documented change): the reward became log-ratios of vibration
       and the scenario's ``response`` (settling time or low-passed lag error instead of the unfiltered free-motion
       velocity error), violations are no longer capped at 1, and the metrics table above was added.
-      The ``action_space`` argument (default ``"box"``, unchanged) and ``info["simulated_episodes"]`` were added.
+      The ``action_space`` argument (default ``"box"``, unchanged) and the ``simulated_episodes`` counter were added.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -181,6 +181,7 @@ class LimiterTuningEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (n_act,), dtype=np.float32)
         self.observation_space = spaces.Box(0.0, 5.0, (9,), dtype=np.float32)
         self.references = ReferenceCache()
+        self.simulated_episodes = 0  # scenario rollouts run: steps and Table 1 references (see Rewards)
         self.context: Context | None = None
         self._last_rollout = None
         self._renderer = None
@@ -247,8 +248,8 @@ class LimiterTuningEnv(gym.Env):
             "reference": {k: v for k, v in ref.items() if k != "rollout"},
             "context": ctx.to_dict(),
             "params": params.to_dict(),
-            "simulated_episodes": 1 + self.references.misses - misses,
         }
+        self.simulated_episodes += 1 + self.references.misses - misses
         return ctx.observation(), float(terms["reward"]), True, False, info
 
     def render(self):
