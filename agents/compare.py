@@ -510,11 +510,21 @@ def format_markdown(doc: Mapping[str, Any]) -> str:
         lines.append(
             "| cN (Table 1, J = [-J, J]) | - | - | " + " | ".join(_ci(doc["cN"].get(k)) for k, *_ in FIGURES) + " | | |"
         )
-    lines += ["", "## Verdict (computed from the intervals above)", ""]
+    lines += ["", "## Verdict (computed from the intervals above)", "", overall_sentence(doc["verdicts"]), ""]
     for v, (_, _, _, h) in zip(doc["verdicts"], FIGURES):
         lines.append(f"- {verdict_sentence(v, h)}")
     lines.append("")
     return "\n".join(lines)
+
+
+def overall_sentence(verdicts: Sequence[Mapping[str, Any]]) -> str:
+    """The comparison's one-line result: a tuner better on every figure beyond the noise, or none."""
+    winners = [v["winner"] for v in verdicts]
+    if winners and winners[0] is not None and all(w == winners[0] for w in winners):
+        return f"**{winners[0]} is better than every other tuner on every figure, beyond the noise.**"
+    named = [f"{h}: {w}" for w, (*_, h) in zip(winners, FIGURES) if w is not None]
+    tail = f" (better on one figure only: {'; '.join(named)})" if named else ""
+    return f"**No tuner is better than the others beyond the noise on every figure{tail}.**"
 
 
 def plot(doc: Mapping[str, Any], path: Path) -> None:
