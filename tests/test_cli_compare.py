@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from admitgym.cli import main as cli
+from admitgym.errors import ConfigError
 from agents.compare import load_compare_config, verdict
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -78,11 +79,11 @@ def test_the_verdict_comes_from_the_intervals():
 
 
 def test_a_bad_compare_config_names_its_key():
-    with pytest.raises(Exception, match="tuners"):
+    with pytest.raises(ConfigError, match="tuners"):
         load_compare_config({"tuners": ["ppo", "grid"]})
-    with pytest.raises(Exception, match="budget"):
+    with pytest.raises(ConfigError, match="budget"):
         load_compare_config({"budget": 0})
-    with pytest.raises(Exception, match="train: .*cmaes.sigma"):
+    with pytest.raises(ConfigError, match=r"train: .*cmaes\.sigma"):
         load_compare_config({"train": {"cmaes": {"sigma": 1}}})
     cfg = load_compare_config("configs/train/compare.yaml")
     assert cfg["train"]["env"]["action_space"] == "wide" and cfg["seeds"] == [0, 1, 2]
