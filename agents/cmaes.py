@@ -11,7 +11,8 @@ the same draws and the objective does not flip between contact and hand from one
 
 Budget: ``episodes`` simulated episodes, every one counted (:class:`agents.common.EpisodeRunner`: candidates
 and the Table 1 references of new contexts); :func:`agents.selection.reserve` of them are kept for the
-selection. A generation that would not fit whole is not started.
+selection. A generation that would not fit whole is not started (a budget too small for
+one scores only the start point).
 
 Result (:mod:`agents.selection`): the candidates are every evaluated point, each with its generation's mean
 reward as its estimate; the top ones are re-scored on the common selection contexts and the best is
@@ -48,11 +49,6 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
     c = cfg["cmaes"]
     k, popsize = int(c["repeats"]), int(c["popsize"])
     search = int(episodes) - reserve(cfg)
-    if search < popsize * k + k:
-        raise ConfigError(
-            f"cmaes: episodes = {episodes} leaves {search} after the selection's {reserve(cfg)}; "
-            f"one generation needs {popsize * k + k}"
-        )
     x0 = table1_action("wide") if c["x0"] == "table1" else np.zeros(4) if c["x0"] == "center" else np.asarray(c["x0"])
     es = cma.CMAEvolutionStrategy(
         np.asarray(x0, dtype=float).tolist(),
@@ -82,6 +78,13 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
             evaluated += [(s, np.asarray(x, dtype=float), generations) for x, s in zip(xs, scores)]
             es.tell(xs, [-v for v in scores])
             generations += 1
+        if not evaluated:  # a budget too small for one generation: the start point on what fits
+            k_fit = max(1, min(k, runner.left // 2))
+            rs = [
+                r for r, _ in runner.run_many([x0] * k_fit, [contexts.sample(ctx_rng, n_twins) for _ in range(k_fit)])
+            ]
+            if rs:
+                evaluated.append((float(np.mean(rs)), np.asarray(x0, dtype=float), -1))
     finally:
         runner.close()
     mean_x = np.clip(np.asarray(es.result.xfavorite, dtype=float), -1.0, 1.0)
@@ -91,7 +94,7 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
         for s, x, g in evaluated
     ]
     if not cands:
-        raise ConfigError(f"cmaes: episodes = {episodes} ran no whole generation")
+        raise ConfigError(f"cmaes: episodes = {episodes} leaves {search} after the selection: too few to run")
     sel = select(cfg, cands, seed, out, progress)
     chosen = sel["candidate"]
     return write_best(

@@ -11,7 +11,8 @@ reward there is the tuner's result. A policy is scored with its own action on ea
 
 **Budget.** The re-scoring runs Table 1 on those contexts once (the rewards' references) and each candidate on
 each: ``contexts * (top + 1)`` simulated episodes (:func:`reserve`), counted in the tuner's budget, which
-keeps them back from its search.
+keeps them back from its search. A budget too small for that shrinks the selection to at most a quarter of
+it (:func:`selection_size`: fewer contexts first, then fewer candidates, at least one of each).
 """
 
 from __future__ import annotations
@@ -51,10 +52,20 @@ class Candidate:
         return self.params
 
 
+def selection_size(cfg: Mapping[str, Any]) -> tuple[int, int]:
+    """(top, contexts) of the selection for the config's budget: ``selection.top`` and ``selection.contexts``,
+    shrunk (contexts first, at least 1 each) so that the selection takes at most a quarter of ``episodes``."""
+    s = cfg["selection"]
+    cap = int(cfg["episodes"]) // 4
+    contexts = max(1, min(int(s["contexts"]), cap // (int(s["top"]) + 1)))
+    top = max(1, min(int(s["top"]), cap // contexts - 1))
+    return top, contexts
+
+
 def reserve(cfg: Mapping[str, Any]) -> int:
     """Simulated episodes the selection needs: Table 1 and ``top`` candidates on ``contexts`` contexts."""
-    s = cfg["selection"]
-    return int(s["contexts"]) * (int(s["top"]) + 1)
+    top, contexts = selection_size(cfg)
+    return contexts * (top + 1)
 
 
 def pinned_contexts(cfg: Mapping[str, Any], n: int, stream: int, seed: int) -> list:
@@ -71,8 +82,8 @@ def pinned_contexts(cfg: Mapping[str, Any], n: int, stream: int, seed: int) -> l
 
 
 def selection_contexts(cfg: Mapping[str, Any], seed: int) -> list:
-    """The selection's common training contexts at ``seed`` (the same for every tuner)."""
-    return pinned_contexts(cfg, int(cfg["selection"]["contexts"]), 65537, seed)
+    """The selection's common training contexts at ``seed`` (the same for every tuner at a budget)."""
+    return pinned_contexts(cfg, selection_size(cfg)[1], 65537, seed)
 
 
 def ignore_sigint() -> None:
@@ -142,7 +153,7 @@ def select(
 
     if not candidates:
         raise ValueError("select: no candidates")
-    top = sorted(candidates, key=lambda c: -c.estimate)[: int(cfg["selection"]["top"])]
+    top = sorted(candidates, key=lambda c: -c.estimate)[: selection_size(cfg)[0]]
     ctxs = selection_contexts(cfg, seed)
     env = make_env(cfg)
     ovs = [env.overrides_for(c) for c in ctxs]

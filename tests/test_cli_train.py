@@ -42,15 +42,19 @@ def test_train_with_two_envs_then_resume_to_a_larger_budget(tmp_path):
     out = tmp_path / "run"
     r = admitgym("train", "--config", str(_config(tmp_path, 32)), "--out", str(out), "--no-progress")
     assert r.returncode == 0, r.stderr
-    assert "best J=" in r.stdout and str(out) in r.stdout
+    assert "J=" in r.stdout and str(out) in r.stdout
     for name in ("run.json", "history.csv", "best.json", "model.zip"):
         assert (out / name).exists(), name
-    assert (out / "checkpoints" / "model_32_steps.zip").exists()
-    r = admitgym("train", "--config", str(_config(tmp_path, 64)), "--out", str(out), "--resume", "--no-progress")
+    best = json.loads((out / "best.json").read_text())
+    assert best["budget"]["total"] <= 32  # every rollout counted: episodes, Table 1 references, selection
+    n = best["num_timesteps"]
+    r = admitgym("train", "--config", str(_config(tmp_path, 96)), "--out", str(out), "--resume", "--no-progress")
     assert r.returncode == 0, r.stderr
+    best = json.loads((out / "best.json").read_text())
+    m = best["num_timesteps"]
+    assert m > n and best["budget"]["total"] <= 96
     with (out / "history.csv").open() as fh:
-        assert [int(x["episode"]) for x in csv.DictReader(fh)] == list(range(1, 65))
-    assert json.loads((out / "best.json").read_text())["num_timesteps"] == 64
+        assert [int(x["episode"]) for x in csv.DictReader(fh)] == list(range(1, m + 1))
 
 
 def test_a_bad_config_key_exits_2_naming_it(tmp_path):
@@ -84,9 +88,10 @@ def test_a_real_interruption_loses_at_most_one_checkpoint_interval(tmp_path, tar
         done = len(list(csv.DictReader(fh)))
     steps = max(int(p.name.split("_")[1]) for p in (out / "checkpoints").glob("model_*_steps.zip"))
     assert done - steps <= 16 + 2  # at most one interval (plus one vector step) past the newest checkpoint
-    total = steps + 32
+    total = 3 * done + 96  # the count resumes with every episode simulated so far, lost ones included
     r = admitgym("train", "--config", str(_config(tmp_path, total)), "--out", str(out), "--resume", "--no-progress")
     assert r.returncode == 0, r.stderr
+    m = json.loads((out / "model.json").read_text())["num_timesteps"]
+    assert m > steps
     with (out / "history.csv").open() as fh:
-        assert [int(x["episode"]) for x in csv.DictReader(fh)] == list(range(1, total + 1))
-    assert json.loads((out / "model.json").read_text())["num_timesteps"] == total
+        assert [int(x["episode"]) for x in csv.DictReader(fh)] == list(range(1, m + 1))

@@ -43,8 +43,10 @@ def run(args: argparse.Namespace) -> int:
     best = agents.tune(cfg["algo"], cfg, out, resume=args.resume, progress=not args.no_progress)
     p = best["params"]
     print(
-        f"{cfg['algo']}: {best.get('num_timesteps', cfg['episodes'])} episodes; best J={p['J']:.0f} Js={p['Js']:.0f} "
-        f"Jy={p['Jy']:.0f} H={p['H']:.0f}, reward {best['reward']:.3f} (Table 1: -2 with unit weights)"
+        f"{cfg['algo']}: {best.get('num_timesteps')} training episodes, {best['budget']['total']} simulated in all; "
+        f"selected policy's action at the nominal context J={p['J']:.0f} Js={p['Js']:.0f} Jy={p['Jy']:.0f} "
+        f"H={p['H']:.0f}; mean reward {best['reward']:.3f} on the selection contexts (Table 1: "
+        f"{best['table1_reward']:.3f})"
     )
     print(f"results: {out}/ (best.json, history.csv, model.zip; TensorBoard: {out}/tb)")
     return 0
