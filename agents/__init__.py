@@ -1,7 +1,9 @@
 """Tuners of the jerk limiter on ``admitgym/LimiterTuning-v0``: random search, CMA-ES, PPO, SAC and Optuna.
 
-All methods use the same environment, reward and budget of simulated episodes (for RL, one episode is one
-step, so ``total_timesteps = episodes``) and write the same run directory (see :mod:`agents.common`).
+All methods use the same environment, reward, search space (:mod:`admitgym.envs.space`) and budget of
+simulated episodes, every one counted (their own episodes, Table 1's reference rollouts and the selection's;
+best.json's ``budget``), one selection rule (:mod:`agents.selection`), and write the same run directory
+(see :mod:`agents.common`). Comparing them: :mod:`agents.compare` (``admitgym compare``).
 
     >>> import agents
     >>> best = agents.tune("cmaes", agents.load_config("configs/train/quick.yaml"), Path("runs/cma"))
