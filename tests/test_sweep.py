@@ -94,8 +94,10 @@ def test_tiny_sweep_table(tiny_sweep):
         p = prof.load(out / r["profile"])
         assert p.params.J[0] == pytest.approx(float(r["J"]))
         hist = (out / r["run_dir"] / "history.csv").read_text().splitlines()
-        assert len(hist) == 1 + 4
-        assert json.loads((out / r["run_dir"] / "best.json").read_text())["method"] == r["method"]
+        best = json.loads((out / r["run_dir"] / "best.json").read_text())
+        # the 4 episodes of the budget count Table 1's references and the selection too
+        assert len(hist) == 1 + best["budget"]["search"] and best["budget"]["total"] <= 4
+        assert best["method"] == r["method"]
     assert sum("ok" in line for line in logs) >= 4
 
 
