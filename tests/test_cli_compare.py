@@ -88,3 +88,30 @@ def test_a_bad_compare_config_names_its_key():
     cfg = load_compare_config("configs/train/compare.yaml")
     assert cfg["train"]["env"]["action_space"] == "wide" and cfg["seeds"] == [0, 1, 2]
     assert cfg["tuners"] == ["ppo", "sac", "random", "cmaes", "optuna"]
+
+
+def test_a_policy_is_scored_with_its_own_action_per_heldout_context(tmp_path):
+    from admitgym.control.params import LimiterParams
+    from agents.compare import EpisodeCache, _heldout_contexts, heldout_plan, score_policy
+
+    cfg = load_compare_config({"heldout": {"seeds": 1, "contexts": 2}})
+    plan = heldout_plan(cfg)
+    contexts = _heldout_contexts(cfg)
+    asked = []
+
+    def policy(ctx):
+        asked.append(ctx)
+        return LimiterParams.paper()  # Table 1 everywhere: every ratio exactly 1, no extra losses
+
+    cache = EpisodeCache(1, tmp_path / "cache.pkl")
+    res = score_policy(policy, plan, contexts, cache)
+    assert len(asked) == len({ep.group for ep in plan}) == 4  # one action per held-out context
+    assert {c.scenario for c in asked} == {"contact", "hand"}
+    for s in ("contact", "hand"):
+        iv = res[s]["profile"]
+        assert iv["vibration"]["ratio"] == 1.0 and iv["response"]["ratio"] == 1.0
+        assert iv["contact_losses"]["diff"] == 0 and iv["violations"]["diff"] == 0
+    runs = cache.runs
+    assert runs == 2 * len(plan)
+    again = EpisodeCache(1, tmp_path / "cache.pkl")
+    assert score_policy(policy, plan, contexts, again) == res and again.runs == 0  # from the file: no rollout
