@@ -60,7 +60,11 @@ def test_a_study_writes_its_front_resumes_and_export_picks_from_it(tmp_path):
     best = agents.tune("optuna", _tiny_config(tmp_path), out, progress=False)
     for f in ("front.csv", "front.png", "study.db", "history.csv", "best.json", "run.json"):
         assert (out / f).exists(), f
-    assert best["n_trials"] == 1 + (12 - 6 - 2) // 2  # references and selection (2 x 3) come off the budget
+    from agents.selection import reserve
+
+    sel = reserve(agents.load_config({**_tiny_config(tmp_path), "episodes": 12}))
+    assert sel == 1 * (2 + 1)  # a quarter of 12 episodes: 1 context x (2 candidates + Table 1)
+    assert best["n_trials"] == 1 + (12 - sel - 2) // 2  # references (2) and selection come off the budget
     assert best["budget"]["total"] <= 12
     rows = list(csv.DictReader((out / "front.csv").open()))
     assert rows and all(float(r["vibration_ci_low"]) <= float(r["vibration"]) <= float(r["vibration_ci_high"])
@@ -70,7 +74,8 @@ def test_a_study_writes_its_front_resumes_and_export_picks_from_it(tmp_path):
         unit_from_params(LimiterParams.paper()))  # fmt: skip
     again = agents.tune("optuna", _tiny_config(tmp_path), out, episodes=16, progress=False)  # resumes
     assert again["study"]["name"] == best["study"]["name"]  # the name does not depend on the budget
-    assert again["n_trials"] == 1 + (16 - 6 - 2) // 2
+    sel16 = reserve(agents.load_config({**_tiny_config(tmp_path), "episodes": 16}))
+    assert again["n_trials"] == 1 + (16 - sel16 - 2) // 2
     assert sum(bool(t.user_attrs.get("table1")) for t in optuna.load_study(
         study_name=best["study"]["name"], storage=f"sqlite:///{out / 'study.db'}").trials) == 1  # fmt: skip
     prof = tmp_path / "p.yaml"
