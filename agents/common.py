@@ -494,7 +494,8 @@ class EpisodeRunner:
 
     @property
     def references(self) -> int:
-        """Table 1 reference rollouts run so far (counted in ``simulated``)."""
+        """Rollouts run so far besides the recorded episodes (counted in ``simulated``): Table 1's references,
+        and the discarded padding of a vector step at an odd end of a batch."""
         return self.simulated - self.episode
 
     def run(self, action: np.ndarray) -> tuple[float, dict[str, Any]]:
