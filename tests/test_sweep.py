@@ -123,8 +123,11 @@ def test_tiny_sweep_table(tiny_sweep):
         assert float(r["contact_ratio_vibration"]) > 0 and float(r["heldout_ratio_responsiveness"]) > 0
         assert int(r["eval_episodes"]) == 2 * DEFAULT_SEEDS  # 2 held-out contexts x the evaluation's seeds
         assert prof.load(out / r["profile"]).params.J[0] == pytest.approx(float(r["J"]))
-        assert len((out / r["run_dir"] / "history.csv").read_text().splitlines()) == 1 + 4
-        assert json.loads((out / r["run_dir"] / "best.json").read_text())["method"] == r["method"]
+        hist = (out / r["run_dir"] / "history.csv").read_text().splitlines()
+        best = json.loads((out / r["run_dir"] / "best.json").read_text())
+        # the 4 episodes of the budget count Table 1's references and the selection too
+        assert len(hist) == 1 + best["budget"]["search"] and best["budget"]["total"] <= 4
+        assert best["method"] == r["method"]
     assert sum(": ok (" in line for line in logs) == 4
 
 
