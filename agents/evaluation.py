@@ -27,6 +27,11 @@ profile minus Table 1, the total over the set with the same bootstrap over conte
 (``vibration`` ... ) are plain means over the episodes.
 
 The dead zone F and the speedJ acceleration A* are the scenario's (the profile's own F is for deployment).
+
+Execution (:func:`run_jobs`): the jobs go in chunks of episodes of one scenario (:func:`plan_chunks`), each chunk
+one task of a worker process or of ``map_fn``; per chunk each episode's twin is built once and serves its three
+controllers, and the episodes step in lockstep on the batched twin (:func:`admitgym.sim.batch.run_batch`), with
+the metrics of one :func:`run_episode` per job, bit for bit.
 """
 
 from __future__ import annotations
@@ -180,6 +185,77 @@ def _run_job(job: tuple) -> dict[str, Any]:
     return run_episode(job[0], job[2], job[3])
 
 
+def _run_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, Any]]]:
+    """Metrics of (index, job) pairs of one scenario kind (a chunk of :func:`plan_chunks`) in this process:
+    one twin per episode, built once and reset for each of its controllers; the chunk's episodes run in rounds,
+    round j being the j-th job of every episode, each round one :func:`admitgym.sim.batch.run_batch` over the
+    episodes' twins. The metrics equal :func:`run_episode`'s for each job, bit for bit, as run_batch equals
+    run_scenario."""
+    from admitgym.envs.scoring import episode_metrics
+    from admitgym.sim import Twin, load_scenario
+    from admitgym.sim.batch import run_batch
+
+    units: dict[tuple, list[tuple[int, tuple]]] = {}
+    for i, job in chunk:
+        units.setdefault(_episode_key(job[0]), []).append((i, job))
+    members = list(units.values())
+    scenarios = [load_scenario(m[0][1][0].scenario, m[0][1][0].overrides_dict()) for m in members]
+    twins = [Twin(sc, seed=m[0][1][0].seed) for sc, m in zip(scenarios, members)]
+    out: list[tuple[int, dict[str, Any]]] = []
+    for j in range(max(len(m) for m in members)):
+        rows = [u for u, m in enumerate(members) if len(m) > j]
+        jobs = [members[u][j] for u in rows]
+        params = [
+            _params_for(job[2], len(scenarios[u].config["controller"]["joints"])) for u, (_, job) in zip(rows, jobs)
+        ]
+        rollouts = run_batch(
+            [scenarios[u] for u in rows],
+            params,
+            [job[3] for _, job in jobs],
+            [job[0].seed for _, job in jobs],
+            twins=[twins[u] for u in rows],
+        )
+        out += [(i, episode_metrics(r)) for (i, _), r in zip(jobs, rollouts)]
+    return out
+
+
+def _episode_key(ep: Episode) -> tuple[str, str, int]:
+    """What fixes an episode's twin and noise: its scenario, overrides and seed (the overrides may hold lists)."""
+    return ep.scenario, repr(ep.overrides), ep.seed
+
+
+def plan_chunks(jobs: list[tuple], workers: int = 1, max_batch: int | None = None) -> list[list[tuple[int, tuple]]]:
+    """The jobs as chunks of (index, job) pairs for :func:`_run_chunk`: jobs of the same episode (its controllers)
+    in the same chunk, chunks of one scenario kind of at most ``max_batch`` (default
+    :data:`admitgym.sim.batch.MAX_BATCH`) episodes, consecutive in the plan's order and of near-equal size; at least
+    ``workers`` chunks when there are that many episodes, so that no worker idles. Ordered longest first (episodes
+    times the scenario's duration), so that a pool that takes them in turn ends its workers together."""
+    import math
+
+    from admitgym.sim.batch import MAX_BATCH
+    from admitgym.sim.scenario import load_scenario
+
+    max_batch = MAX_BATCH if max_batch is None else int(max_batch)
+    if max_batch < 1:
+        raise ValueError(f"max_batch must be a positive integer, got {max_batch!r}")
+    by_scenario: dict[str, dict[tuple, list[tuple[int, tuple]]]] = {}
+    for i, job in enumerate(jobs):
+        by_scenario.setdefault(job[0].scenario, {}).setdefault(_episode_key(job[0]), []).append((i, job))
+    total = sum(len(u) for u in by_scenario.values())
+    size = max(1, min(max_batch, math.ceil(total / max(1, int(workers)))))
+    chunks: list[tuple[float, list[tuple[int, tuple]]]] = []
+    for scen, units in by_scenario.items():
+        members = list(units.values())
+        n = math.ceil(len(members) / size)
+        duration = float(load_scenario(scen).config["duration"])
+        for c in range(n):
+            part = members[c * len(members) // n : (c + 1) * len(members) // n]
+            flat = sorted(pair for m in part for pair in m)
+            chunks.append((len(part) * duration, flat))
+    chunks.sort(key=lambda c: (-c[0], c[1][0][0]))
+    return [c for _, c in chunks]
+
+
 def default_workers() -> int:
     """Worker processes of an evaluation: the machine's cores (at least 1)."""
     import os
@@ -187,33 +263,63 @@ def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
-def run_jobs(jobs: list[tuple], workers: int = 1, progress: bool = False, map_fn: Any = None) -> list[dict[str, Any]]:
-    """Run (episode, label, params, variant) jobs: with ``map_fn``, or ``workers`` processes (spawned, so a
-    parent that holds torch threads cannot deadlock them), or in this process."""
-    if map_fn is not None:
-        return list(map_fn(_run_job, jobs))
+def run_jobs(
+    jobs: list[tuple], workers: int = 1, progress: bool = False, map_fn: Any = None, batch: bool = True
+) -> list[dict[str, Any]]:
+    """Run (episode, label, params, variant) jobs; their metrics, in the jobs' order.
+
+    ``batch`` (default): in chunks of episodes of one scenario (:func:`plan_chunks`), each chunk one task run by
+    the batched twin (:func:`_run_chunk`); else one :func:`run_episode` per job. Both give the same metrics, bit
+    for bit. The tasks run through ``map_fn(fn, tasks)`` (e.g. Ray's), or in ``workers`` processes (spawned, so a
+    parent that holds torch threads cannot deadlock them), or in this process. ``progress`` counts rollouts.
+    """
+    if not batch:
+        if map_fn is not None:
+            return list(map_fn(_run_job, jobs))
+        tasks: list[Any] = jobs
+        fn: Any = _run_job
+    else:
+        tasks = plan_chunks(jobs, 1 if map_fn is None and workers <= 1 else max(2, int(workers)))
+        fn = _run_chunk
+        if map_fn is not None:
+            return _place(len(jobs), (pair for res in map_fn(_run_chunk, tasks) for pair in res))
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(jobs), desc="evaluate", unit="rollout", leave=False)
-    out: list[dict[str, Any]] = []
-    if workers > 1 and len(jobs) > 1:
+    done: list[Any] = []
+
+    def collect(results: Iterable[Any]) -> None:
+        for res in results:
+            done.append(res)
+            if bar is not None:
+                bar.update(len(res) if batch else 1)
+
+    if workers > 1 and len(tasks) > 1:
         import multiprocessing as mp
 
         with mp.get_context("spawn").Pool(workers) as pool:
-            for m in pool.imap(_run_job, jobs, chunksize=max(1, min(16, len(jobs) // (8 * workers)))):
-                out.append(m)
-                if bar is not None:
-                    bar.update(1)
+            if batch:
+                collect(pool.imap_unordered(fn, tasks))
+            else:
+                collect(pool.imap(fn, tasks, chunksize=max(1, min(16, len(tasks) // (8 * workers)))))
     else:
-        for job in jobs:
-            out.append(_run_job(job))
-            if bar is not None:
-                bar.update(1)
+        collect(map(fn, tasks))
     if bar is not None:
         bar.close()
-    return out
+    return _place(len(jobs), (pair for res in done for pair in res)) if batch else done
+
+
+def _place(n: int, pairs: Iterable[tuple[int, dict[str, Any]]]) -> list[dict[str, Any]]:
+    """The (index, metrics) pairs of every job as a list in the jobs' order."""
+    out: list[dict[str, Any] | None] = [None] * n
+    for i, m in pairs:
+        out[i] = m
+    missing = [i for i, m in enumerate(out) if m is None]
+    if missing:  # pragma: no cover - every chunk returns each of its jobs
+        raise RuntimeError(f"no metrics for jobs {missing[:5]}")
+    return out  # type: ignore[return-value]
 
 
 def bootstrap_mean_ci(values: np.ndarray, seed: int = 0, scale: float = 1.0) -> tuple[float, float]:
@@ -280,9 +386,9 @@ def evaluate(
     the evidence: ``episodes``, ``contexts``, ``replicates`` (the fewest episodes of any context) and
     ``contexts_set`` (the context set the plan was drawn from, e.g. ``heldout``). ``ratio_vibration``
     and ``ratio_responsiveness`` (of the ``response`` figure) and ``intervals`` (:func:`paired_statistics`)
-    compare with Table 1 by the module's one aggregation rule. ``map_fn`` (e.g. Ray's) or ``workers``
-    processes (default: every core) run the rollouts; ``seed`` seeds the bootstrap. ``controllers`` must
-    include ``paper``.
+    compare with Table 1 by the module's one aggregation rule. ``map_fn`` (e.g. Ray's: one task per chunk) or
+    ``workers`` processes (default: every core) run the rollouts (:func:`run_jobs`); ``seed`` seeds the
+    bootstrap. ``controllers`` must include ``paper``.
     """
     controllers = tuple(controllers)
     if "paper" not in controllers or not set(controllers) <= set(CONTROLLERS):

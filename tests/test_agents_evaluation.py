@@ -1,11 +1,21 @@
-"""The evaluation plan, the one aggregation rule and its intervals, on hand-made figures."""
+"""The evaluation plan, the one aggregation rule and its intervals, on hand-made figures; the batched path of the
+rollouts against one run_episode per job."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from agents.evaluation import Episode, bootstrap_mean_ci, paired_statistics, plan_episodes
+from admitgym.control.params import LimiterParams
+from agents.evaluation import (
+    Episode,
+    bootstrap_mean_ci,
+    paired_statistics,
+    plan_chunks,
+    plan_episodes,
+    run_episode,
+    run_jobs,
+)
 
 
 def _m(v: float, resp: float, losses: int = 0, viol: int = 0) -> dict:
@@ -74,3 +84,82 @@ def test_bootstrap_interval_is_seeded_and_covers_the_mean():
     a, b = bootstrap_mean_ci(x, seed=5), bootstrap_mean_ci(x, seed=5)
     assert a == b and a[0] < x.mean() < a[1]
     assert np.isnan(bootstrap_mean_ci(np.array([1.0]))[0])
+
+
+PAPER = LimiterParams.paper()
+SPEC = {"profile": (PAPER.replace(J=400.0, Js=2000.0, Jy=100.0), "cP"), "paper": (PAPER, "cP"), "cN": (PAPER, "cN")}
+
+
+def _jobs(plan: list[Episode]) -> list[tuple]:
+    return [(ep, who, *SPEC[who]) for ep in plan for who in SPEC]
+
+
+def _assert_same_metrics(a: dict, b: dict) -> None:
+    assert a.keys() == b.keys()
+    for k, va in a.items():
+        vb = b[k]
+        assert type(va) is type(vb), k
+        assert va == vb or (va != va and vb != vb), (k, va, vb)  # equal, or both NaN
+
+
+@pytest.fixture(scope="module")
+def small_plan() -> tuple[list[tuple], list[dict]]:
+    """3 held-out contexts x 2 replicates x 3 controllers of contact and of hand, and run_episode of each job."""
+    plan = plan_episodes(["contact", "hand"], episodes=3, contexts="heldout", seeds=2, seed=1)
+    jobs = _jobs(plan)
+    return jobs, [run_episode(ep, params, variant) for ep, _, params, variant in jobs]
+
+
+def test_the_batched_path_gives_run_episodes_metrics_bit_for_bit_in_the_jobs_order(small_plan):
+    jobs, ref = small_plan
+    assert len(jobs) == 36
+    for workers in (1, 2):
+        got = run_jobs(jobs, workers=workers)
+        assert len(got) == len(ref)
+        for a, b in zip(ref, got):
+            _assert_same_metrics(a, b)
+    assert ref[0]["vibration"] != ref[1]["vibration"] != ref[2]["vibration"]  # the controllers differ
+
+
+def test_a_map_fn_runs_one_task_per_chunk_with_the_same_metrics(small_plan):
+    jobs, ref = small_plan
+    tasks: list[int] = []
+
+    def map_fn(fn, items):  # as admitgym.distributed.ray_map: fn over picklable items, results in order
+        items = list(items)
+        tasks.append(len(items))
+        return [fn(x) for x in items]
+
+    got = run_jobs(jobs, workers=2, map_fn=map_fn)
+    assert tasks == [len(plan_chunks(jobs, 2))] and tasks[0] >= 2
+    for a, b in zip(ref, got):
+        _assert_same_metrics(a, b)
+    per_job = run_jobs(jobs[:2], map_fn=map_fn, batch=False)
+    assert tasks[-1] == 2
+    for a, b in zip(ref[:2], per_job):
+        _assert_same_metrics(a, b)
+
+
+def test_chunks_hold_whole_episodes_of_one_scenario_and_every_job_once():
+    plan = plan_episodes(["contact", "hand"], episodes=5, contexts="heldout", seeds=3, seed=4)
+    plan += plan_episodes(["circle"], episodes=4, seed=9)  # the default context: one overrides, four seeds
+    jobs = _jobs(plan)
+    for workers, max_batch in ((1, 16), (2, 16), (2, 4), (7, 16), (1, 1)):
+        chunks = plan_chunks(jobs, workers, max_batch)
+        idx = sorted(i for c in chunks for i, _ in c)
+        assert idx == list(range(len(jobs)))
+        for c in chunks:
+            assert len({job[0].scenario for _, job in c}) == 1
+            episodes = {(repr(job[0].overrides), job[0].seed) for _, job in c}
+            assert len(episodes) <= max_batch
+            assert len(c) == 3 * len(episodes)  # every controller of an episode in the episode's chunk
+            assert [i for i, _ in c] == sorted(i for i, _ in c)
+        assert len(chunks) >= min(workers, len(plan))
+        sizes = {}
+        for c in chunks:
+            sizes.setdefault(c[0][1][0].scenario, []).append(len(c))
+        assert all(max(s) - min(s) <= 3 for s in sizes.values())  # near-equal: within one episode
+    assert len(plan_chunks(jobs, 1, 16)) == 3  # contact's 15 episodes, hand's 15, circle's 4: one chunk each
+    assert len(plan_chunks(jobs, 2, 4)) == 4 + 4 + 1  # 15 episodes in chunks of at most 4: four chunks
+    with pytest.raises(ValueError, match="max_batch"):
+        plan_chunks(jobs, 1, 0)
