@@ -227,9 +227,10 @@ def _episode_key(ep: Episode) -> tuple[str, str, int]:
 def plan_chunks(jobs: list[tuple], workers: int = 1, max_batch: int | None = None) -> list[list[tuple[int, tuple]]]:
     """The jobs as chunks of (index, job) pairs for :func:`_run_chunk`: jobs of the same episode (its controllers)
     in the same chunk, chunks of one scenario kind of at most ``max_batch`` (default
-    :data:`admitgym.sim.batch.MAX_BATCH`) episodes, consecutive in the plan's order and of near-equal size; at least
-    ``workers`` chunks when there are that many episodes, so that no worker idles. Ordered longest first (episodes
-    times the scenario's duration), so that a pool that takes them in turn ends its workers together."""
+    :data:`admitgym.sim.batch.MAX_BATCH`) episodes, consecutive in the plan's order and of near-equal size. With
+    several ``workers``, about four chunks per worker or more (smaller chunks if need be), ordered longest first
+    (episodes times the scenario's duration), so that a pool that hands them out in turn ends its workers
+    together."""
     import math
 
     from admitgym.sim.batch import MAX_BATCH
@@ -242,7 +243,8 @@ def plan_chunks(jobs: list[tuple], workers: int = 1, max_batch: int | None = Non
     for i, job in enumerate(jobs):
         by_scenario.setdefault(job[0].scenario, {}).setdefault(_episode_key(job[0]), []).append((i, job))
     total = sum(len(u) for u in by_scenario.values())
-    size = max(1, min(max_batch, math.ceil(total / max(1, int(workers)))))
+    workers = max(1, int(workers))
+    size = max_batch if workers == 1 else max(1, min(max_batch, math.ceil(total / (4 * workers))))
     chunks: list[tuple[float, list[tuple[int, tuple]]]] = []
     for scen, units in by_scenario.items():
         members = list(units.values())
