@@ -103,14 +103,14 @@ def read_strict_yaml(
         raise error(f"{path}: the {what} is nested too deeply") from None
 
 
-def write_atomic(path: str | Path, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file in the same directory renamed over it, so that an
-    interrupted write leaves any earlier file intact."""
+def write_atomic(path: str | Path, text: str | bytes) -> Path:
+    """Write ``text`` (or bytes) to ``path`` through a temporary file in the same directory renamed over it, so
+    that an interrupted write leaves any earlier file intact."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "w") as fh:
+        with os.fdopen(fd, "wb" if isinstance(text, bytes) else "w") as fh:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
@@ -163,20 +163,21 @@ def merge_defaults(
 ) -> dict[str, Any]:
     """``data`` over a deep copy of ``defaults``: every key must be one of the defaults' (a ConfigError names
     the dotted key and the known ones); a mapping default merges recursively (None counts as empty), unless its
-    key is in ``leaves`` (then the value replaces it whole)."""
+    key is in ``leaves`` (then the value replaces it whole). ``what`` prefixes the messages ("" for none)."""
+    pre = f"{what}: " if what else ""
     if not isinstance(data, Mapping):
-        raise ConfigError(f"{what}: {where.rstrip('.') or 'the file'} must be a mapping, got {data!r}")
+        raise ConfigError(f"{pre}{where.rstrip('.') or 'the file'} must be a mapping, got {data!r}")
     leaves = frozenset(leaves)
     out = copy.deepcopy(dict(defaults))
     for key, value in data.items():
         name = f"{where}{key}"
         if key not in defaults:
-            raise ConfigError(f"{what}: unknown key {name!r} (known: {sorted(defaults)})")
+            raise ConfigError(f"{pre}unknown key {name!r} (known: {sorted(defaults)})")
         if isinstance(defaults[key], Mapping) and key not in leaves:
             if value is None:
                 value = {}
             if not isinstance(value, Mapping):
-                raise ConfigError(f"{what}: {name} must be a mapping, got {value!r}")
+                raise ConfigError(f"{pre}{name} must be a mapping, got {value!r}")
             out[key] = merge_defaults(defaults[key], value, f"{name}.", what, leaves)
         else:
             out[key] = value

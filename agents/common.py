@@ -13,11 +13,9 @@ RL runs also hold ``model.zip``, ``checkpoints/`` and ``tb/`` (TensorBoard).
 
 from __future__ import annotations
 
-import copy
 import csv
-import hashlib
+import io
 import json
-import os
 import random
 import time
 from collections.abc import Iterable, Mapping
@@ -27,9 +25,10 @@ from typing import Any
 
 import numpy as np
 
+from admitgym.configio import config_hash, merge_defaults, read_yaml, write_atomic
+from admitgym.configio import write_json_atomic as write_json
 from admitgym.errors import ConfigError
 from admitgym.paths import config_dir, resolve_config
-from admitgym.yamlfile import read_yaml
 
 METHODS = ("random", "cmaes", "ppo", "sac", "optuna")
 TRAIN_CONFIG_DIR = config_dir("train")
@@ -92,23 +91,6 @@ DEFAULTS: dict[str, Any] = {
 
 
 # -- config -------------------------------------------------------------------------------------------
-def _merge(defaults: Mapping[str, Any], data: Mapping[str, Any], where: str) -> dict[str, Any]:
-    out = copy.deepcopy(dict(defaults))
-    for key, value in data.items():
-        name = f"{where}{key}"
-        if key not in defaults:
-            raise ConfigError(f"config: unknown key {name!r} (known: {sorted(defaults)})")
-        if isinstance(defaults[key], Mapping):
-            if value is None:
-                value = {}
-            if not isinstance(value, Mapping):
-                raise ConfigError(f"config: {name} must be a mapping, got {value!r}")
-            out[key] = _merge(defaults[key], value, f"{name}.")
-        else:
-            out[key] = value
-    return out
-
-
 def _int(cfg: Mapping[str, Any], key: str, lo: int, where: str = "") -> None:
     v = cfg[key]
     if isinstance(v, bool) or not isinstance(v, int) or v < lo:
@@ -127,7 +109,7 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
         data = {}
     if not isinstance(data, Mapping):
         raise ConfigError("config: must be a YAML mapping")
-    cfg = _merge(DEFAULTS, data, "")
+    cfg = merge_defaults(DEFAULTS, data, "", "config")
     if cfg["algo"] not in ("ppo", "sac"):
         raise ConfigError(f"config: algo must be 'ppo' or 'sac', got {cfg['algo']!r}")
     _int(cfg, "seed", 0)
@@ -220,12 +202,6 @@ def load_config(path: str | Path | Mapping[str, Any] | None, calibration: str | 
         return validate_config(data)
     except ConfigError as exc:
         raise ConfigError(f"{p}: {exc}") from None
-
-
-def config_hash(cfg: Mapping[str, Any]) -> str:
-    """sha256 of the canonical JSON (sorted keys, no spaces) of a config."""
-    text = json.dumps(cfg, sort_keys=True, separators=(",", ":"), default=str)
-    return hashlib.sha256(text.encode()).hexdigest()
 
 
 # -- environment ----------------------------------------------------------------------------------------
@@ -336,36 +312,17 @@ def truncate_history(path: Path, last_episode: int) -> int:
         return 0
     with path.open(newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if int(r["episode"]) <= last_episode]
-    tmp = path.with_suffix(".csv.tmp")
-    with tmp.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=HISTORY_COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, path)
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=HISTORY_COLUMNS)
+    w.writeheader()
+    w.writerows(rows)
+    write_atomic(path, buf.getvalue())
     return len(rows)
 
 
 # -- run files ----------------------------------------------------------------------------------------
 def now_iso() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
-
-
-def write_json(path: Path, data: Any) -> None:
-    """Write JSON atomically (a temporary file, then a rename)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=_jsonable) + "\n")
-    os.replace(tmp, path)
-
-
-def _jsonable(o: Any) -> Any:
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
 class RunRecord:

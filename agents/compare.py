@@ -184,11 +184,9 @@ class EpisodeCache:
     def save(self) -> None:
         if self.path is None:
             return
-        import os
+        from admitgym.configio import write_atomic
 
-        tmp = self.path.with_name(self.path.name + ".tmp")
-        tmp.write_bytes(pickle.dumps(self.store))
-        os.replace(tmp, self.path)
+        write_atomic(self.path, pickle.dumps(self.store))
 
     def close(self, terminate: bool = False) -> None:
         if self._pool is not None:

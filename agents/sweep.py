@@ -22,9 +22,9 @@ from typing import Any
 
 import yaml
 
+from admitgym.configio import merge_defaults, read_yaml, write_atomic
 from admitgym.errors import AdmitgymError, ConfigError
 from admitgym.paths import resolve_config
-from admitgym.yamlfile import read_yaml, write_atomic
 
 CONTEXT_KEYS = ("dead_time", "bandwidth_hz", "stiffness_class", "payload")
 RESULTS = "results.csv"
@@ -50,17 +50,12 @@ LEAD_COLUMNS = ("trial_id", "index", "method", "seed", "episodes", "context_set"
 
 
 # -- config -------------------------------------------------------------------------------------------
-def _merge(defaults: Mapping[str, Any], data: Mapping[str, Any], where: str = "") -> dict[str, Any]:
-    out = copy.deepcopy(dict(defaults))
-    for key, value in data.items():
-        if key not in defaults:
-            raise ConfigError(f"unknown key {where + key!r} (known: {sorted(defaults)})")
-        sub = defaults[key]
-        if isinstance(sub, Mapping) and sub:
-            if not isinstance(value or {}, Mapping):
-                raise ConfigError(f"{where + key} must be a mapping, got {value!r}")
-            value = _merge(sub, value or {}, f"{where}{key}.")
-        out[key] = value
+def _free_keys(d: Mapping[str, Any]) -> set[str]:
+    """Keys whose default is an empty mapping, at any depth: their values are taken whole (free-form)."""
+    out: set[str] = set()
+    for k, v in d.items():
+        if isinstance(v, Mapping):
+            out |= {k} if not v else _free_keys(v)
     return out
 
 
@@ -82,7 +77,7 @@ def load_sweep_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         _check(isinstance(data, Mapping), f"{p}: must be a YAML mapping")
         data = {"name": p.stem, **data}
     try:
-        cfg = _merge(SWEEP_DEFAULTS, data)
+        cfg = merge_defaults(SWEEP_DEFAULTS, data, what="", leaves=_free_keys(SWEEP_DEFAULTS))
         ev, space = cfg["evaluation"], cfg["sample"]["space"]
         _check(isinstance(cfg["train"], (Mapping, str)), "train must be a training config mapping or a path to one")
         _check(_count(cfg["sample"]["n"]), f"sample.n must be an integer >= 0, got {cfg['sample']['n']!r}")

@@ -77,31 +77,24 @@ def parse_context(items: list[str]):
     """``["key=value", ...]`` -> a :class:`~admitgym.envs.context.Context` (defaults for the rest)."""
     import dataclasses
 
-    import yaml
-
+    from admitgym.configio import parse_assignments
     from admitgym.envs.context import Context
     from admitgym.errors import ConfigError
 
     known = {f.name for f in dataclasses.fields(Context)}
-    values: dict[str, Any] = {}
-    for item in items:
-        key, sep, raw = item.partition("=")
-        key = key.strip()
-        if not sep:
-            raise ConfigError(f"--context {item!r}: expected KEY=VALUE")
+    values = parse_assignments(items, "--context")
+    for key in values:
         if key not in known:
             raise ConfigError(f"--context {key}: unknown context key (known: {sorted(known)})")
-        values[key] = yaml.safe_load(raw)
     return Context(**values)
 
 
 def run(args: argparse.Namespace) -> int:
-    import hashlib
-
     import numpy as np
 
     from admitgym import profile as prof
     from admitgym._version import code_version
+    from admitgym.configio import config_hash as canonical_hash
     from admitgym.control.params import LimiterParams
     from admitgym.errors import AdmitgymError
 
@@ -146,9 +139,7 @@ def run(args: argparse.Namespace) -> int:
     n = params.n_joints or 1
     joints = tuple(range(n)) if n > 1 else (0,)
     config = meta.get("config", {})
-    config_hash = (
-        meta.get("config_hash") or hashlib.sha256(json.dumps(config, sort_keys=True, default=str).encode()).hexdigest()
-    )
+    config_hash = meta.get("config_hash") or canonical_hash(config)
     env_cfg = config.get("env", {}) if isinstance(config, dict) else {}
     evaluation: dict[str, Any] = {}
     profile = prof.Profile(
