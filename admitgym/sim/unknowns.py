@@ -25,14 +25,13 @@ from typing import Any
 
 import numpy as np
 
-import admitgym
 from admitgym.configio import read_yaml
 from admitgym.errors import ConfigError
-from admitgym.paths import display_path
+from admitgym.paths import config_dir, display_path
 from admitgym.sim.scenario import DEFAULTS_FLAT, Scenario
 
 #: Where the twin's ensemble and calibration files live.
-TWIN_CONFIG_DIR = Path(admitgym.__file__).resolve().parents[1] / "configs" / "twin"
+TWIN_CONFIG_DIR = config_dir("twin")
 DEFAULT_ENSEMBLE = TWIN_CONFIG_DIR / "ensemble.yaml"
 DISTRIBUTIONS = ("uniform", "log-uniform")
 SAMPLING = ("latin-hypercube", "random")
