@@ -164,7 +164,7 @@ def finish_rollout(
     if w0 is None:
         hit = np.flatnonzero(contact)
         w0 = float(t[hit[0]]) if hit.size else 0.0
-    w1 = float(t[-1]) if w1 is None else float(w1)
+    w1 = float(t[-1]) if w1 is None else min(float(w1), float(t[-1]))  # a shorter run has a shorter window
     h = cfg["world"]["hand"]
     if h["path"] == "push_hold_release":
         free = (t >= h["t_attach"]) & (t < h["t_push_end"])

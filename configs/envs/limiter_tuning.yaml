@@ -8,10 +8,11 @@ scenarios: [contact, hand]          # which scenario an episode runs (drawn unif
 # `admitgym reproduce --ensemble` reports the paper's claims over, so tuning sees the same uncertainty.
 # The context's own keys (dead time, servo, pole stiffness, payload) are never drawn. twins: 0 turns it off.
 unknowns: {config: configs/twin/ensemble.yaml, twins: 8, seed: 0}
-# Shorter rollouts than the paper's, for training speed; evaluation uses the full scenarios.
+# Training rollouts at the scenarios' full lengths, so the reward scores the same windows as the evaluation
+# (a contact cut at 3 s had no steady window and half its vibration window). The circle is shortened.
 episode_overrides:
-  contact: {duration: 3.0}
-  hand: {duration: 4.0}
+  contact: {duration: 4.0}
+  hand: {duration: 5.0}
   circle: {duration: 6.0}
 contexts:
   # The observed context (what a person can measure on their arm) spans the ensemble's ranges

@@ -13,7 +13,7 @@ train:
   env:
     context_set: train
     scenarios: [contact]
-    episode_overrides: {contact: {duration: 3.0}}
+    episode_overrides: {contact: {duration: 4.0}}
   random: {repeats: 1}
   cmaes: {sigma0: 0.3, popsize: 8, repeats: 2}
 grid:

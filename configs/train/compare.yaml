@@ -15,9 +15,9 @@ train:                          # one training config for every tuner (agents.lo
     context_set: train
     scenarios: [contact, hand]
     action_space: wide          # the tuners' one search space (admitgym/envs/space.py): Table 1 interior
-    episode_overrides:          # training rollouts; the held-out re-score uses the full scenarios
-      contact: {duration: 3.0}
-      hand: {duration: 4.0}
+    episode_overrides:          # the full scenarios: training scores the windows the held-out re-score scores
+      contact: {duration: 4.0}
+      hand: {duration: 5.0}
   selection: {top: 4, contexts: 8}   # agents/selection.py: 8 x (4 + 1) = 40 episodes of every budget
   ppo: {n_steps: 32, batch_size: 32, n_epochs: 10, learning_rate: 0.0003, gamma: 0.0, log_std_init: -0.5}
   sac: {learning_starts: 64, batch_size: 64, gamma: 0.0}

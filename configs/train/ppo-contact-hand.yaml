@@ -11,8 +11,8 @@ env:
   scenarios: [contact, hand]
   weights: {vibration: 1.0, responsiveness: 1.5, contact_loss: 1.0, violation: 1.0}
   episode_overrides:
-    contact: {duration: 3.0}
-    hand: {duration: 4.0}
+    contact: {duration: 4.0}
+    hand: {duration: 5.0}
 ppo:
   n_steps: 64
   batch_size: 64

@@ -8,9 +8,9 @@ checkpoint_every: 200
 env:
   context_set: train
   scenarios: [contact, hand]
-  episode_overrides:            # shorter rollouts than the paper's; the hand keeps its whole window (2.5-4.0 s)
-    contact: {duration: 3.0}
-    hand: {duration: 4.0}
+  episode_overrides:            # the full scenarios: training scores the windows the evaluation scores
+    contact: {duration: 4.0}
+    hand: {duration: 5.0}
 ppo:
   n_steps: 32                   # per environment: 64 episodes per update
   batch_size: 32

@@ -15,7 +15,7 @@ env:
   scenarios: [contact]
   weights: {vibration: 1.0, responsiveness: 1.0, contact_loss: 1.0, violation: 1.0}
   episode_overrides:
-    contact: {duration: 3.0}
+    contact: {duration: 4.0}
 random:
   repeats: 8
   common: true
