@@ -120,6 +120,7 @@ def test_ctrl_c_stops_a_study_and_its_workers_at_once(tmp_path):
         [sys.executable, "-m", "admitgym", "tune", "--method", "optuna", "--config", str(path), "--out", str(out),
          "--no-progress"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True, env={**os.environ},
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),  # as a terminal's Ctrl-C finds it
     )  # fmt: skip
     t0 = time.perf_counter()
     while not (out / "history.csv").exists() or (out / "history.csv").stat().st_size < 200:

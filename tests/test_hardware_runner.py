@@ -225,6 +225,8 @@ def test_repeated_overruns(prof):
 
 
 def test_sigint_stops_cleanly(prof, tmp_path):
+    before = signal.getsignal(signal.SIGINT)  # default_int_handler, or SIG_IGN in a background job
+
     def interrupt(k, r):
         if k == 30:
             os.kill(os.getpid(), signal.SIGINT)
@@ -234,7 +236,7 @@ def test_sigint_stops_cleanly(prof, tmp_path):
     assert res.reason == "sigint" and res.exit_status == 130 and rb.stopped_with is True
     assert 25 <= res.cycles <= 32
     assert len((tmp_path / "l.csv").read_text().splitlines()) == res.cycles + 1
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before  # the runner puts back the handler it found
 
 
 def test_log_is_flushed_every_cycle(prof, tmp_path):

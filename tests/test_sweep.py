@@ -42,9 +42,10 @@ def _tiny(**changes) -> dict:
 
 
 def _small(seeds: list[int]) -> dict:
-    """Random search only, 2 tuning episodes and 1 held-out episode per trial: a few seconds each."""
+    """Random search only, 4 tuning episodes (Table 1's reference and the selection counted in them) and 1
+    held-out episode per trial: a few seconds each."""
     cfg = _tiny(grid={"method": ["random"], "seed": seeds})
-    cfg["train"]["episodes"] = 2
+    cfg["train"]["episodes"] = 4
     cfg["evaluation"]["episodes"] = 1
     return cfg
 
@@ -169,7 +170,11 @@ def test_resume_after_interruption_runs_only_the_unfinished_trials(local_ray, tm
     out = tmp_path / "sweep"
     cfg = _small([0, 1, 2])
     cfg["resources"] = {"num_cpus": 2}  # one trial at a time: seeds 0 and 1 finish before seed 2 starts
-    first = sw.run_sweep(cfg, out, log=lambda s: None, trainable=trainable)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C as a terminal delivers it
+    try:
+        first = sw.run_sweep(cfg, out, log=lambda s: None, trainable=trainable)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert first["ok"] == 2 and marker.exists()
     done = {r["trial_id"]: (out / r["profile"]).stat().st_mtime_ns for r in sw.load_results(out) if r["status"] == "ok"}
     with pytest.raises(AdmitgymError, match="--resume"):
