@@ -2,7 +2,10 @@
 # Units are listed under `units`. Validate with `admitgym evaluate --profile THIS_FILE`.
 schema_version: 1
 robot: ur3e
-description: 'Tuned by admitgym: best parameters of runs/ur3e-tuned (random).'
+description: 'Tuned by admitgym for contact: best parameters of a random search (runs/ur3e-tuned, code
+  0.1.0+gb2f556ddf411, the earlier reward). Its figures at this code: `admitgym evaluate --profile
+  configs/profiles/ur3e-tuned.yaml --scenario contact` (and hand), which also prints the verdict for its declared
+  use (contact).'
 variant: cP
 T: 0.002
 joints: [0]
@@ -84,20 +87,3 @@ provenance:
   seed: 0
   context: null
   date: '2026-12-14T19:53:06+00:00'
-evaluation:
-  contexts: default scenarios, seed 0
-  results:
-    contact:
-      profile: {vibration: 0.07489367671890715, vibration_measured: 0.19538840334460056, responsiveness: 0.001903583313250809,
-        contact_losses: 0, violations: 0, episodes: 1, ratio_vibration: 0.8535340874820495, ratio_responsiveness: 0.9838638585019773}
-      paper: {vibration: 0.08774538453390383, vibration_measured: 0.20091266051636936, responsiveness: 0.0019348035775490205,
-        contact_losses: 0, violations: 0, episodes: 1}
-      cN: {vibration: 0.3001316723615764, vibration_measured: 0.3553808676769958, responsiveness: 0.0017699285442224252,
-        contact_losses: 7, violations: 0, episodes: 1, ratio_vibration: 3.420483868819435, ratio_responsiveness: 0.9147846141904201}
-    hand:
-      profile: {vibration: 1.355096007896872, vibration_measured: 1.3647595623325464, responsiveness: 1.5077783652995913,
-        contact_losses: 0, violations: 34, episodes: 1, ratio_vibration: 1.6051053930546384, ratio_responsiveness: 5.324549142641999}
-      paper: {vibration: 0.8442411406505964, vibration_measured: 0.862818993722578, responsiveness: 0.28317484258421993,
-        contact_losses: 0, violations: 0, episodes: 1}
-      cN: {vibration: 1.0752092817192926, vibration_measured: 1.090635508193408, responsiveness: 0.19250199756382752,
-        contact_losses: 0, violations: 0, episodes: 1, ratio_vibration: 1.273580769696565, ratio_responsiveness: 0.6797990803387659}
