@@ -6,17 +6,21 @@ are the controllers' alone:
 
 - ``profile``: cP with the profile's limiter parameters (joint 0's set is used for every joint of a
   six-joint scenario when the profile controls one joint);
-- ``paper``: cP with Table 1;
-- ``cN``: Table 1 with the simple jerk limiter J = [-J, J].
+- ``paper``: cP with Table 1's limiter (J, Js, Jy, H, P) on the profile's own admittance and limits (M, B, K, V,
+  A, T) (:func:`reference_params`), so profile and reference share the ideal admittance of eq. (5) and every
+  ratio compares limiters only (a profile cannot gain "lag" by changing M, B, K);
+- ``cN``: the same reference with the simple jerk limiter J = [-J, J].
 
 Plan (:func:`plan_episodes`): by default a context set (``heldout``, ``train``, ``extrapolate``) is run over its
-whole grid (scenarios without a pole drop the pole's stiffness from it) times ``seeds`` replicates; replicate
-r of context number i (in the scenario's grid order) runs on twin (i * seeds + r) mod n of the environment
-config's n drawn twins (its unknowns: friction, gear, armature, noise, the hand) with its own noise seed. The
-rotation runs every twin (with 5 replicates and 8 twins, replicate r mod n alone would never run twins 5-7)
-and balances their counts within 1. So the per-context mean mixes twins, and the bootstrap over contexts
-carries the twin-to-twin variation as well as the noise: the intervals are over the unknowns the twin
-ensemble draws, not conditional on a few of them.
+whole grid (scenarios without a pole drop the pole's stiffness from it) times ``seeds`` replicates, each with
+its own noise seed, on drawn twins (the unknowns: friction, gear, armature, noise, the hand). A held-out set
+(any but ``train``) draws its own twins, apart from the 8 training ones: ``unknowns.heldout_twins`` (16) drawn
+with ``unknowns.heldout_seed`` (1) of the environment config; ``train`` uses the training twins. The replicates
+of context number i (in the grid order) run on the distinct twins ``default_rng([seed, i]).permutation(n)
+[:seeds]``: random, reproducible, not tied to the grid's order. So the per-context mean mixes twins, and the
+intervals are over contexts, with replicates on 16 twins drawn apart from training: they carry the contexts'
+variation, the noise and the variation among those 16 twins, conditional on those 16 (not on the whole
+ensemble).
 
 Statistics (:func:`evaluate`), **one aggregation rule**, the same the tuning reward uses: per episode the
 log-ratio ln(profile / Table 1) of a metric (floored as in :mod:`admitgym.envs.scoring`); per context the mean
@@ -66,8 +70,9 @@ BOOTSTRAP_RESAMPLES = 2000
 class Episode:
     """One evaluation episode: a scenario, its overrides (dotted keys), the noise seed, the context it is a
     replicate of (``group``: the bootstrap resamples groups; empty: its own group), and the index of the drawn
-    twin it runs on (``twin``; None: the scenario's nominal twin) and the context set it was planned from
-    (``context_set``: ``heldout``, ``train``, ``extrapolate`` or ``default``)."""
+    twin it runs on (``twin``; None: the scenario's nominal twin), the context set it was planned from
+    (``context_set``: ``heldout``, ``train``, ``extrapolate`` or ``default``) and whether the plan ran that
+    set's whole grid (``full_grid``)."""
 
     scenario: str
     overrides: tuple[tuple[str, Any], ...]
@@ -75,6 +80,7 @@ class Episode:
     group: str = ""
     twin: int | None = None
     context_set: str = "default"
+    full_grid: bool = False
 
     def overrides_dict(self) -> dict[str, Any]:
         return dict(self.overrides)
@@ -116,9 +122,12 @@ def plan_episodes(
     ``contexts="default"``: the scenario's own settings (plus ``overrides``), ``episodes`` (default 1) noise
     seeds seed .. seed+N-1. ``"heldout"``, ``"train"`` or ``"extrapolate"``: every context of that set's grid
     (or, with ``episodes``, that many drawn without replacement with ``numpy.random.default_rng(seed)``),
-    each ``seeds`` times: replicate r of context number i runs on the environment config's twin
-    (i * seeds + r) mod n (``twins``; else the nominal twin), with noise seed derived from the context, r and
-    ``seed``. ``overrides`` apply on top.
+    each ``seeds`` times: the replicates of context number i run on the twins
+    ``numpy.random.default_rng([seed, i]).permutation(n)[:seeds]`` of the n twins of :func:`plan_env`
+    (``train``: the environment's training twins; other sets: the held-out twins, drawn apart from them;
+    ``twins=False``: the nominal twin), with noise seed derived from the context, r and ``seed``; ``seeds``
+    must not exceed n. ``overrides`` apply on top. Each episode records whether the plan is the set's whole grid
+    (``full_grid``: ``episodes`` None).
     """
     from dataclasses import replace
 
@@ -135,12 +144,14 @@ def plan_episodes(
             for i in range(episodes or 1):
                 plan.append(Episode(s, tuple(sorted(overrides.items())), seed + i))
             continue
-        from admitgym.envs.limiter_tuning import LimiterTuningEnv
-
-        cfg = load_env_config(env_config)
-        cs = context_set({**cfg, "scenarios": [s]}, contexts)
-        env = LimiterTuningEnv(config=env_config, context_set=contexts, scenarios=[s], episode_overrides={})
+        env = plan_env(contexts, s, env_config)
+        cs = context_set({**load_env_config(env_config), "scenarios": [s]}, contexts)
         n_twins = env.n_twins if twins else 0
+        if int(seeds) > n_twins > 0:
+            raise ValueError(
+                f"seeds = {seeds}: the replicates of a context run on distinct twins, and the {contexts} "
+                f"evaluation draws only {n_twins}"
+            )
         grid = _grid(cs, s)
         if episodes is not None:
             if episodes > len(grid):
@@ -149,14 +160,28 @@ def plan_episodes(
             grid = [grid[i] for i in sorted(rng.choice(len(grid), int(episodes), replace=False))]
         for i, ctx in enumerate(grid):
             group = repr(ctx.key())
+            drawn = np.random.default_rng([int(seed), i]).permutation(n_twins)[: int(seeds)] if n_twins else None
             for r in range(int(seeds)):
-                twin = (i * int(seeds) + r) % n_twins if n_twins else None
+                twin = int(drawn[r]) if drawn is not None else None
                 c = replace(ctx, twin=twin) if twin is not None else ctx
                 ov = {**env.overrides_for(c), **c.overrides(), **overrides}
                 noise = (c.seed() + 7919 * r + 104729 * int(seed)) % 2**32
-                plan.append(Episode(s, tuple(sorted(ov.items())), noise, group, twin, contexts))
+                plan.append(Episode(s, tuple(sorted(ov.items())), noise, group, twin, contexts, episodes is None))
         env.close()
     return plan
+
+
+def plan_env(contexts: str, scenario: str, env_config: str | None = None) -> Any:
+    """The environment whose twins an evaluation on ``contexts`` runs on: ``train``, the environment's own
+    (training) twins; any other set, the held-out twins (``unknowns.heldout_twins`` drawn with
+    ``unknowns.heldout_seed``: :func:`admitgym.envs.context.heldout_draw`), drawn apart from the training ones."""
+    from admitgym.envs.context import heldout_draw
+    from admitgym.envs.limiter_tuning import LimiterTuningEnv
+
+    draw = None if contexts == "train" else heldout_draw(load_env_config(env_config))
+    return LimiterTuningEnv(
+        config=env_config, context_set=contexts, scenarios=[scenario], episode_overrides={}, twin_draw=draw
+    )
 
 
 def _params_for(params: LimiterParams, n_joints: int) -> LimiterParams:
@@ -372,6 +397,25 @@ def paired_statistics(
     return out
 
 
+#: the limiter symbols the reference takes from Table 1 (the admittance M, B, K, the limits V, A and T are the
+#: profile's own)
+LIMITER_SYMBOLS = ("J", "Js", "Jy", "H", "P")
+
+
+def reference_params(params: LimiterParams) -> LimiterParams:
+    """The reference of a profile: Table 1's limiter (J, Js, Jy, H, P) on the profile's own admittance and
+    limits (M, B, K, V, A, T), per joint when the profile is; a ConfigError naming the field if Table 1's limiter
+    is not valid there (eq. (32): P >= A/J - T with the profile's A)."""
+    from admitgym.errors import ConfigError
+
+    table1 = LimiterParams.paper().to_dict()
+    own = params.to_dict()
+    try:
+        return LimiterParams.from_mapping({**own, **{s: table1[s] for s in LIMITER_SYMBOLS}})
+    except ValueError as e:
+        raise ConfigError(f"Table 1's limiter is not valid with this profile's A = {own['A']}: {e}") from None
+
+
 def evaluate(
     params: LimiterParams,
     plan: list[Episode],
@@ -386,7 +430,9 @@ def evaluate(
 
     Absolute metrics are means over the episodes; contact_losses and violations totals. Each row also carries
     the evidence: ``episodes``, ``contexts``, ``replicates`` (the fewest episodes of any context) and
-    ``contexts_set`` (the context set the plan was drawn from, e.g. ``heldout``). ``ratio_vibration``
+    ``contexts_set`` (the context set the plan was drawn from, e.g. ``heldout``), ``full_grid`` (the plan ran
+    that set's whole grid); the ``paper`` and ``cN`` rows their ``params`` (:func:`reference_params`: Table 1's
+    limiter on the profile's admittance and limits). ``ratio_vibration``
     and ``ratio_responsiveness`` (of the ``response`` figure) and ``intervals`` (:func:`paired_statistics`)
     compare with Table 1 by the module's one aggregation rule. ``map_fn`` (e.g. Ray's: one task per chunk) or
     ``workers`` processes (default: every core) run the rollouts (:func:`run_jobs`); ``seed`` seeds the
@@ -395,7 +441,7 @@ def evaluate(
     controllers = tuple(controllers)
     if "paper" not in controllers or not set(controllers) <= set(CONTROLLERS):
         raise ValueError(f"controllers must include 'paper' and be among {CONTROLLERS}, got {controllers}")
-    paper = LimiterParams.paper()
+    paper = reference_params(params)
     spec = {"profile": (params, variant), "paper": (paper, "cP"), "cN": (paper, "cN")}
     jobs = [(ep, who, *spec[who]) for ep in plan for who in controllers]
     results = run_jobs(jobs, default_workers() if workers is None else int(workers), progress, map_fn)
@@ -420,6 +466,9 @@ def evaluate(
             row["replicates"] = min(per_ctx.values())
             sets = sorted({e.context_set for e in eps[scen]})
             row["contexts_set"] = sets[0] if len(sets) == 1 else "+".join(sets)
+            row["full_grid"] = len(sets) == 1 and all(e.full_grid for e in eps[scen])
+            if who != "profile":
+                row["params"] = paper.to_dict()
             out[scen][who] = row
         for who in by:
             if who == "paper":

@@ -6,18 +6,25 @@ provenance); a user may widen it (contact -> mixed: judge it on more) but never 
 would drop the scenario it may lose on): :func:`resolve_use`. It is called **tuned** only if, on every
 scenario of its declared use:
 
-0. evidence: the evaluation ran on the ``heldout`` context set (:func:`agents.evaluation.evaluate`: the grid
-   x seeds, common random numbers, geometric-mean ratios with 95 % bootstrap intervals over contexts), over at
-   least :data:`MIN_CONTEXTS` contexts with at least :data:`MIN_REPLICATES` replicates each; fewer, or other
-   contexts, and the intervals cannot carry the claim;
+0. evidence: the evaluation ran on the whole grid of the ``heldout`` context set
+   (:func:`agents.evaluation.evaluate`: the grid x seeds on the held-out twins, common random numbers,
+   geometric-mean ratios with 95 % bootstrap intervals over contexts; ``full_grid`` true, not a draw of its
+   contexts), over at least :data:`MIN_CONTEXTS` contexts with at least :data:`MIN_REPLICATES` replicates each;
+   fewer, a subset, or other contexts, and the intervals cannot carry the claim;
 1. vibration (superiority): the upper bound of the 95 % interval of its vibration ratio to Table 1 is below 1
    (less vibration, beyond the noise);
 2. responsiveness (non-inferiority, margin :data:`NONINFERIORITY_MARGIN` = 10 %): the upper bound of the
    95 % interval of its response ratio (contact: force IAE after first contact; hand: lag error against
    eq. (5)) is at most 1.10: not worse than Table 1 by more than 10 %, beyond the noise. (A lower bound at
-   most 1 would pass a profile whose interval is wide enough, however slow it is.)
+   most 1 would pass a profile whose interval is wide enough, however slow it is.) Contact also needs the
+   same non-inferiority of its impact ratio (``impact_ratio``: peak force change after contact over the
+   steady change);
 3. contact losses: its total over the evaluation is at most Table 1's on the same episodes;
 4. violations (ticks at a torque cap): its total is at most Table 1's on the same episodes.
+
+The ratios are to the reference of :func:`agents.evaluation.reference_params` (Table 1's limiter on the
+profile's own admittance), so they judge the limiter alone. :func:`summary_lines` shows every scenario of the
+results, the declared use's and the others.
 
 Otherwise it is not tuned: the tools say so in one plain line, and the profile to deploy is Table 1.
 """
@@ -76,7 +83,11 @@ def _evidence(s: str, row: Mapping[str, Any]) -> list[dict[str, Any]]:
     cset = row.get("contexts_set")
     n_ctx = int(row.get("contexts", 0))
     reps = int(row.get("replicates", int(row.get("episodes", 0)) // max(n_ctx, 1)))
+    full = bool(row.get("full_grid", False))
     return [
+        {"scenario": s, "check": "the whole held-out grid", "value": full, "ok": full,
+         "why": "not the whole held-out grid (the evaluation ran a draw of its contexts; run it without "
+                "--episodes)"},
         {"scenario": s, "check": "evaluated on held-out contexts", "value": cset, "ok": cset == HELDOUT,
          "why": f"not evaluated on held-out contexts (context set: {cset or 'not recorded'})"},
         {"scenario": s, "check": f"enough evidence (>= {MIN_CONTEXTS} contexts x >= {MIN_REPLICATES} replicates)",
@@ -103,6 +114,14 @@ def verdict(results: Mapping[str, Any], use: str) -> dict[str, Any]:
              "ci": [v["ci_low"], v["ci_high"]], "ok": bool(v["ci_high"] < 1.0)},
             {"scenario": s, "check": f"{kind} ratio CI high <= {bound:.2f} (non-inferiority)", "value": r["ratio"],
              "ci": [r["ci_low"], r["ci_high"]], "ok": bool(r["ci_high"] <= bound)},
+        ]  # fmt: skip
+        if s == "contact":
+            m = iv["impact_ratio"]
+            checks.append(
+                {"scenario": s, "check": f"impact_ratio ratio CI high <= {bound:.2f} (non-inferiority)",
+                 "value": m["ratio"], "ci": [m["ci_low"], m["ci_high"]], "ok": bool(m["ci_high"] <= bound)}
+            )  # fmt: skip
+        checks += [
             {"scenario": s, "check": "extra contact losses <= 0", "value": iv["contact_losses"]["diff"],
              "ok": bool(iv["contact_losses"]["diff"] <= 0)},
             {"scenario": s, "check": "extra violations <= 0", "value": iv["violations"]["diff"],
@@ -136,16 +155,27 @@ def _show(c: Mapping[str, Any]) -> str:
 
 
 def summary_lines(results: Mapping[str, Any], use: str) -> list[str]:
-    """The held-out result against Table 1 on the declared use, one line per scenario."""
+    """The result against Table 1, one line per scenario of ``results``: the declared use's first, then the
+    others (marked: not judged), so a profile's result off its use shows next to its verdict."""
+    own = use_scenarios(use)
     out = []
-    for s in use_scenarios(use):
-        p = results[s]["profile"]
+    for s in [*[s for s in own if s in results], *[s for s in results if s not in own]]:
+        p = results[s].get("profile", {})
+        if "intervals" not in p:
+            continue
         iv = p["intervals"]
         v, r = iv["vibration"], iv["response"]
+        tag = "" if s in own else " (not in the declared use: not judged)"
+        impact = iv.get("impact_ratio")
+        imp = (
+            f"impact x{impact['ratio']:.3f} [{impact['ci_low']:.3f}, {impact['ci_high']:.3f}], "
+            if (s == "contact" and impact)
+            else ""
+        )
         out.append(
-            f"  {s}: vibration x{v['ratio']:.3f} [{v['ci_low']:.3f}, {v['ci_high']:.3f}], "
+            f"  {s}{tag}: vibration x{v['ratio']:.3f} [{v['ci_low']:.3f}, {v['ci_high']:.3f}], "
             f"{p.get('response_kind', 'response')} x{r['ratio']:.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}], "
-            f"contact losses {iv['contact_losses']['diff']:+.0f}, "
+            f"{imp}contact losses {iv['contact_losses']['diff']:+.0f}, "
             f"violations {iv['violations']['diff']:+.0f} vs Table 1 "
             f"({p['contexts']} contexts, {p['episodes']} episodes)"
         )

@@ -11,10 +11,12 @@ COMMAND = "evaluate"
 HELP = "evaluate a profile against the paper's Table 1 and cN on the twin's scenarios"
 DESCRIPTION = """\
 Run each scenario in the twin with three controllers on the same contexts, twins and noise seeds (common
-random numbers): the profile (cP with its parameters), the paper (cP with Table 1) and cN (Table 1 with
-J = [-J, J]). By default (--contexts heldout; or train, extrapolate) the whole grid of that set runs, each
-context --seeds times (replicate r of context i on the environment's drawn twin (i * seeds + r) mod 8, so every
-twin runs); --contexts default runs the scenario's own settings, --episodes noise seeds. Prints, per scenario:
+random numbers): the profile (cP with its parameters), the paper (cP with Table 1's limiter J, Js, Jy, H, P
+on the profile's own M, B, K, V, A, T, so the ratios compare limiters only) and cN (the same with J = [-J, J]).
+By default (--contexts heldout; or train, extrapolate) the whole grid of that set runs, each context --seeds
+times on distinct twins drawn at random per context from the 16 held-out twins, drawn apart from the 8 training
+ones (--contexts train: the training twins); the intervals are over contexts, conditional on those 16 twins.
+--contexts default runs the scenario's own settings, --episodes noise seeds. Prints, per scenario:
 vibration (15 Hz high-pass std of the true motor torque, Nm), the measured k_t c figure and its current-noise
 floor, the scenario's response (contact: force IAE after first contact over the contact torque step, s; hand:
 lag error of the low-passed velocity against the ideal admittance eq. (5), rad/s), the impact ratio (contact

@@ -158,6 +158,22 @@ def _tuple(data: Mapping[str, Any], key: str, where: str) -> tuple[float, ...]:
     return tuple(float(x) for x in v)
 
 
+#: Keys of an environment config's ``unknowns``: the ensemble config, the training twins (count, seed) and the
+#: held-out evaluation's own twins (count, seed), drawn apart from the training ones.
+UNKNOWNS_KEYS = ("config", "twins", "seed", "heldout_twins", "heldout_seed")
+#: The held-out twins when ``unknowns`` does not name them.
+HELDOUT_TWINS = 16
+HELDOUT_SEED = 1
+
+
+def heldout_draw(config: Mapping[str, Any]) -> tuple[int, int]:
+    """(count, seed) of the twins a held-out evaluation draws (``unknowns.heldout_twins``,
+    ``unknowns.heldout_seed``); (0, seed) when the config's unknowns are off (``twins: 0`` or absent)."""
+    u = config.get("unknowns") or {}
+    seed = int(u.get("heldout_seed", HELDOUT_SEED))
+    return (int(u.get("heldout_twins", HELDOUT_TWINS)) if u.get("twins") else 0), seed
+
+
 def load_env_config(path: str | Path | None = None) -> dict[str, Any]:
     """Read an environment config (default ``configs/envs/limiter_tuning.yaml``), validated."""
     path = Path(path) if path is not None else DEFAULT_CONFIG
@@ -169,11 +185,15 @@ def load_env_config(path: str | Path | None = None) -> dict[str, Any]:
         raise ConfigError(f"{path}: unknown key {unknown[0]!r}")
     u = data.get("unknowns")
     if u is not None:
-        if not isinstance(u, Mapping) or set(u) - {"config", "twins", "seed"}:
-            raise ConfigError(f"{path}: unknowns: expected a mapping with config, twins and seed, got {u!r}")
-        twins = u.get("twins", 0)
-        if isinstance(twins, bool) or not isinstance(twins, int) or twins < 0:
-            raise ConfigError(f"{path}: unknowns.twins: expected an integer >= 0, got {twins!r}")
+        if not isinstance(u, Mapping) or set(u) - set(UNKNOWNS_KEYS):
+            extra = sorted(set(u) - set(UNKNOWNS_KEYS)) if isinstance(u, Mapping) else u
+            raise ConfigError(
+                f"{path}: unknowns: expected a mapping with keys among {list(UNKNOWNS_KEYS)}, got {extra!r}"
+            )
+        for key, low in (("twins", 0), ("seed", 0), ("heldout_twins", 1), ("heldout_seed", 0)):
+            v = u.get(key, low)
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise ConfigError(f"{path}: unknowns.{key}: expected an integer >= {low}, got {v!r}")
     return dict(data)
 
 

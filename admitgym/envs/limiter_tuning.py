@@ -139,6 +139,7 @@ class LimiterTuningEnv(gym.Env):
     | ``calibration`` | ``None`` | an ``admitgym identify`` file: its dead time, bandwidth, A* replace the drawn |
     | ``action_space`` | ``"box"`` | ``"wide"``: the tuners' search space (:mod:`admitgym.envs.space`) |
     | ``render_mode`` | ``None`` | ``"rgb_array"``: MuJoCo's offscreen renderer (``MUJOCO_GL=egl`` headless) |
+    | ``twin_draw`` | ``None`` | (count, seed): draw the twins so instead of the config's (held-out evaluation) |
 
     ## Version History
 
@@ -169,8 +170,12 @@ class LimiterTuningEnv(gym.Env):
         action_space: str = "box",
         render_mode: str | None = None,
         render_size: tuple[int, int] = (480, 640),
+        twin_draw: tuple[int, int] | None = None,
     ) -> None:
         cfg = load_env_config(config)
+        if twin_draw is not None and (cfg.get("unknowns") or {}).get("twins"):
+            # another draw of the same unknowns (e.g. the held-out evaluation's twins): (count, seed)
+            cfg = {**cfg, "unknowns": {**cfg["unknowns"], "twins": int(twin_draw[0]), "seed": int(twin_draw[1])}}
         from admitgym.sim.calibration import calibration_overrides
 
         self._contexts = apply_calibration(_context_set(cfg, context_set, scenarios), calibration)

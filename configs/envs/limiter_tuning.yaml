@@ -7,7 +7,7 @@ scenarios: [contact, hand]          # which scenario an episode runs (drawn unif
 # episode runs on one of `twins` twins drawn (seed `seed`) from the ranges of the ensemble that
 # `admitgym reproduce --ensemble` reports the paper's claims over, so tuning sees the same uncertainty.
 # The context's own keys (dead time, servo, pole stiffness, payload) are never drawn. twins: 0 turns it off.
-unknowns: {config: configs/twin/ensemble.yaml, twins: 8, seed: 0}
+unknowns: {config: configs/twin/ensemble.yaml, twins: 8, seed: 0, heldout_twins: 16, heldout_seed: 1}
 # Training rollouts at the scenarios' full lengths, so the reward scores the same windows as the evaluation
 # (a contact cut at 3 s had no steady window and half its vibration window). The circle is shortened.
 episode_overrides:
