@@ -10,22 +10,26 @@ from agents.verdict import (
     NONINFERIORITY_MARGIN,
     declared_use,
     resolve_use,
+    summary_lines,
     verdict,
 )
 
 
 def _results(
     v=(0.8, 0.7, 0.9), r=(1.0, 0.95, 1.08), losses=0, viol=0, scen=("contact", "hand"), contexts=24, reps=5,
-    cset="heldout",
+    cset="heldout", impact=(1.0, 0.9, 1.05), full_grid=True,
 ):  # fmt: skip
     iv = {
         "vibration": dict(zip(("ratio", "ci_low", "ci_high"), v)),
         "response": dict(zip(("ratio", "ci_low", "ci_high"), r)),
+        "impact_ratio": dict(zip(("ratio", "ci_low", "ci_high"), impact)),
         "contact_losses": {"diff": losses, "ci_low": 0, "ci_high": losses},
         "violations": {"diff": viol, "ci_low": 0, "ci_high": viol},
     }
     row = {"intervals": iv, "response_kind": "lag_error", "contexts": contexts, "episodes": contexts * reps,
            "replicates": reps}  # fmt: skip
+    if full_grid is not None:
+        row["full_grid"] = full_grid
     if cset is not None:
         row["contexts_set"] = cset
     return {s: {"profile": dict(row)} for s in scen}
@@ -47,6 +51,9 @@ def test_a_profile_better_on_every_count_is_tuned():
         ({"reps": MIN_REPLICATES - 1}, "not enough evidence"),
         ({"cset": "train"}, "not evaluated on held-out contexts"),
         ({"cset": None}, "not evaluated on held-out contexts"),
+        ({"impact": (1.2, 1.05, 1.3)}, "impact_ratio ratio CI high <= 1.10"),  # harder impacts beyond the margin
+        ({"full_grid": False}, "not the whole held-out grid"),  # a draw of the grid's contexts
+        ({"full_grid": None}, "not the whole held-out grid"),  # results that do not record it
     ],
 )
 def test_each_failed_condition_means_not_tuned_and_the_line_says_deploy_table1(kw, failing):
@@ -104,3 +111,19 @@ def test_a_use_may_be_widened_but_never_narrowed():
         resolve_use("hand", "contact")
     with pytest.raises(ValueError, match="declared use must be one of"):
         resolve_use("contact", "walking")
+
+
+def test_the_impact_ratio_counts_on_contact_only_and_its_margin_is_inclusive():
+    worse = (1.2, 1.05, 1.3)
+    assert verdict(_results(impact=worse, scen=("hand",)), "hand")["tuned"]
+    assert not verdict(_results(impact=worse, scen=("contact",)), "contact")["tuned"]
+    assert verdict(_results(impact=(1.05, 1.0, 1.0 + NONINFERIORITY_MARGIN)), "mixed")["tuned"]
+
+
+def test_the_summary_shows_every_scenario_of_the_results_the_declared_use_first():
+    res = _results(scen=("hand", "contact"))
+    lines = summary_lines(res, "contact")
+    assert len(lines) == 2
+    assert lines[0].startswith("  contact: ") and "impact x1.000" in lines[0]
+    assert lines[1].startswith("  hand (not in the declared use: not judged): ") and "impact" not in lines[1]
+    assert [ln.split(":")[0].strip() for ln in summary_lines(res, "mixed")] == ["contact", "hand"]
