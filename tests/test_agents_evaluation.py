@@ -40,30 +40,56 @@ def test_heldout_plan_is_the_whole_grid_times_the_replicates_on_distinct_twins_a
         plan_episodes(["contact"], episodes=500, contexts="heldout")
 
 
-def test_replicates_rotate_over_every_drawn_twin_with_balanced_counts():
-    from collections import Counter
+def _twins_of(plan: list[Episode]) -> dict[int, float]:
+    """The drawn twins of a plan, by index: their friction (one of the twin's unknowns)."""
+    return {e.twin: dict(e.overrides)["robot.frictionloss"][0] for e in plan}
 
+
+def test_heldout_replicates_run_on_distinct_twins_drawn_apart_from_training():
     from admitgym.envs.context import load_env_config
 
-    n = load_env_config(None)["unknowns"]["twins"]
+    u = load_env_config(None)["unknowns"]
+    assert (u["heldout_twins"], u["heldout_seed"]) == (16, 1) and u["twins"] == 8
     plan = plan_episodes(["contact"], episodes=12, contexts="heldout", seeds=5, seed=2)
-    counts = Counter(e.twin for e in plan)
-    assert set(counts) == set(range(n))  # replicate r mod n alone would never run twins 5..n-1 with 5 seeds
-    assert max(counts.values()) - min(counts.values()) <= 1
     groups: dict[str, list[int]] = {}
     for e in plan:
         groups.setdefault(e.group, []).append(e.twin)
-    firsts = [g[0] for g in groups.values()]
-    assert firsts[:3] == [0, 5 % n, 10 % n]  # context i starts at twin i * seeds mod n
-    # the twin's unknowns are in the episode's overrides: distinct twins, distinct friction
-    by_twin = {e.twin: dict(e.overrides)["robot.frictionloss"][0] for e in plan}
-    assert len(set(by_twin.values())) == n
+    for i, twins in enumerate(groups.values()):  # context i: default_rng([seed, i]).permutation(16)[:seeds]
+        assert twins == list(np.random.default_rng([2, i]).permutation(16)[:5])
+        assert len(set(twins)) == 5  # distinct twins per context
+    assert max(e.twin for e in plan) >= 8  # beyond the training twins' indices
+    held = _twins_of(plan)
+    assert len(set(held.values())) == len(held)  # distinct twins, distinct friction
+    train = _twins_of(plan_episodes(["contact"], episodes=12, contexts="train", seeds=5, seed=2))
+    assert set(train) <= set(range(8)) and not set(held.values()) & set(train.values())  # drawn apart
+    extra = _twins_of(plan_episodes(["contact"], episodes=12, contexts="extrapolate", seeds=5, seed=2))
+    assert all(held[k] == v for k, v in extra.items() if k in held)  # every held-out set shares the 16 twins
     again = plan_episodes(["contact"], episodes=12, contexts="heldout", seeds=5, seed=2)
     assert again == plan
-    assert {e.context_set for e in plan} == {"heldout"}
+    assert {e.context_set for e in plan} == {"heldout"} and not any(e.full_grid for e in plan)
     nominal = plan_episodes(["contact"], episodes=2, contexts="heldout", seeds=2, twins=False)
     assert {e.twin for e in nominal} == {None}
     assert Episode("hand", (), 0).twin is None
+    with pytest.raises(ValueError, match=r"seeds = 9.*only 8"):
+        plan_episodes(["contact"], episodes=1, contexts="train", seeds=9)
+
+
+def test_a_train_plan_runs_on_the_environments_training_twins():
+    from admitgym.envs.context import Context
+    from admitgym.envs.limiter_tuning import LimiterTuningEnv
+
+    plan = plan_episodes(["hand"], episodes=3, contexts="train", seeds=4, seed=0)
+    env = LimiterTuningEnv(context_set="train", scenarios=["hand"], episode_overrides={})
+    for e in plan:
+        want = env.twin_overrides(Context(scenario="hand", twin=e.twin))
+        assert {k: dict(e.overrides)[k] for k in want} == want
+    env.close()
+
+
+def test_the_whole_grid_is_recorded_in_the_plan():
+    assert all(e.full_grid for e in plan_episodes(["hand"], contexts="heldout", seeds=1))
+    assert not any(e.full_grid for e in plan_episodes(["hand"], episodes=4, contexts="heldout", seeds=1))
+    assert not any(e.full_grid for e in plan_episodes(["hand"], episodes=2))
 
 
 def test_paired_statistics_is_the_geometric_mean_over_contexts_with_a_bootstrap_interval():
@@ -163,3 +189,79 @@ def test_chunks_hold_whole_episodes_of_one_scenario_and_every_job_once():
     assert len(plan_chunks(jobs, 2, 4)) == 4 + 4 + 1  # 15 episodes in chunks of at most 4: four chunks
     with pytest.raises(ValueError, match="max_batch"):
         plan_chunks(jobs, 1, 0)
+
+
+def _fake_map(seen: list[tuple]):
+    """A ``map_fn`` for evaluate that runs no rollout: metrics made from the job's parameters (lag grows with
+    B, vibration with J), and every job recorded."""
+    from agents.evaluation import METRICS
+
+    def run(fn, tasks):
+        out = []
+        for chunk in tasks:
+            res = []
+            for i, (_ep, who, params, variant) in chunk:
+                seen.append((who, params, variant))
+                m = {k: 0 for k in METRICS} | {"response_kind": "lag_error"}
+                b, j = float(np.max(params.B)), float(np.max(params.J))
+                m |= {
+                    "vibration": j / 300.0,
+                    "vibration_measured": j / 300.0,
+                    "noise_floor": 0.0,
+                    "response": b,
+                    "lag_error": b,
+                    "impact_ratio": 1.0,
+                    "settling_s": 0.1,
+                    "force_iae_s": 0.1,
+                }
+                res.append((i, m))
+            out.append(res)
+        return out
+
+    return run
+
+
+def _evaluate(params: LimiterParams, seen: list[tuple] | None = None) -> dict:
+    from agents.evaluation import evaluate
+
+    plan = [Episode("hand", (), s, group=f"c{s // 2}", context_set="heldout", full_grid=True) for s in range(6)]
+    return evaluate(params, plan, progress=False, map_fn=_fake_map([] if seen is None else seen))
+
+
+def test_the_reference_is_table1s_limiter_on_the_profiles_own_admittance():
+    from agents.evaluation import reference_params
+
+    stiff = PAPER.replace(B=2.0, K=16.0)  # M = B^2 / 4K still: a stiffer, more damped admittance
+    seen: list[tuple] = []
+    res = _evaluate(stiff, seen)["hand"]
+    ref = PAPER.replace(B=2.0, K=16.0)
+    assert {(who, v) for who, p, v in seen if who != "profile"} == {("paper", "cP"), ("cN", "cN")}
+    assert all(p == ref for who, p, _ in seen if who != "profile")
+    # same admittance on both sides: the lag cannot be gamed by B (B = 2 against B = 0.5 would be x4)
+    assert res["profile"]["intervals"]["lag_error"]["ratio"] == pytest.approx(1.0)
+    assert res["paper"]["params"] == ref.to_dict() == res["cN"]["params"]
+    assert res["profile"]["full_grid"] and res["paper"]["full_grid"]
+    # the limiter alone is Table 1's; per joint, broadcast per joint
+    per_joint = PAPER.replace(M=(0.0625, 0.1), B=(0.5, 0.6), J=(400.0, 350.0), Js=(900.0, 800.0))
+    r = reference_params(per_joint)
+    assert r.M == (0.0625, 0.1) and r.B == (0.5, 0.6) and r.J == 300.0 and r.Js == 500.0
+    assert r.arrays(2)["J"].tolist() == [300.0, 300.0]
+
+
+def test_with_table1s_admittance_the_reference_is_table1_and_the_results_unchanged():
+    from agents.evaluation import reference_params
+
+    limiter_only = PAPER.replace(J=400.0, Js=2000.0, Jy=100.0, H=5000.0, P=0.02)
+    assert reference_params(PAPER) == PAPER and reference_params(limiter_only) == PAPER
+    a, b = _evaluate(limiter_only), _evaluate(limiter_only)
+    assert a == b and a["hand"]["paper"]["params"] == PAPER.to_dict()
+    assert a["hand"]["profile"]["ratio_vibration"] == pytest.approx(400.0 / 300.0)
+
+
+def test_table1s_limiter_invalid_on_the_profiles_limits_is_a_config_error():
+    from admitgym.errors import ConfigError
+    from agents.evaluation import reference_params
+
+    fast = PAPER.replace(A=6.0, J=600.0, Js=900.0)  # valid itself; Table 1's P = 0.015 < 6 / 300 - T = 0.018
+    with pytest.raises(ConfigError, match=r"Table 1's limiter is not valid with this profile's A = 6.0: eq. \(32\)"):
+        reference_params(fast)
