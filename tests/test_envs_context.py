@@ -10,10 +10,12 @@ import numpy as np
 import pytest
 
 from admitgym.envs.context import (
+    DEFAULT_CONFIG,
     STIFFNESS_CLASSES,
     Context,
     apply_calibration,
     context_set,
+    heldout_draw,
     load_env_config,
 )
 from admitgym.errors import ConfigError
@@ -143,3 +145,26 @@ def test_a_calibration_replaces_the_measured_values(tmp_path):
     cs = apply_calibration(context_set(CFG, "train"), cal)
     assert cs.dead_time == (0.0055,) and cs.bandwidth_hz == (24.0,)
     assert cs.payload == context_set(CFG, "train").payload
+
+
+def _config_with_unknowns(tmp_path, unknowns: str):
+    text = DEFAULT_CONFIG.read_text().splitlines()
+    lines = [f"unknowns: {unknowns}" if ln.startswith("unknowns:") else ln for ln in text]
+    path = tmp_path / "env.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_the_unknowns_name_the_heldout_twins_and_refuse_other_keys(tmp_path):
+    u = load_env_config(None)["unknowns"]
+    assert heldout_draw(load_env_config(None)) == (u["heldout_twins"], u["heldout_seed"]) == (16, 1)
+    ok = _config_with_unknowns(tmp_path, "{config: configs/twin/ensemble.yaml, twins: 8, seed: 0}")
+    assert heldout_draw(load_env_config(ok)) == (16, 1)  # the defaults
+    off = _config_with_unknowns(tmp_path, "{twins: 0, heldout_twins: 16}")
+    assert heldout_draw(load_env_config(off)) == (0, 1)  # unknowns off: the nominal twin for every set
+    with pytest.raises(ConfigError, match="'heldout_twin'"):
+        load_env_config(_config_with_unknowns(tmp_path, "{twins: 8, heldout_twin: 16}"))
+    with pytest.raises(ConfigError, match=r"unknowns\.heldout_twins: expected an integer >= 1, got 0"):
+        load_env_config(_config_with_unknowns(tmp_path, "{twins: 8, heldout_twins: 0}"))
+    with pytest.raises(ConfigError, match=r"unknowns\.heldout_seed: expected an integer >= 0, got 'a'"):
+        load_env_config(_config_with_unknowns(tmp_path, "{twins: 8, heldout_seed: a}"))
