@@ -17,17 +17,17 @@ The main job on built-in defaults, in a few minutes on a 2-core laptop:
      (a profile not better than Table 1 is never handed out for deployment);
   4. reproduce the paper's Experiment II (contact) with plots (OUT/reproduce/);
   5. plot the describing function of eq. (34) (OUT/describing_function_cP.png).
-Results go to --out (default runs/quickstart). The held-out evaluation uses --contexts held-out contexts per
-scenario (default 32, drawn without replacement from the grid; 0: the whole grid, as `admitgym evaluate`);
-fewer than 20 contexts or 3 --seeds is not enough evidence to call a profile tuned (agents/verdict.py).
+Results go to --out (default runs/quickstart). The held-out evaluation runs the whole held-out grid of each
+scenario (as `admitgym evaluate`); --contexts N draws N of them instead (a quicker look), but the verdict is
+given on the whole grid only, with at least 3 --seeds (agents/verdict.py), so a draw is always NOT TUNED.
 """
 
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="runs/quickstart", help="output folder (default %(default)s)")
     p.add_argument("--config", default=None, help="training config (default configs/train/quick.yaml)")
-    p.add_argument("--contexts", type=int, default=32,
-                   help="held-out contexts per scenario (default 32; 0: the whole grid)")  # fmt: skip
+    p.add_argument("--contexts", type=int, default=0,
+                   help="held-out contexts per scenario (default 0: the whole grid the verdict needs)")  # fmt: skip
     p.add_argument("--seeds", type=int, default=5, help="replicates per held-out context (default 5)")
     p.add_argument("--episodes", type=int, default=None, help=argparse.SUPPRESS)  # former name of --contexts
     p.add_argument("--calibration", metavar="PATH", help="an `admitgym identify` file: the policy acts at its context")
