@@ -163,3 +163,17 @@ def test_quickstart_on_a_tiny_budget_applies_the_rule_and_says_what_to_deploy(tm
         assert line.startswith("TUNED") and deployed.params == p.params
     else:
         assert line.startswith("NOT TUNED") and deployed.params.joint(0) == LimiterParams.paper()
+
+
+def test_evaluate_gives_the_verdict_for_the_profiles_declared_use(tmp_path):
+    # ur3e-tuned was tuned on contact: evaluating contact judges it; a draw of contexts cannot make it TUNED
+    js = tmp_path / "e.json"
+    r = admitgym("evaluate", "--profile", str(ROOT / "configs/profiles/ur3e-tuned.yaml"), "--scenario", "contact",
+                 "--episodes", "2", "--seeds", "1", "--json", str(js))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(js.read_text())
+    assert doc["verdict"]["use"] == "contact" and doc["verdict"]["tuned"] is False
+    assert "NOT TUNED" in r.stdout and "not the whole held-out grid" in r.stdout
+    r = admitgym("evaluate", "--profile", str(ROOT / "configs/profiles/ur3e-tuned.yaml"), "--scenario", "hand",
+                 "--episodes", "2", "--seeds", "1", "--json", str(js))  # fmt: skip
+    assert r.returncode == 0 and json.loads(js.read_text())["verdict"] is None  # hand is not its use

@@ -22,9 +22,11 @@ floor, the scenario's response (contact: force IAE after first contact over the 
 lag error of the low-passed velocity against the ideal admittance eq. (5), rad/s), the impact ratio (contact
 part of the torque over the contact step), contact losses and torque-cap violations; against Table 1
 the geometric mean of the per-context ratios with a 95 % bootstrap interval over contexts, and the paired
-excess of losses and violations (see agents/evaluation.py). The JSON carries every figure and interval:
+excess of losses and violations (see agents/evaluation.py). When the evaluated scenarios cover the profile's
+declared use (the scenarios its provenance says it was tuned on), one more line gives the verdict of
+agents/verdict.py: TUNED or NOT TUNED, and why. The JSON carries every figure and interval:
   {scenario: {"profile"|"paper"|"cN": {"vibration", "response", ..., "intervals": {metric: {...}}}},
-   "settings": {...}, "wall_s": ...}
+   "settings": {...}, "wall_s": ..., "verdict": {"use", "tuned", "checks", "line"} or null}
 
 Examples:
   admitgym evaluate --profile configs/profiles/ur3e-tuned.yaml      (held-out grid x 5 seeds)
@@ -59,6 +61,22 @@ def flat_overrides(items: list[str]) -> dict[str, str]:
     from admitgym.configio import parse_assignments
 
     return parse_assignments(items, "--set", parse=False)
+
+
+def profile_verdict(profile, results: dict) -> dict | None:
+    """The verdict (agents/verdict.py) for the profile's declared use, from the scenarios its provenance says it
+    was tuned on, when the evaluation covers that use; None otherwise (nothing to judge it on)."""
+    from agents.verdict import declared_use, use_scenarios, verdict
+
+    trained_on = (profile.provenance.get("scenario_set") or {}).get("scenarios") or []
+    try:
+        use = profile.provenance.get("declared_use") or declared_use(trained_on)
+        needed = use_scenarios(use)
+    except ValueError:
+        return None
+    if not all(s in results for s in needed):
+        return None
+    return verdict(results, use)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -106,6 +124,9 @@ def run(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - t0
     print(format_table(results), file=out)
     print(f"{len(plan) * 3} rollouts in {wall:.1f} s", file=out)
+    judged = profile_verdict(profile, results)
+    if judged is not None:
+        print(judged["line"], file=out)
     if args.json:
         doc = {
             **results,
@@ -118,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
                 "code_version": code_version(),
             },
             "wall_s": round(wall, 2),
+            "verdict": judged,
         }  # fmt: skip
         text = json.dumps(doc, indent=2, default=str)
         if args.json == "-":
