@@ -52,6 +52,8 @@ FIGURES = (
     ("hand_lag", "hand", "response", "hand lag x T1"),
 )
 SCENARIOS = ("contact", "hand")
+#: the uses each result is judged on by agents.verdict; the table shows the mixed one
+VERDICT_USES = ("contact", "hand", "mixed")
 
 
 # -- config ---------------------------------------------------------------------------------------------
@@ -127,26 +129,30 @@ class EpisodeCache:
     """A ``map_fn`` for :func:`agents.evaluation.evaluate` that runs each distinct job once, in ``workers``
     spawned processes, and keeps the results (in ``path`` too, so an interrupted comparison keeps them).
 
-    A job's key is the sha256 of ``repr((function, job))``: equal episodes, parameter sets and variants give
-    equal keys, so Table 1's and cN's held-out rollouts run once for every tuner and seed.
+    A job's key is the sha256 of ``repr((salt, function, job))``: equal episodes, parameter sets and variants
+    give equal keys, so Table 1's and cN's held-out rollouts run once for every tuner and seed. ``salt``
+    (:func:`cache_salt`: the code version and the evaluation settings) is kept in the file too: a file written
+    with another salt (older code, other settings) is not read, so no rollout of older code is mixed in.
     """
 
-    def __init__(self, workers: int, path: Path | None = None, progress: bool = False) -> None:
+    def __init__(self, workers: int, path: Path | None = None, progress: bool = False, salt: str = "") -> None:
         self.workers = int(workers)
         self.path = None if path is None else Path(path)
         self.progress = progress
+        self.salt = str(salt)
         self.store: dict[str, dict[str, Any]] = {}
         self.runs = 0
         if self.path is not None and self.path.exists():
             try:
-                self.store = pickle.loads(self.path.read_bytes())
+                data = pickle.loads(self.path.read_bytes())
             except (OSError, pickle.UnpicklingError, EOFError):
-                self.store = {}
+                data = None
+            if isinstance(data, dict) and data.get("salt") == self.salt and isinstance(data.get("store"), dict):
+                self.store = data["store"]
         self._pool = None
 
-    @staticmethod
-    def key(fn: Callable, job: Any) -> str:
-        return hashlib.sha256(repr((f"{fn.__module__}.{fn.__qualname__}", job)).encode()).hexdigest()
+    def key(self, fn: Callable, job: Any) -> str:
+        return hashlib.sha256(repr((self.salt, f"{fn.__module__}.{fn.__qualname__}", job)).encode()).hexdigest()
 
     def __call__(self, fn: Callable, jobs: Sequence[Any]) -> list[dict[str, Any]]:
         jobs = list(jobs)
@@ -186,7 +192,7 @@ class EpisodeCache:
             return
         from admitgym.configio import write_atomic
 
-        write_atomic(self.path, pickle.dumps(self.store))
+        write_atomic(self.path, pickle.dumps({"salt": self.salt, "store": self.store}))
 
     def close(self, terminate: bool = False) -> None:
         if self._pool is not None:
@@ -221,21 +227,93 @@ def _summary(iv: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
     return {k: dict(v) for k, v in iv.items()}
 
 
+def context_log_ratios(
+    episodes: Sequence[Any], mine: Sequence[Mapping[str, Any]], ref: Sequence[Mapping[str, Any]]
+) -> dict[str, dict[str, float]]:
+    """``{metric: {context key: mean over its replicates of ln(mine / Table 1)}}`` for the evaluation's ratio
+    metrics, with its floors: the per-context values :func:`agents.evaluation.paired_statistics` averages (the
+    exponential of their mean is its ratio)."""
+    from admitgym.envs.scoring import log_ratio, response_floor
+    from agents.evaluation import RATIO_METRICS
+
+    groups: dict[str, list[int]] = {}
+    for i, ep in enumerate(episodes):
+        groups.setdefault(ep.key(), []).append(i)
+    out: dict[str, dict[str, float]] = {}
+    for k, floor in RATIO_METRICS.items():
+        out[k] = {}
+        for ctx, g in groups.items():
+            lr = [log_ratio(mine[i][k], ref[i][k], response_floor(mine[i]["response_kind"]) if floor is None else floor)
+                  for i in g]  # fmt: skip
+            out[k][ctx] = float(np.mean(lr))
+    return out
+
+
+class _Recorder:
+    """A ``map_fn`` for :func:`agents.evaluation.evaluate` that keeps each job's metrics: from ``source`` (a
+    ``map_fn``, e.g. an :class:`EpisodeCache`) or, with ``answer``, from ``answer(job)`` (no rollout)."""
+
+    def __init__(self, source: Callable | None = None, answer: Callable[[tuple], dict] | None = None) -> None:
+        self.source, self.answer = source, answer
+        self.jobs: list[tuple[tuple, dict[str, Any]]] = []
+
+    def __call__(self, fn: Callable, tasks: Sequence[Any]) -> list[Any]:
+        from agents import evaluation
+
+        tasks = list(tasks)
+        chunked = fn is evaluation._run_chunk
+        if self.answer is not None:
+            res = [[(i, self.answer(j)) for i, j in t] for t in tasks] if chunked else [self.answer(j) for j in tasks]
+        else:
+            res = list(self.source(fn, tasks))
+        for t, r in zip(tasks, res):
+            if chunked:
+                by = dict(r)
+                self.jobs += [(j, by[i]) for i, j in t]
+            else:
+                self.jobs.append((t, r))
+        return res
+
+    def per_episode(self, who: str) -> dict[str, dict[str, Any]]:
+        """repr(episode) -> the metrics of the ``who`` controller's job on it."""
+        return {repr(j[0]): m for j, m in self.jobs if j[1] == who}
+
+
+def _scored(res: Mapping[str, Any], plan: list, rec: _Recorder) -> dict[str, Any]:
+    """Per scenario: the profile's intervals, cN's (if evaluated), the evidence, the evaluation's rows as
+    :func:`agents.evaluation.evaluate` returned them (``evaluation``, what :func:`agents.verdict.verdict` reads)
+    and the per-context log ratios (``log_ratios``, for the paired comparison of tuners)."""
+    mine, ref = rec.per_episode("profile"), rec.per_episode("paper")
+    out = {}
+    for s in SCENARIOS:
+        if s not in res:
+            continue
+        eps = [ep for ep in plan if ep.scenario == s]
+        row: dict[str, Any] = {"profile": _summary(res[s]["profile"]["intervals"])}
+        if "cN" in res[s]:
+            row["cN"] = _summary(res[s]["cN"]["intervals"])
+        row["episodes"], row["contexts"] = res[s]["paper"]["episodes"], res[s]["paper"]["contexts"]
+        row["evaluation"] = copy.deepcopy(dict(res[s]))
+        row["log_ratios"] = context_log_ratios(eps, [mine[repr(e)] for e in eps], [ref[repr(e)] for e in eps])
+        out[s] = row
+    return out
+
+
 def score_params(params, plan: list, cache: EpisodeCache) -> dict[str, Any]:
     """A parameter set on the plan against Table 1 and cN (:func:`agents.evaluation.evaluate`)."""
     from agents.evaluation import evaluate
 
-    res = evaluate(params, plan, progress=False, map_fn=cache)
-    return {s: {"profile": _summary(res[s]["profile"]["intervals"]), "cN": _summary(res[s]["cN"]["intervals"]),
-                "episodes": res[s]["paper"]["episodes"], "contexts": res[s]["paper"]["contexts"]}
-            for s in SCENARIOS if s in res}  # fmt: skip
+    rec = _Recorder(source=cache)
+    res = evaluate(params, plan, progress=False, map_fn=rec)
+    return _scored(res, plan, rec)
 
 
 def score_policy(policy: Callable[[Any], Any], plan: list, contexts: Mapping[str, Any], cache: EpisodeCache) -> dict:
     """A policy on the plan: each episode with the policy's parameters for its context, Table 1 on the same
-    episodes, by the evaluation's aggregation rule (:func:`agents.evaluation.paired_statistics`)."""
+    episodes; the rows and intervals by :func:`agents.evaluation.evaluate` itself (its ``profile`` jobs
+    answered with the policy's rollouts), so they carry every key an evaluation carries."""
     from admitgym.control.params import LimiterParams
-    from agents.evaluation import paired_statistics
+    from agents.evaluation import evaluate
 
     paper = LimiterParams.paper()
     own: dict[str, Any] = {}
@@ -248,22 +326,58 @@ def score_policy(policy: Callable[[Any], Any], plan: list, contexts: Mapping[str
         jobs.append((ep, "profile", own[ep.group], "cP"))
         refs.append((ep, "paper", paper, "cP"))
     mine, ref = cache(_rollout, jobs), cache(_rollout, refs)
+    known = {("profile", repr(j[0])): m for j, m in zip(jobs, mine)}
+    known.update({("paper", repr(j[0])): m for j, m in zip(refs, ref)})
+
+    def answer(job: tuple) -> dict[str, Any]:
+        return known[(job[1], repr(job[0]))]
+
+    rec = _Recorder(answer=answer)
+    res = evaluate(paper, plan, progress=False, map_fn=rec, controllers=("profile", "paper"))
+    return _scored(res, plan, rec)
+
+
+def verdicts_of(heldout: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """:func:`agents.verdict.verdict` of a held-out result for each use (contact, hand, mixed): ``tuned`` and
+    its line (or ``error``, if the evaluation lacks a scenario the use needs)."""
+    from agents.verdict import verdict as rule
+
+    results = {s: v["evaluation"] for s, v in heldout.items() if "evaluation" in v}
     out = {}
-    for s in SCENARIOS:
-        idx = [i for i, ep in enumerate(plan) if ep.scenario == s]
-        if idx:
-            eps = [plan[i] for i in idx]
-            iv = paired_statistics(eps, [mine[i] for i in idx], [ref[i] for i in idx])
-            out[s] = {"profile": _summary(iv), "episodes": len(idx), "contexts": len({e.key() for e in eps})}
+    for use in VERDICT_USES:
+        try:
+            v = rule(results, use)
+        except (ValueError, KeyError) as exc:
+            out[use] = {"tuned": None, "error": str(exc)}
+        else:
+            out[use] = {"tuned": bool(v["tuned"]), "line": v["line"]}
     return out
 
 
 # -- the comparison -------------------------------------------------------------------------------------
+def _evaluation_settings() -> dict[str, Any]:
+    """What a held-out figure depends on besides the config: the code version and the evaluation's settings."""
+    from admitgym._version import code_version
+    from agents.evaluation import BOOTSTRAP_RESAMPLES, COUNT_METRICS, RATIO_METRICS
+
+    return {"code_version": code_version(), "bootstrap_resamples": BOOTSTRAP_RESAMPLES,
+            "ratio_metrics": dict(RATIO_METRICS), "count_metrics": list(COUNT_METRICS)}  # fmt: skip
+
+
 def pair_hash(cfg: Mapping[str, Any]) -> str:
-    """The hash a finished (tuner, seed) is kept under: what its figures depend on (train, budget, heldout)."""
+    """The hash a finished (tuner, seed) is kept under: what its figures depend on (train, budget, heldout,
+    the code version and the evaluation settings), so a result of older code is never reused."""
     from agents.common import config_hash
 
-    return config_hash({k: cfg[k] for k in ("train", "budget", "heldout")})
+    return config_hash({**{k: cfg[k] for k in ("train", "budget", "heldout")}, **_evaluation_settings()})
+
+
+def cache_salt(cfg: Mapping[str, Any]) -> str:
+    """The salt of the held-out rollout cache: the code version, the evaluation settings, the held-out settings
+    and the environment config (a rollout of other code or settings is never reused)."""
+    from agents.common import config_hash
+
+    return config_hash({"heldout": cfg["heldout"], "env": cfg["train"]["env"], **_evaluation_settings()})
 
 
 def _pair_done(d: Path, cfg_hash: str) -> bool:
@@ -331,7 +445,7 @@ def run_compare(cfg: Mapping[str, Any], out: Path, progress: bool = True) -> dic
     pairs = [(t, s) for t in cfg["tuners"] for s in cfg["seeds"]]
     plan = heldout_plan(cfg)
     contexts = _heldout_contexts(cfg)
-    cache = EpisodeCache(cfg["workers"], out / "heldout_cache.pkl", progress=progress)
+    cache = EpisodeCache(cfg["workers"], out / "heldout_cache.pkl", progress=progress, salt=cache_salt(cfg))
     results = []
     bar = None
     if progress:
@@ -361,7 +475,7 @@ def run_compare(cfg: Mapping[str, Any], out: Path, progress: bool = True) -> dic
     if cn is None:  # only policies: cN's figures from Table 1's parameters through evaluate
         from admitgym.control.params import LimiterParams
 
-        cache = EpisodeCache(cfg["workers"], out / "heldout_cache.pkl", progress=progress)
+        cache = EpisodeCache(cfg["workers"], out / "heldout_cache.pkl", progress=progress, salt=cache_salt(cfg))
         try:
             cn = score_params(LimiterParams.paper(), plan, cache)
         finally:
@@ -390,6 +504,13 @@ def _row(r: Mapping[str, Any]) -> dict[str, Any]:
         "diff": float(sum(v["diff"] for v in viol)),
         "by_scenario": {s: dict(ho[s]["profile"]["violations"]) for s in SCENARIOS if s in ho},
     }
+    b = r.get("budget") or {}
+    row["budget_split"] = (
+        {k: int(b[k]) for k in ("search", "references", "selection")}
+        if all(k in b for k in ("search", "references", "selection"))
+        else None
+    )
+    row["verdict"] = verdicts_of(ho)
     return row
 
 
@@ -408,6 +529,53 @@ def _over_seeds(rows: list[dict[str, Any]]) -> dict[str, Any]:
     out["extra_contact_losses"] = float(np.mean([r["extra_contact_losses"]["diff"] for r in rows
                                                  if r["extra_contact_losses"]]))  # fmt: skip
     out["extra_violations"] = float(np.mean([r["extra_violations"]["diff"] for r in rows]))
+    split = [r["budget_split"] for r in rows if r["budget_split"]]
+    out["budget_split"] = {k: float(np.mean([b[k] for b in split])) for k in ("search", "references", "selection")} \
+        if split else None  # fmt: skip
+    shares = [r["budget_split"]["search"] / r["budget_limit"] for r in rows if r["budget_split"] and r["budget_limit"]]
+    out["search_share"] = float(np.mean(shares)) if shares else None
+    out["tuned_seeds"] = {use: sum(bool(r["verdict"][use]["tuned"]) for r in rows) for use in VERDICT_USES}
+    return out
+
+
+def pooled_log_ratios(results: Sequence[Mapping[str, Any]], scenario: str, metric: str) -> dict[str, float] | None:
+    """A tuner's per-context log ratio to Table 1 on (``scenario``, ``metric``), pooled over its seeds: for each
+    context the mean over the seeds of their per-context log ratios (contexts every seed has)."""
+    per = [r["heldout"][scenario]["log_ratios"][metric] for r in results
+           if scenario in r["heldout"] and "log_ratios" in r["heldout"][scenario]]  # fmt: skip
+    if not per:
+        return None
+    common = sorted(set.intersection(*(set(p) for p in per)))
+    return {c: float(np.mean([p[c] for p in per])) for c in common}
+
+
+def paired_comparison(results: Sequence[Mapping[str, Any]], tuners: Sequence[str]) -> list[dict[str, Any]]:
+    """Per figure, every ordered pair of tuners (a, b): the mean over the held-out contexts of a's pooled
+    per-context log ratio minus b's (:func:`pooled_log_ratios`; same episodes, so the Table 1 term cancels) with
+    its 95 % bootstrap interval over contexts (:func:`agents.evaluation.bootstrap_mean_ci`); negative: a
+    lower (better) than b. ``winner``: the tuner whose interval against every other tuner lies below 0."""
+    from agents.evaluation import bootstrap_mean_ci
+
+    out = []
+    for key, scen, metric, _ in FIGURES:
+        pooled = {t: pooled_log_ratios([r for r in results if r["tuner"] == t], scen, metric) for t in tuners}
+        pooled = {t: p for t, p in pooled.items() if p}
+        pairs = []
+        for a in pooled:
+            for b in pooled:
+                if a == b:
+                    continue
+                ctx = sorted(set(pooled[a]) & set(pooled[b]))
+                d = np.array([pooled[a][c] - pooled[b][c] for c in ctx])
+                lo, hi = bootstrap_mean_ci(d)
+                pairs.append({"a": a, "b": b, "contexts": len(ctx), "mean": float(d.mean()) if d.size else float("nan"),
+                              "ci_low": lo, "ci_high": hi})  # fmt: skip
+        winner = None
+        for t in pooled:
+            mine = [p for p in pairs if p["a"] == t]
+            if mine and all(np.isfinite(p["ci_high"]) and p["ci_high"] < 0.0 for p in mine):
+                winner = t
+        out.append({"figure": key, "winner": winner, "pairs": pairs})
     return out
 
 
@@ -435,7 +603,14 @@ def summarise(cfg: Mapping[str, Any], results: list[dict[str, Any]], cn: Mapping
     tuners = [t for t in cfg["tuners"] if any(r["tuner"] == t for r in rows)]
     per_tuner = [_over_seeds([r for r in rows if r["tuner"] == t]) for t in tuners]
     cn_fig = {key: dict(cn[scen][metric]) for key, scen, metric, _ in FIGURES if scen in cn}
-    return {"rows": rows, "tuners": per_tuner, "cN": cn_fig, "verdicts": [verdict(rows, k) for k, *_ in FIGURES],
+    paired = paired_comparison(results, tuners)
+    verdicts = []
+    for (k, *_), p in zip(FIGURES, paired):
+        v = verdict(rows, k)
+        v["separated_intervals_winner"] = v["winner"]
+        v["winner"] = p["winner"]  # the paired rule decides the sentence
+        verdicts.append(v)
+    return {"rows": rows, "tuners": per_tuner, "cN": cn_fig, "verdicts": verdicts, "paired": paired,
             "results": results}  # fmt: skip
 
 
@@ -457,8 +632,8 @@ def verdict_sentence(v: Mapping[str, Any], heading: str) -> str:
     """One sentence from a verdict's numbers."""
     n = max(v["seeds"].values()) if v["seeds"] else 0
     if v["winner"] is not None:
-        head = f"{heading}: {v['winner']} is better than every other tuner beyond the noise (every seed's 95 % "
-        head += "interval below every other tuner's)"
+        head = f"{heading}: {v['winner']} is better than every other tuner (the paired 95 % interval of its "
+        head += "per-context log ratio minus each other tuner's lies below 0)"
     else:
         head = f"{heading}: no tuner is better than the others beyond the noise"
     better = ", ".join(f"{t} {k}/{v['seeds'][t]}" for t, k in v["seeds_better_than_table1"].items())
@@ -481,38 +656,95 @@ def format_markdown(doc: Mapping[str, Any]) -> str:
         "SAC are scored with their own action on each held-out context. Code "
         f"{doc.get('code_version', '?')}.",
         "",
-        "| tuner | seed | budget used | "
+        "Budget: simulated episodes used of the limit, split search (candidates) / Table 1 references / "
+        "selection. Verdict: agents.verdict on the held-out result for the mixed use (contact and hand).",
+        "",
+        "| tuner | seed | budget used | search/ref/sel | "
         + " | ".join(f"{h} [CI]" for h in heads)
-        + " | extra contact losses | extra violations |",
-        "|---|---|---|" + "---|" * len(heads) + "---|---|",
+        + " | extra contact losses | extra violations | verdict (mixed) |",
+        "|---|---|---|---|" + "---|" * len(heads) + "---|---|---|",
     ]
     for r in doc["rows"]:
         cells = [_ci(r[k]) for k, *_ in FIGURES]
         used = "-" if r["budget_used"] is None else f"{r['budget_used']}/{r['budget_limit']}"
-        lines.append(f"| {r['tuner']} | {r['seed']} | {used} | " + " | ".join(cells)
-                     + f" | {_diff(r['extra_contact_losses'])} | {_diff(r['extra_violations'])} |")  # fmt: skip
+        lines.append(f"| {r['tuner']} | {r['seed']} | {used} | {_split(r['budget_split'])} | " + " | ".join(cells)
+                     + f" | {_diff(r['extra_contact_losses'])} | {_diff(r['extra_violations'])} | "
+                     + f"{_tuned(r['verdict']['mixed'])} |")  # fmt: skip
     lines += [
         "",
-        "Over the seeds (geometric mean of the seeds' ratios [lowest, highest seed]; losses and violations: mean):",
+        "Over the seeds (geometric mean of the seeds' ratios [lowest, highest seed]; budget, losses and violations: "
+        "mean; TUNED seeds by agents.verdict for the contact, hand and mixed uses):",
         "",
-        "| tuner | seeds | budget used | " + " | ".join(heads) + " | extra contact losses | extra violations |",
-        "|---|---|---|" + "---|" * len(heads) + "---|---|",
+        "| tuner | seeds | budget used | search/ref/sel | search share | "
+        + " | ".join(heads)
+        + " | extra contact losses | extra violations | TUNED seeds contact/hand/mixed |",
+        "|---|---|---|---|---|" + "---|" * len(heads) + "---|---|---|",
     ]
     for t in doc["tuners"]:
         cells = [("-" if not t[k] else f"{t[k]['ratio']:.3f} [{t[k]['seeds_min']:.3f}, {t[k]['seeds_max']:.3f}]")
                  for k, *_ in FIGURES]  # fmt: skip
         used = "-" if t["budget_used"] is None else f"{t['budget_used']:.0f}"
-        lines.append(f"| {t['tuner']} | {len(t['seeds'])} | {used} | " + " | ".join(cells)
-                     + f" | {t['extra_contact_losses']:+.1f} | {t['extra_violations']:+.1f} |")  # fmt: skip
+        share = "-" if t["search_share"] is None else f"{100 * t['search_share']:.0f} %"
+        ts = "/".join(str(t["tuned_seeds"][u]) for u in ("contact", "hand", "mixed")) + f" of {len(t['seeds'])}"
+        lines.append(f"| {t['tuner']} | {len(t['seeds'])} | {used} | {_split(t['budget_split'])} | {share} | "
+                     + " | ".join(cells)
+                     + f" | {t['extra_contact_losses']:+.1f} | {t['extra_violations']:+.1f} | {ts} |")  # fmt: skip
     if doc["cN"]:
         lines.append(
-            "| cN (Table 1, J = [-J, J]) | - | - | " + " | ".join(_ci(doc["cN"].get(k)) for k, *_ in FIGURES) + " | | |"
+            "| cN (Table 1, J = [-J, J]) | - | - | - | - | "
+            + " | ".join(_ci(doc["cN"].get(k)) for k, *_ in FIGURES)
+            + " | | | |"
         )
-    lines += ["", "## Verdict (computed from the intervals above)", "", overall_sentence(doc["verdicts"]), ""]
+    lines += ["", budget_sentence(doc["tuners"])]
+    lines += ["", "## Paired differences between tuners", "", PAIRED_NOTE, ""]
+    for p, (*_, h) in zip(doc.get("paired", []), FIGURES):
+        lines.append(f"**{h}**" + ("" if p["winner"] is None else f" (better than every other tuner: {p['winner']})"))
+        lines += ["", "| a - b | contexts | mean ln-ratio difference [95 % CI] | ratio a/b |", "|---|---|---|---|"]
+        for q in p["pairs"]:
+            lines.append(f"| {q['a']} - {q['b']} | {q['contexts']} | {q['mean']:+.3f} [{q['ci_low']:+.3f}, "
+                         f"{q['ci_high']:+.3f}] | {np.exp(q['mean']):.3f} |")  # fmt: skip
+        lines.append("")
+    lines += ["## Verdict (computed from the paired intervals above)", "", overall_sentence(doc["verdicts"]), ""]
     for v, (_, _, _, h) in zip(doc["verdicts"], FIGURES):
         lines.append(f"- {verdict_sentence(v, h)}")
     lines.append("")
     return "\n".join(lines)
+
+
+PAIRED_NOTE = (
+    "Every tuner is scored on the same held-out episodes, so tuners are compared context by context: for each "
+    "tuner the per-context log ratio to Table 1, averaged over its seeds; for each pair (a, b) the mean over "
+    "contexts of a's minus b's, with a 95 % bootstrap interval over contexts. Below 0: a lower (better) than b."
+)
+
+
+def _split(b: Mapping[str, Any] | None) -> str:
+    if not b:
+        return "-"
+    return "/".join(f"{b[k]:.0f}" for k in ("search", "references", "selection"))
+
+
+def _tuned(v: Mapping[str, Any]) -> str:
+    if v.get("tuned") is None:
+        return "-"
+    return "TUNED" if v["tuned"] else "NOT TUNED"
+
+
+def budget_sentence(tuners: Sequence[Mapping[str, Any]]) -> str:
+    """Where the budget went, from the numbers: each tuner's mean share of its limit spent on search, and the
+    tuners whose search got less than half of it."""
+    known = [t for t in tuners if t.get("search_share") is not None]
+    if not known:
+        return "Budget split: not recorded."
+    shares = ", ".join(f"{t['tuner']} {100 * t['search_share']:.0f} %" for t in known)
+    low = [t["tuner"] for t in known if t["search_share"] < 0.5]
+    tail = (
+        f"; less than half of the budget went to search for {', '.join(low)}: their result had fewer candidate "
+        "episodes than the budget suggests"
+        if low
+        else "; every tuner spent at least half of its budget on search"
+    )
+    return f"Share of the budget spent on search (mean over seeds): {shares}{tail}."
 
 
 def overall_sentence(verdicts: Sequence[Mapping[str, Any]]) -> str:
