@@ -15,9 +15,13 @@ Rollouts go through :class:`EpisodeCache`: worker processes, and each distinct r
 and cN's held-out episodes are shared by every tuner and seed. A finished (tuner, seed) is kept in
 ``OUT/results/`` and not run again.
 
-Output: ``comparison.json`` (the config, the code version, every figure with its 95 % interval),
-``comparison.md`` (the table and the verdict) and ``comparison.png``. The verdict is computed from the
-figures (:func:`verdict`), never written in advance.
+Each result keeps the evaluation's own rows (what :func:`agents.verdict.verdict` judges: TUNED / NOT TUNED
+per use) and its per-context log ratios to Table 1, from which :func:`paired_comparison` compares tuners
+context by context. Results and cached rollouts are keyed by the code version and the evaluation settings.
+
+Output: ``comparison.json`` (the config, the code version, every figure with its 95 % interval, the budget
+splits, the verdicts, the paired differences), ``comparison.md`` (the tables and the verdict) and
+``comparison.png``. The verdict is computed from the paired intervals, never written in advance.
 """
 
 from __future__ import annotations

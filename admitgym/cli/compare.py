@@ -15,11 +15,17 @@ contexts, the best by mean reward), and score it on the held-out grid (contact a
 replicates) against Table 1 and cN on the same episodes, with 95 % bootstrap intervals. PPO and SAC, being
 context-conditioned policies, are scored with their own action on each held-out context.
 
-Writes OUT/comparison.json (config, code version, every figure with its interval), OUT/comparison.md (the
-table, the rows over seeds, and a verdict computed from the intervals) and OUT/comparison.png. Each (tuner,
+Writes OUT/comparison.json (config, code version, every figure with its interval, each run's budget split
+search/references/selection, agents.verdict's TUNED / NOT TUNED per result for the contact, hand and mixed
+uses, the per-context log ratios and the paired differences), OUT/comparison.md (the table with the budget
+split and the mixed verdict per run, the rows over seeds with the search share and the TUNED seeds per use,
+the paired per-context differences between tuners with 95 % bootstrap intervals over contexts, and the
+verdict: a tuner is better on a figure only if its paired interval against every other tuner lies below 0)
+and OUT/comparison.png. Each (tuner,
 seed) runs in OUT/runs/TUNER-SEED/; a finished one (its result.json) is not run again, so an interrupted
-comparison resumes where it stopped. Held-out rollouts run in --workers processes, each distinct rollout
-once (Table 1's and cN's are shared by every tuner).
+comparison resumes where it stopped; results and cached rollouts are keyed by the code version and the
+evaluation settings, so those of older code are never reused. Held-out rollouts run in --workers
+processes, each distinct rollout once (Table 1's and cN's are shared by every tuner).
 
 Examples:
   admitgym compare --config configs/train/compare.yaml

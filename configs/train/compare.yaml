@@ -3,7 +3,8 @@
 # About 30 minutes on 2 cores (docs/tuning.md, "Comparing tuners", has the measured time of one run).
 tuners: [ppo, sac, random, cmaes, optuna]
 seeds: [0, 1, 2]
-budget: 600                     # simulated episodes per (tuner, seed): training, Table 1 references, selection
+budget: 600                     # simulated episodes per (tuner, seed): search, Table 1 references, selection
+                                # (the table shows each run's split as search/ref/sel)
 workers: 2                      # processes for the held-out rollouts
 heldout:
   seeds: 5                      # replicates per held-out context (twin r mod 8, own noise seed)
