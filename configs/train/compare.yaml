@@ -1,13 +1,13 @@
 # `admitgym compare --config configs/train/compare.yaml`: every tuner x 3 seeds at the same budget, each
 # result re-scored on the held-out grid (128 contact + 32 hand contexts x 5 replicates) against Table 1.
-# About 30 minutes on 2 cores (docs/tuning.md, "Comparing tuners", has the measured time of one run).
+# About 30-45 minutes on 2 cores (docs/tuning.md, "Comparing tuners", has the measured time).
 tuners: [ppo, sac, random, cmaes, optuna]
 seeds: [0, 1, 2]
 budget: 600                     # simulated episodes per (tuner, seed): search, Table 1 references, selection
                                 # (the table shows each run's split as search/ref/sel)
 workers: 2                      # processes for the held-out rollouts
 heldout:
-  seeds: 5                      # replicates per held-out context (twin r mod 8, own noise seed)
+  seeds: 5                      # replicates per held-out context (distinct held-out twins per context, own noise seeds)
   contexts: null                # null: the whole held-out grid
 train:                          # one training config for every tuner (agents.load_config keys)
   n_envs: 2
