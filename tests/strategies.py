@@ -1,4 +1,5 @@
-"""Hypothesis strategies shared by the controller tests: valid parameter sets and force sequences."""
+"""Shared by the controller tests: hypothesis strategies (valid parameter sets, force sequences) and eq. (28)'s
+bounds written as in the paper (the oracle the controllers are checked against)."""
 
 from __future__ import annotations
 
@@ -81,3 +82,22 @@ def valid_schedules(draw, n_sets: int | None = None, max_dwell: int = 50):
         on.append(hi)
         level = hi
     return Schedule(sets, threshold_on=tuple(on), threshold_off=tuple(off), dwell=draw(st.integers(0, max_dwell)))
+
+
+def proj(x, lo, hi):
+    """proj_[lo, hi](x), eq. (1), elementwise."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
+def paper_bounds(p: LimiterParams, v1, a1, variant: str = "cP"):
+    """The six bounds of (28e-28j), (Vb, Vt, Ab, At, Jb, Jt), from v_{k-1}, a_{k-1}, written as in the paper."""
+    T = p.T
+    Vb = (-p.V - v1 - (T + p.P) * a1) / (T**2 + p.P * T)
+    Vt = (p.V - v1 - (T + p.P) * a1) / (T**2 + p.P * T)
+    Ab, At = (-p.A - a1) / T, (p.A - a1) / T
+    if variant == "cP":
+        Jb = proj((-p.H * a1 - p.Js) / (1 + p.H * T), -p.J, -p.Jy)
+        Jt = proj((-p.H * a1 + p.Js) / (1 + p.H * T), p.Jy, p.J)
+    else:
+        Jb, Jt = np.full_like(np.asarray(v1, float), -p.J), np.full_like(np.asarray(v1, float), p.J)
+    return Vb, Vt, Ab, At, Jb, Jt

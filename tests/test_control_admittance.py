@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from strategies import force_sequences, valid_params
+from strategies import force_sequences, paper_bounds, valid_params
 
 from admitgym.control import AdmittanceController, BatchAdmittanceController, LimiterParams
 from admitgym.control.reference import ReferenceController
@@ -14,10 +14,6 @@ from admitgym.control.reference import ReferenceController
 P0 = LimiterParams.paper()
 T = P0.T
 D = P0.M + P0.B * T + P0.K * T**2  # denominator of eq. (17)
-
-
-def proj(x, lo, hi):
-    return np.minimum(np.maximum(x, lo), hi)
 
 
 def run(ctrl, forces, pd=None):
@@ -72,17 +68,7 @@ def test_linear_variant_is_eq17_exactly():
         q_prev2, q_prev = q_prev, q
 
 
-def bounds(p: LimiterParams, v1, a1, variant):
-    """The six bounds of (28e-28j) from v_{k-1}, a_{k-1}, written as in the paper."""
-    Vb = (-p.V - v1 - (T + p.P) * a1) / (T**2 + p.P * T)
-    Vt = (p.V - v1 - (T + p.P) * a1) / (T**2 + p.P * T)
-    Ab, At = (-p.A - a1) / T, (p.A - a1) / T
-    if variant == "cP":
-        Jb = proj((-p.H * a1 - p.Js) / (1 + p.H * T), -p.J, -p.Jy)
-        Jt = proj((-p.H * a1 + p.Js) / (1 + p.H * T), p.Jy, p.J)
-    else:
-        Jb, Jt = np.full_like(np.asarray(v1, float), -p.J), np.full_like(np.asarray(v1, float), p.J)
-    return Vb, Vt, Ab, At, Jb, Jt
+bounds = paper_bounds
 
 
 @pytest.mark.parametrize("variant", ["cP", "cN"])

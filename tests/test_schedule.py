@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from strategies import force_sequences, valid_params, valid_schedules
+from strategies import force_sequences, paper_bounds, valid_params, valid_schedules
 
 from admitgym.control import AdmittanceController, BatchAdmittanceController, LimiterParams
 from admitgym.control.schedule import Schedule, switch_arrays, switch_floats
@@ -18,20 +18,9 @@ T = P0.T
 FREE = P0.replace(J=1500.0, Js=3000.0, Jy=100.0, H=200.0)
 
 
-def proj(x, lo, hi):
-    return np.minimum(np.maximum(x, lo), hi)
-
-
 def bounds(p: LimiterParams, v1: float, a1: float, variant: str = "cP"):
-    """(lo, hi) of (28k) and the jerk interval (28i, 28j) from v_{k-1}, a_{k-1}, written as in the paper."""
-    Vb = (-p.V - v1 - (T + p.P) * a1) / (T**2 + p.P * T)
-    Vt = (p.V - v1 - (T + p.P) * a1) / (T**2 + p.P * T)
-    Ab, At = (-p.A - a1) / T, (p.A - a1) / T
-    if variant == "cP":
-        Jb = proj((-p.H * a1 - p.Js) / (1 + p.H * T), -p.J, -p.Jy)
-        Jt = proj((-p.H * a1 + p.Js) / (1 + p.H * T), p.Jy, p.J)
-    else:
-        Jb, Jt = -p.J, p.J
+    """(lo, hi) of (28k), the jerk interval (28i, 28j) and a rounding tolerance, from v_{k-1}, a_{k-1}."""
+    Vb, Vt, Ab, At, Jb, Jt = paper_bounds(p, v1, a1, variant)
     tol = 1e-9 * max(abs(Vb), abs(Vt), abs(Ab), abs(At), abs(Jb), abs(Jt))
     return max(Vb, Ab, Jb), min(Vt, At, Jt), Jb, Jt, tol
 
