@@ -340,7 +340,7 @@ def test_repeated_overruns_end_the_run():
     host = "127.0.38.1"
     with EmulatorProcess(host, duration_s=30) as emu:
         argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--duration", "10",
-                "--max-overruns", "2", "--stall-timeout", "0.5", "--watchdog-hz", "5"]  # fmt: skip
+                "--max-overruns", "2", "--stall-timeout", "0.5", "--watchdog-hz", "10"]  # fmt: skip
         # a stop of the loop stretched by the scheduler (this test's own sleep) stays far below the stall timeout
         # and the robot's watchdog, so the overrun rule is the one that ends the run
         proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
