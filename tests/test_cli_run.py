@@ -435,14 +435,24 @@ def test_a_two_mode_profile_presses_the_pole_and_logs_its_switches(tmp_path):
     # |f| > 0.5 Nm, 1 -> 0 only with |f| < 0.2 Nm, at least 50 controller steps apart), no fault
     from admitgym import profile as profiles
 
-    sched = profiles.load(TWO_MODE).schedule
+    # the mechanism, not the example's levels: with its 6 Nm dead zone, whether |f| crosses 0.5 Nm depends on the
+    # contact's transients; a 0.5 Nm dead zone and levels of 0.1 / 0.05 Nm make the switches certain
+    two_mode = tmp_path / "two-mode.yaml"
+    text = open(TWO_MODE).read().replace("dead_zone: [6.0]", "dead_zone: [0.5]")
+    two_mode.write_text(
+        text.replace("threshold_on:\n  - [0.5]", "threshold_on:\n  - [0.1]").replace(
+            "threshold_off:\n  - [0.2]", "threshold_off:\n  - [0.05]"
+        )
+    )
+    sched = profiles.load(two_mode).schedule
     on, off, dwell = sched.threshold_on[0][0], sched.threshold_off[0][0], sched.dwell
+    assert (on, off) == (0.1, 0.05) and profiles.load(two_mode).dead_zone == (0.5,)
     host = "127.0.37.1"
     pd = tmp_path / "pd.csv"
     pd.write_text("time,pd0\n0,-2.67\n0.3,-2.67\n2.3,-2.69\n")  # onto the pole at -2.6758 rad near t = 0.9 s
     log = tmp_path / "run.csv"
     with EmulatorProcess(host, physics="twin", scenario="contact", duration_s=60, ready_timeout_s=60) as emu:
-        out = subprocess.run([sys.executable, "-m", "admitgym", "run", "--profile", TWO_MODE, "--robot", host,
+        out = subprocess.run([sys.executable, "-m", "admitgym", "run", "--profile", str(two_mode), "--robot", host,
                               "--duration", "3", "--pd", str(pd), "--log", str(log), *LENIENT],
                              capture_output=True, text=True, timeout=60)  # fmt: skip
     assert out.returncode == 0, out.stderr
