@@ -140,17 +140,23 @@ def test_a_stale_stream_commands_zero_velocity(tmp_path):
     assert "watchdog_expired" in names or "program_end" in names  # the program stopped
 
 
+def start_logged_run(host: str, log, timeout_s: float, **popen) -> subprocess.Popen:
+    """`admitgym run` of the shipped profile on ``host`` (lenient options), logging to ``log``, returned once the
+    log holds 300 rows (or after ``timeout_s``)."""
+    argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log), *LENIENT]
+    proc = subprocess.Popen(argv, **popen)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
+        time.sleep(0.05)
+    return proc
+
+
 @pytest.mark.parametrize(("sig", "status"), [(signal.SIGHUP, 129), (signal.SIGTERM, 143), (signal.SIGQUIT, 131)])
 def test_each_signal_stops_the_arm(tmp_path, sig, status):
     host = f"127.0.37.{10 + int(sig)}"
     log = tmp_path / "run.csv"
     with EmulatorProcess(host, duration_s=30) as emu:
-        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
-                *LENIENT]  # fmt: skip
-        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        deadline = time.monotonic() + 15
-        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
-            time.sleep(0.05)
+        proc = start_logged_run(host, log, 15, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         proc.send_signal(sig)  # to the supervisor only, as `kill` or a dropped SSH session's SIGHUP would
         _, err = proc.communicate(timeout=15)
     assert proc.returncode == status, err
@@ -178,12 +184,7 @@ def test_a_crashed_client_still_stops_the_arm(tmp_path):
     host = "127.0.37.40"
     log = tmp_path / "run.csv"
     with EmulatorProcess(host, duration_s=30) as emu:
-        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
-                *LENIENT]  # fmt: skip
-        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        deadline = time.monotonic() + 15
-        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
-            time.sleep(0.05)
+        proc = start_logged_run(host, log, 15, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         (child,) = _children(proc.pid)
         os.kill(child, signal.SIGSEGV)  # what ur_rtde's reconnect race did
         out, err = proc.communicate(timeout=15)
@@ -366,12 +367,9 @@ def test_a_sigkilled_supervisor_leaves_no_child_driving_the_arm(tmp_path):
     host = "127.0.37.41"
     log = tmp_path / "run.csv"
     with EmulatorProcess(host, duration_s=40) as emu:
-        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
-                *LENIENT]  # fmt: skip
-        proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
-            time.sleep(0.05)
+        proc = start_logged_run(
+            host, log, 20, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+        )
         (child,) = _children(proc.pid)
         proc.kill()
         proc.wait(timeout=10)
@@ -390,12 +388,7 @@ def test_a_hung_child_is_killed_and_the_supervisor_stops_the_arm(tmp_path, sig, 
     host = f"127.0.37.{42 + (sig is not None)}"
     log = tmp_path / "run.csv"
     with EmulatorProcess(host, duration_s=40) as emu:
-        argv = [sys.executable, "-m", "admitgym", "run", "--profile", PROFILE, "--robot", host, "--log", str(log),
-                *LENIENT]  # fmt: skip
-        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) > 300):
-            time.sleep(0.05)
+        proc = start_logged_run(host, log, 20, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         (child,) = _children(proc.pid)
         os.kill(child, signal.SIGSTOP)  # hung: it will never run its stop
         if sig is not None:
@@ -436,9 +429,9 @@ def test_a_two_mode_profile_presses_the_pole_and_logs_its_switches(tmp_path):
     from admitgym import profile as profiles
 
     # the mechanism, not the example's levels: with its 6 Nm dead zone, whether |f| crosses 0.5 Nm depends on the
-    # contact's transients; a 0.5 Nm dead zone and levels of 0.1 / 0.05 Nm make the switches certain
+    # contact's transients; a 2 Nm dead zone and levels of 0.1 / 0.05 Nm make the switches certain
     two_mode = tmp_path / "two-mode.yaml"
-    text = open(TWO_MODE).read().replace("dead_zone: [6.0]", "dead_zone: [0.5]")
+    text = open(TWO_MODE).read().replace("dead_zone: [6.0]", "dead_zone: [2.0]")
     two_mode.write_text(
         text.replace("threshold_on:\n  - [0.5]", "threshold_on:\n  - [0.1]").replace(
             "threshold_off:\n  - [0.2]", "threshold_off:\n  - [0.05]"
@@ -446,7 +439,7 @@ def test_a_two_mode_profile_presses_the_pole_and_logs_its_switches(tmp_path):
     )
     sched = profiles.load(two_mode).schedule
     on, off, dwell = sched.threshold_on[0][0], sched.threshold_off[0][0], sched.dwell
-    assert (on, off) == (0.1, 0.05) and profiles.load(two_mode).dead_zone == (0.5,)
+    assert (on, off) == (0.1, 0.05) and profiles.load(two_mode).dead_zone == (2.0,)
     host = "127.0.37.1"
     pd = tmp_path / "pd.csv"
     pd.write_text("time,pd0\n0,-2.67\n0.3,-2.67\n2.3,-2.69\n")  # onto the pole at -2.6758 rad near t = 0.9 s
