@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from admitgym.errors import ConfigError
+from agents.workers import WorkerPool
 
 TUNERS = ("ppo", "sac", "random", "cmaes", "optuna")
 POLICY_TUNERS = ("ppo", "sac")
@@ -171,16 +172,9 @@ class EpisodeCache:
                 from tqdm import tqdm
 
                 bar = tqdm(total=len(todo), desc="held-out rollouts", unit="ep", leave=False, dynamic_ncols=True)
-            if self.workers > 1 and len(todo) > 1:
-                if self._pool is None:
-                    import multiprocessing as mp
-
-                    from agents.selection import ignore_sigint
-
-                    self._pool = mp.get_context("spawn").Pool(self.workers, initializer=ignore_sigint)
-                it = self._pool.imap(fn, list(todo.values()), chunksize=max(1, min(8, len(todo) // (8 * self.workers))))
-            else:
-                it = map(fn, list(todo.values()))
+            if self._pool is None:
+                self._pool = WorkerPool(self.workers)
+            it = self._pool.imap(fn, list(todo.values()), chunksize=max(1, min(8, len(todo) // (8 * self.workers))))
             for k, m in zip(list(todo), it):
                 self.store[k] = m
                 self.runs += 1
@@ -200,11 +194,7 @@ class EpisodeCache:
 
     def close(self, terminate: bool = False) -> None:
         if self._pool is not None:
-            if terminate:
-                self._pool.terminate()
-            else:
-                self._pool.close()
-            self._pool.join()
+            self._pool.terminate() if terminate else self._pool.close()
             self._pool = None
 
 

@@ -323,16 +323,13 @@ def run_jobs(
             if bar is not None:
                 bar.update(len(res) if batch else 1)
 
-    if workers > 1 and len(tasks) > 1:
-        import multiprocessing as mp
+    from agents.workers import WorkerPool
 
-        with mp.get_context("spawn").Pool(workers) as pool:
-            if batch:
-                collect(pool.imap_unordered(fn, tasks))
-            else:
-                collect(pool.imap(fn, tasks, chunksize=max(1, min(16, len(tasks) // (8 * workers)))))
-    else:
-        collect(map(fn, tasks))
+    with WorkerPool(workers) as pool:
+        if batch:
+            collect(pool.imap(fn, tasks, unordered=True))
+        else:
+            collect(pool.imap(fn, tasks, chunksize=max(1, min(16, len(tasks) // (8 * workers)))))
     if bar is not None:
         bar.close()
     return _place(len(jobs), (pair for res in done for pair in res)) if batch else done

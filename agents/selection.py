@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from admitgym.control.params import LimiterParams
+from agents.workers import WorkerPool
 
 SELECTION_COLUMNS = (
     "candidate", "label", "context", "reward", "vibration_ratio", "responsiveness_ratio", "contact_losses",
@@ -86,14 +87,6 @@ def selection_contexts(cfg: Mapping[str, Any], seed: int) -> list:
     return pinned_contexts(cfg, selection_size(cfg)[1], 65537, seed)
 
 
-def ignore_sigint() -> None:
-    """A pool worker's initializer: Ctrl-C reaches the whole process group, and a worker killed mid-task
-    leaves the pool waiting forever for its result; the parent handles it (terminates the pool) instead."""
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def _episode(job: tuple) -> dict[str, Any]:
     from admitgym.envs.scoring import rollout_metrics
 
@@ -101,45 +94,15 @@ def _episode(job: tuple) -> dict[str, Any]:
     return rollout_metrics(ctx, params, "cP", ov)
 
 
-class EpisodePool:
+class EpisodePool(WorkerPool):
     """Runs (context, overrides, params) rollouts in ``workers`` spawned processes (in this one with 1).
 
     ``close()`` after a normal end; ``terminate()`` on an error or Ctrl-C, so nothing waits on queued work.
     Use as a context manager to get that right.
     """
 
-    def __init__(self, workers: int) -> None:
-        self._pool = None
-        if int(workers) > 1:
-            import multiprocessing as mp
-
-            self._pool = mp.get_context("spawn").Pool(int(workers), initializer=ignore_sigint)
-
-    def map(self, jobs: Sequence[tuple]) -> list[dict[str, Any]]:
-        if self._pool is None:
-            return [_episode(j) for j in jobs]
-        return list(self._pool.imap(_episode, jobs))
-
-    def close(self) -> None:
-        if self._pool is not None:
-            self._pool.close()
-            self._pool.join()
-            self._pool = None
-
-    def terminate(self) -> None:
-        if self._pool is not None:
-            self._pool.terminate()
-            self._pool.join()
-            self._pool = None
-
-    def __enter__(self) -> EpisodePool:
-        return self
-
-    def __exit__(self, exc_type, exc, tb) -> None:
-        if exc_type is None:
-            self.close()
-        else:
-            self.terminate()
+    def map(self, jobs: Sequence[tuple]) -> list[dict[str, Any]]:  # type: ignore[override]
+        return list(self.imap(_episode, jobs))
 
 
 def select(

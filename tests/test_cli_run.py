@@ -81,9 +81,9 @@ def test_each_fault_stops_the_arm(tmp_path, fault, status, message):
     log = tmp_path / "run.csv"
     with EmulatorProcess(host, faults=[fault], duration_s=30) as emu:
         out, took = admitgym_run(host, "--duration", "20", *LENIENT, log=log)
-        # a paused program runs no script cycles, so its evidence is the disconnect, which the emulator's RTDE
-        # thread logs when it reads the closed socket: give it that moment before the emulator is stopped
-        # (the timing asserted below is the emulator's own event time, not this wait)
+        # a paused program runs no script cycles: its evidence is its end (the watchdog's, logged as program_end)
+        # or the disconnect, which the emulator's threads log a moment later: give them that moment before the
+        # emulator is stopped (the timing asserted below is the emulator's own event time, not this wait)
         deadline = time.monotonic() + 3.0
         while time.monotonic() < deadline and not any(
             e["event"] in ("speedStop", "program_end", "rtde_disconnect") for e in emu.events()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from admitgym.hardware.emulator.events import EventLog
+from admitgym.hardware.emulator.events import EventLog, read_events
 from admitgym.hardware.emulator.physics import KinematicPhysics
 from admitgym.hardware.emulator.script import (
     CMD_SET_WATCHDOG,
@@ -29,8 +29,8 @@ def script(offset_line: str) -> str:
     return f"def rtde_control():\n  global reg_offset_int = # int register offset\n{offset_line}\nend\n"
 
 
-def loaded(offset: int = 0) -> ScriptProgram:
-    program = ScriptProgram(ControllerState(KinematicPhysics({"servo.bandwidth_hz": 0}), EventLog(None)))
+def loaded(offset: int = 0, log: str | None = None) -> ScriptProgram:
+    program = ScriptProgram(ControllerState(KinematicPhysics({"servo.bandwidth_hz": 0}), EventLog(log)))
     program.load(script(f"{offset}    global reg_offset_float = 24"))
     return program
 
@@ -90,8 +90,8 @@ def test_setwatchdog_and_stopscript():
 
 
 @pytest.mark.parametrize("runtime", [RUNTIME_PLAYING, RUNTIME_PAUSED])
-def test_the_watchdog_ends_the_program_after_one_period_of_silence(runtime):
-    p = loaded()
+def test_the_watchdog_ends_the_program_after_one_period_of_silence(runtime, tmp_path):
+    p = loaded(log=str(tmp_path / "events.jsonl"))
     s = p.state
     s.watchdog_hz, s.v_cmd, s.runtime_state = 50.0, [0.1] * 6, runtime
     s.ticks_since_input = 10  # 20 ms = 1/50 Hz: not yet longer than a period
@@ -100,6 +100,9 @@ def test_the_watchdog_ends_the_program_after_one_period_of_silence(runtime):
     s.ticks_since_input = 11
     p.check_watchdog()
     assert s.runtime_state == RUNTIME_STOPPED and s.v_cmd == [0.0] * 6
+    end = [e for e in read_events(str(tmp_path / "events.jsonl")) if e["event"] == "program_end"]
+    assert len(end) == 1 and end[0]["why"] == "watchdog"
+    assert end[0]["was"] == ("paused" if runtime == RUNTIME_PAUSED else "playing")
 
 
 def test_no_watchdog_until_the_program_sets_one():

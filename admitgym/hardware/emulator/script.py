@@ -94,8 +94,8 @@ class ScriptProgram:
 
     def end(self, why: str) -> None:
         s = self.state
-        if s.runtime_state == RUNTIME_PLAYING:
-            s.log("program_end", why=why)
+        if s.runtime_state in (RUNTIME_PLAYING, RUNTIME_PAUSED):  # a paused program's end is logged too
+            s.log("program_end", why=why, was="paused" if s.runtime_state == RUNTIME_PAUSED else "playing")
         s.runtime_state = RUNTIME_STOPPED
         s.robot_status_bits &= ~ROBOT_STATUS_PROGRAM_RUNNING
         s.v_cmd = [0.0] * 6
