@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 
 from admitgym.control.params import SYMBOLS, LimiterParams
+from admitgym.control.schedule import Schedule
 from admitgym.envs.context import Context, context_set, load_env_config
 
 SCENARIOS = ("contact", "hand", "circle")
@@ -184,17 +185,25 @@ def plan_env(contexts: str, scenario: str, env_config: str | None = None) -> Any
     )
 
 
-def _params_for(params: LimiterParams, n_joints: int) -> LimiterParams:
-    """The parameters for a scenario with ``n_joints`` controlled joints."""
+def _params_for(params: LimiterParams | Schedule, n_joints: int) -> LimiterParams | Schedule:
+    """The parameters (or schedule) for a scenario with ``n_joints`` controlled joints: a profile of one joint
+    is broadcast to every joint."""
     n = params.n_joints
     if n in (None, n_joints):
         return params
     if n == 1:
+        if isinstance(params, Schedule):
+
+            def first(levels: tuple) -> tuple:
+                return tuple(v[0] if isinstance(v, tuple) else v for v in levels)
+
+            sets = tuple(p.joint(0) for p in params.sets)
+            return Schedule(sets, first(params.threshold_on), first(params.threshold_off), params.dwell)
         return params.joint(0)
     raise ValueError(f"the profile has {n} joints but the scenario controls {n_joints}")
 
 
-def run_episode(episode: Episode, params: LimiterParams, variant: str) -> dict[str, Any]:
+def run_episode(episode: Episode, params: LimiterParams | Schedule, variant: str) -> dict[str, Any]:
     """Metrics of one episode (see ``admitgym.sim.metrics.evaluate_rollout``)."""
     from admitgym.envs.scoring import episode_metrics
     from admitgym.sim.rollout import run_scenario
@@ -399,11 +408,15 @@ def paired_statistics(
 LIMITER_SYMBOLS = ("J", "Js", "Jy", "H", "P")
 
 
-def reference_params(params: LimiterParams) -> LimiterParams:
+def reference_params(params: LimiterParams | Schedule) -> LimiterParams:
     """The reference of a profile: Table 1's limiter (J, Js, Jy, H, P) on the profile's own admittance and
     limits (M, B, K, V, A, T), per joint when the profile is; a ConfigError naming the field if Table 1's limiter
-    is not valid there (eq. (32): P >= A/J - T with the profile's A)."""
+    is not valid there (eq. (32): P >= A/J - T with the profile's A). A schedule's sets share M, B, K, V, A, P,
+    T (:data:`admitgym.control.schedule.SHARED`), so its reference is that of its set 0."""
     from admitgym.errors import ConfigError
+
+    if isinstance(params, Schedule):
+        params = params.sets[0]
 
     table1 = LimiterParams.paper().to_dict()
     own = params.to_dict()
@@ -414,7 +427,7 @@ def reference_params(params: LimiterParams) -> LimiterParams:
 
 
 def evaluate(
-    params: LimiterParams,
+    params: LimiterParams | Schedule,
     plan: list[Episode],
     variant: str = "cP",
     progress: bool = True,
@@ -521,7 +534,11 @@ def format_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> str:
     return "\n".join(lines)
 
 
-def params_summary(params: LimiterParams) -> str:
-    """J, Js, Jy, H in one line."""
+def params_summary(params: LimiterParams | Schedule) -> str:
+    """J, Js, Jy, H in one line (a schedule: each set's, and its switching rule)."""
+    if isinstance(params, Schedule):
+        sets = "; ".join(f"set {i}: {params_summary(p)}" for i, p in enumerate(params.sets))
+        rule = f"threshold_on={list(params.threshold_on)}, threshold_off={list(params.threshold_off)} Nm"
+        return f"{sets}; {rule}, dwell={params.dwell}"
     d = params.to_dict()
     return ", ".join(f"{s}={d[s]}" for s in SYMBOLS if s in ("J", "Js", "Jy", "H"))

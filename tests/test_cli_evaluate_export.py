@@ -64,12 +64,46 @@ def test_evaluate_errors_are_one_line(args, message):
     assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
 
 
-@pytest.mark.parametrize("verb", ["evaluate", "describe"])
-def test_a_scheduled_profile_is_refused_rather_than_scored_by_its_first_set(verb, tmp_path):
+def test_describe_refuses_a_scheduled_profile_rather_than_analysing_its_first_set(tmp_path):
     two_mode = str(ROOT / "configs/profiles/paper-table1-two-mode-example.yaml")
-    args = ["evaluate", "--profile", two_mode] if verb == "evaluate" else ["describe", "--params", two_mode]
-    r = admitgym(*args, "--out", str(tmp_path)) if verb == "describe" else admitgym(*args)
+    r = admitgym("describe", "--params", two_mode, "--out", str(tmp_path))
     assert r.returncode == 2 and "scheduled profile (2 sets)" in r.stderr and "Traceback" not in r.stderr
+
+
+def _two_mode(free: LimiterParams, on: float, off: float) -> object:
+    from admitgym.control.schedule import Schedule
+
+    return Schedule((free, LimiterParams.paper()), on, off, 25)
+
+
+def test_a_schedule_is_evaluated_as_a_whole_not_by_its_first_set():
+    """Mechanism: a schedule whose levels are never reached is its set 0, bit for bit; one whose sets are both
+    Table 1 is Table 1 (ratios exactly 1); and a schedule that does switch differs from its set 0 alone."""
+    from agents.evaluation import evaluate, plan_episodes
+
+    plan = plan_episodes(["contact"], 2, "train", 0, seeds=1)
+    fast = LimiterParams.paper().replace(J=1000.0, Js=2000.0, Jy=100.0, H=200.0)
+    kw = {"progress": False, "workers": 1, "controllers": ("profile", "paper")}
+    alone = evaluate(fast, plan, **kw)["contact"]["profile"]
+    never = evaluate(_two_mode(fast, 1e3, 5e2), plan, **kw)["contact"]["profile"]
+    for k in ("vibration", "vibration_measured", "response", "impact_ratio"):
+        assert never[k] == alone[k]
+    same = evaluate(_two_mode(LimiterParams.paper(), 0.3, 0.1), plan, **kw)["contact"]["profile"]
+    assert same["ratio_vibration"] == 1.0 and same["ratio_responsiveness"] == 1.0
+    switched = evaluate(_two_mode(fast, 0.3, 0.1), plan, **kw)["contact"]["profile"]
+    assert switched["vibration"] != alone["vibration"]
+
+
+def test_evaluate_scores_a_scheduled_profile_on_the_cli(tmp_path):
+    two_mode = str(ROOT / "configs/profiles/paper-table1-two-mode-example.yaml")
+    out = tmp_path / "ev.json"
+    r = admitgym("evaluate", "--profile", two_mode, "--scenario", "hand", "--episodes", "2", "--seeds", "1",
+                 "--contexts", "train", "--workers", "1", "--json", str(out))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "set 0: J=" in r.stdout and "set 1: J=" in r.stdout  # both sets and the rule are shown
+    doc = json.loads(out.read_text())
+    assert len(doc["settings"]["schedule"]["sets"]) == 2
+    assert doc["hand"]["paper"]["params"]["J"] == [300.0] or doc["hand"]["paper"]["params"]["J"] == 300.0
 
 
 def test_export_writes_a_loadable_profile_with_provenance(tmp_path):

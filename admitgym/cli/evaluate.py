@@ -99,27 +99,22 @@ def run(args: argparse.Namespace) -> int:
 
     if args.seeds < 1 or (args.workers is not None and args.workers < 1):
         raise ConfigError(f"--seeds and --workers must be >= 1, got {args.seeds} and {args.workers}")
-    if profile.schedule is not None:
-        # scoring only set 0 would report the free-motion set as if it were the profile
-        raise ConfigError(
-            f"{args.profile}: a scheduled profile ({len(profile.schedule.sets)} sets); evaluate scores one "
-            "parameter set and cannot score a schedule yet"
-        )
     try:
         plan = plan_episodes(scenarios, args.episodes, args.contexts, seed, overrides, seeds=args.seeds)
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     t0 = time.perf_counter()
     out = sys.stderr if args.json == "-" else sys.stdout
-    print(f"profile {args.profile}: {profile.variant}, {params_summary(profile.params.joint(0))}", file=out)
+    shown = profile.limiter if profile.schedule is not None else profile.params.joint(0)
+    print(f"profile {args.profile}: {profile.variant}, {params_summary(shown)}", file=out)
     if args.ray or args.address:
         from admitgym.distributed import ray_map
 
         with ray_map(args.address) as map_fn:
-            results = evaluate(profile.params, plan, variant=profile.variant, progress=False, map_fn=map_fn)
+            results = evaluate(profile.limiter, plan, variant=profile.variant, progress=False, map_fn=map_fn)
     else:
         results = evaluate(
-            profile.params, plan, variant=profile.variant, progress=out is sys.stdout, workers=args.workers, seed=seed
+            profile.limiter, plan, variant=profile.variant, progress=out is sys.stdout, workers=args.workers, seed=seed
         )
     wall = time.perf_counter() - t0
     print(format_table(results), file=out)
@@ -132,6 +127,7 @@ def run(args: argparse.Namespace) -> int:
             **results,
             "settings": {
                 "profile": str(args.profile), "params": profile.params.to_dict(), "variant": profile.variant,
+                "schedule": profile.schedule.to_dict() if profile.schedule is not None else None,
                 "scenarios": scenarios, "episodes": args.episodes, "seeds": args.seeds,
                 "contexts": args.contexts, "seed": seed, "overrides": {k: v for k, v in overrides.items()},
                 "aggregation": "geometric mean over contexts of per-context mean log-ratios; 95 % percentile "
