@@ -84,7 +84,15 @@ DEFAULTS: dict[str, Any] = {
     # cmaes.repeats: the common contexts every candidate of a generation is scored on
     "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 4, "x0": "table1", "maxstd": 0.5},
     # agents/optuna_tuner.py: every trial on the same `contexts` training contexts, `batch` trials at a time
-    "optuna": {"sampler": "nsga2", "population": 16, "contexts": 8, "batch": 4, "storage": None, "study_name": None},
+    "optuna": {
+        "sampler": "nsga2",
+        "population": 16,
+        "contexts": 8,
+        "batch": 4,
+        "storage": None,
+        "study_name": None,
+        "schedule": "none",
+    },
     # agents/selection.py: every tuner's `top` candidates re-scored on `contexts` common training contexts
     "selection": {"top": 4, "contexts": 8},
 }
@@ -179,6 +187,10 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     _int(o, "population", 2, "optuna.")
     _int(o, "contexts", 1, "optuna.")
     _int(o, "batch", 1, "optuna.")
+    from agents.study_space import SCHEDULES
+
+    if o["schedule"] not in SCHEDULES:
+        raise ConfigError(f"config: optuna.schedule must be one of {list(SCHEDULES)}, got {o['schedule']!r}")
     for k in ("storage", "study_name"):
         if o[k] is not None and not isinstance(o[k], str):
             raise ConfigError(f"config: optuna.{k} must be a string or null, got {o[k]!r}")

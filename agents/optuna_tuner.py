@@ -41,17 +41,30 @@ from typing import Any
 import numpy as np
 
 from admitgym.control.params import LimiterParams
+from admitgym.control.schedule import Schedule
 from admitgym.envs.space import UNIT_KEYS, params_from_unit, unit_from_params
 from admitgym.errors import ConfigError
+from agents.study_space import OneSet, TwoMode, study_space
 
 __all__ = ["UNIT_KEYS", "front_rows", "params_from_unit", "pick_front_point", "run", "unit_from_params", "write_front"]
 
 FRONT_COLUMNS = (
-    "point", "trial", "J", "Js", "Jy", "H", "P", "reward", "vibration", "vibration_ci_low", "vibration_ci_high",
+    "point", "trial", *OneSet.columns, "reward", "vibration", "vibration_ci_low", "vibration_ci_high",
     "response", "response_ci_low", "response_ci_high", "contact_vibration", "contact_response", "contact_settling",
     "contact_impact", "hand_vibration", "hand_lag", "extra_contact_losses", "extra_violations", "evaluated_on",
 )  # fmt: skip
 TEXT_COLUMNS = ("evaluated_on",)
+#: front.csv of a two-mode study: the schedule's columns in place of the one set's
+TWO_MODE_FRONT_COLUMNS = (
+    "point", "trial", *TwoMode.columns, *FRONT_COLUMNS[2 + len(OneSet.columns) : -1],
+    "contact_vibration_ci_low", "contact_vibration_ci_high", "hand_lag_ci_low", "hand_lag_ci_high", "evaluated_on",
+)  # fmt: skip
+
+
+def _space_of(study) -> OneSet:
+    """The space a stored study searched (studies of before the two-mode space searched one set)."""
+    base = LimiterParams.paper()
+    return TwoMode(base) if study.user_attrs.get("schedule") == "two_mode" else OneSet(base)
 
 
 def study_contexts(cfg: Mapping[str, Any], n: int, seed: int) -> list:
@@ -107,6 +120,7 @@ def _score(metrics: list[dict[str, Any]], refs: list[dict[str, Any]], ctxs: list
             k, floor = keys[col]
             vals = [log_ratio(metrics[i][k], refs[i][k], floor) for i in idx]
             out[f"{s}_{col}"] = float(np.exp(np.mean(vals))) if vals else float("nan")
+            out[f"log_{s}_{col}"] = vals
     return out
 
 
@@ -145,14 +159,16 @@ def run(
         study_name=name, storage=storage, directions=["minimize", "minimize"], sampler=_sampler(oc, seed),
         load_if_exists=True,
     )  # fmt: skip
-    study.set_user_attr("objectives", ["vibration_ratio", "response_ratio"])
+    base = LimiterParams.paper()
+    space = study_space(cfg, base)
+    study.set_user_attr("objectives", list(space.objective_names))
+    study.set_user_attr("schedule", space.name)
     study.set_user_attr("code_version", code_version_str())
     study.set_user_attr("config_hash", config_hash(cfg))
     ctxs = study_contexts(cfg, n_ctx, seed)
     env = make_env(cfg)
     ovs = [env.overrides_for(c) for c in ctxs]
     env.close()
-    base = LimiterParams.paper()
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     history = HistoryWriter(out / "history.csv", append=bool(done))
     bar = None
@@ -172,10 +188,10 @@ def run(
         episode = len(done) * n_ctx
         batch = max(1, int(oc["batch"]))
         if not done:  # trial 0: Table 1, whose episodes are the references (not run twice)
-            study.enqueue_trial(unit_from_params(base), user_attrs={"table1": True})
+            study.enqueue_trial(space.table1_point(), user_attrs={"table1": True})
         while len(done) < n_trials:
             trials = [study.ask() for _ in range(min(batch, n_trials - len(done)))]
-            plist = [params_from_unit({k: tr.suggest_float(k, 0.0, 1.0) for k in UNIT_KEYS}, base) for tr in trials]
+            plist = [space.suggest(tr) for tr in trials]
             is_t1 = [bool(tr.user_attrs.get("table1")) for tr in trials]
             jobs = [(c, o, p) for p, t1 in zip(plist, is_t1) if not t1 for c, o in zip(ctxs, ovs)]
             ran = iter(pool.map(jobs))
@@ -183,18 +199,17 @@ def run(
             for tr, p, t1 in zip(trials, plist, is_t1):
                 m = list(refs) if t1 else [next(ran) for _ in range(n_ctx)]
                 sc = _score(m, refs, ctxs)
-                margin = float(p.A) / float(p.J) - float(p.T) - float(p.P)
-                cons = [float(sc["extra_contact_losses"]), float(sc["extra_violations"]), margin]
-                for key, c in zip(("extra_contact_losses", "extra_violations", "eq32_margin"), cons):
+                cons = space.constraints(sc, p)
+                for key, c in zip(space.constraint_names, cons):
                     tr.set_constraint(key, c)  # read by the sampler and by study.best_trials (feasible: <= 0)
                 tr.set_user_attr("constraints", cons)
-                tr.set_user_attr("params", {k: float(v) for k, v in p.to_dict().items() if not isinstance(v, list)})
+                tr.set_user_attr("params", space.record(p))
                 for k, v in sc.items():
                     tr.set_user_attr(k, v)
-                study.tell(tr, [sc["vibration"], sc["response"]])
+                study.tell(tr, space.objectives(sc))
                 for c, mm, rr in zip(ctxs, m, refs):
                     episode += 1
-                    history.write(_history(episode, c, p, mm, rr, history_row))
+                    history.write(_history(episode, c, space.history_set(p), mm, rr, history_row))
                 done.append(tr)
                 if bar is not None:
                     bar.update(1)
@@ -211,16 +226,21 @@ def run(
     if not front:
         raise ConfigError("optuna: no feasible trial (every set lost contact or hit a torque cap more than Table 1)")
     cands = [
-        Candidate(f"front point {r['point']} (trial {r['trial']})", r["reward"],
-                  params=base.replace(**{k: r[k] for k in ("J", "Js", "Jy", "H", "P")}),
+        Candidate(f"front point {r['point']} (trial {r['trial']})", r["reward"], params=space.from_record(r),
                   extra={"point": r["point"], "trial": r["trial"]})
         for r in front
     ]  # fmt: skip
     sel = select(cfg, cands, seed, out, progress)
     chosen = sel["candidate"]
     trials_run = sum(1 for t in done if not t.user_attrs.get("table1"))
+    chosen_sets = chosen.params.sets if isinstance(chosen.params, Schedule) else (chosen.params,)
     doc = {
-        "params": chosen.params.to_dict(),
+        "params": chosen_sets[0].to_dict(),
+        **(
+            {"schedule": {**chosen.params.to_dict(), "set_names": list(space.set_names)}}
+            if isinstance(chosen.params, Schedule)
+            else {}
+        ),
         "reward": sel["reward"],
         "method": "optuna",
         "vibration_ratio": sel["vibration_ratio"],
@@ -258,15 +278,20 @@ def front_rows(study, seed: int = 0) -> list[dict[str, Any]]:
     from agents.evaluation import bootstrap_mean_ci
 
     rows = []
+    columns = _space_of(study).columns
     for tr in sorted(study.best_trials, key=lambda t: t.values[0]):
         a = tr.user_attrs
-        r = {"trial": tr.number, **{k: a["params"][k] for k in ("J", "Js", "Jy", "H", "P")}, "reward": a["reward"]}
+        r = {"trial": tr.number, **{k: a["params"][k] for k in columns}, "reward": a["reward"]}
         for k in ("vibration", "response"):
             lo, hi = bootstrap_mean_ci(np.asarray(a[f"log_{k}"]), seed)
             r[k], r[f"{k}_ci_low"], r[f"{k}_ci_high"] = a[k], float(np.exp(lo)), float(np.exp(hi))
         for k in ("contact_vibration", "contact_response", "contact_settling", "contact_impact", "hand_vibration",
                   "hand_lag", "extra_contact_losses", "extra_violations"):  # fmt: skip
             r[k] = a.get(k, float("nan"))
+        for k in ("contact_vibration", "hand_lag"):  # a two-mode study's objectives, over their scenario's contexts
+            logs = np.asarray(a.get(f"log_{k}") or [np.nan])
+            lo, hi = bootstrap_mean_ci(logs, seed) if np.isfinite(logs).all() else (np.nan, np.nan)
+            r[f"{k}_ci_low"], r[f"{k}_ci_high"] = float(np.exp(lo)), float(np.exp(hi))
         r["evaluated_on"] = f"{len(a['log_vibration'])} training contexts of the study (not held out)"
         rows.append(r)
     for i, r in enumerate(rows):
@@ -282,11 +307,13 @@ def write_front(study, out: Path, seed: int = 0) -> list[dict[str, Any]]:
     import matplotlib.pyplot as plt
 
     rows = front_rows(study, seed)
+    space = _space_of(study)
+    columns = TWO_MODE_FRONT_COLUMNS if space.name == "two_mode" else FRONT_COLUMNS
     with (Path(out) / "front.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=FRONT_COLUMNS)
+        w = csv.DictWriter(fh, fieldnames=columns)
         w.writeheader()
         for r in rows:
-            w.writerow({k: r[k] for k in FRONT_COLUMNS})
+            w.writerow({k: r[k] for k in columns})
     done = [t for t in study.trials if t.values is not None]
     feas = [t for t in done if all(c <= 0 for c in t.user_attrs.get("constraints", [1]))]
     infeas = [t for t in done if t not in feas]
@@ -294,21 +321,26 @@ def write_front(study, out: Path, seed: int = 0) -> list[dict[str, Any]]:
     if infeas:
         ax.scatter([t.values[0] for t in infeas], [t.values[1] for t in infeas], s=8, c="0.8", label="infeasible")
     ax.scatter([t.values[0] for t in feas], [t.values[1] for t in feas], s=8, c="C0", alpha=0.5, label="feasible")
+    xk, yk = ("contact_vibration", "hand_lag") if space.name == "two_mode" else ("vibration", "response")
     if rows:
-        x = np.array([r["vibration"] for r in rows])
-        y = np.array([r["response"] for r in rows])
-        xe = [x - [r["vibration_ci_low"] for r in rows], [r["vibration_ci_high"] for r in rows] - x]
-        ye = [y - [r["response_ci_low"] for r in rows], [r["response_ci_high"] for r in rows] - y]
+        x = np.array([r[xk] for r in rows])
+        y = np.array([r[yk] for r in rows])
+        xe = [x - [r[f"{xk}_ci_low"] for r in rows], [r[f"{xk}_ci_high"] for r in rows] - x]
+        ye = [y - [r[f"{yk}_ci_low"] for r in rows], [r[f"{yk}_ci_high"] for r in rows] - y]
         ax.errorbar(x, y, xerr=xe, yerr=ye, fmt="o-", c="k", ms=4, lw=1, elinewidth=0.6,
                     label="Pareto front (95 % CI over the study's training contexts)")  # fmt: skip
         for r in rows:
-            ax.annotate(str(r["point"]), (r["vibration"], r["response"]), fontsize=7, xytext=(3, 3),
+            ax.annotate(str(r["point"]), (r[xk], r[yk]), fontsize=7, xytext=(3, 3),
                         textcoords="offset points")  # fmt: skip
     ax.scatter([1.0], [1.0], marker="*", s=250, c="gold", edgecolor="k", zorder=5, label="Table 1")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("vibration / Table 1")
-    ax.set_ylabel("response (contact force IAE; hand lag error) / Table 1")
+    if space.name == "two_mode":
+        ax.set_xlabel("contact vibration / Table 1")
+        ax.set_ylabel("hand-guiding lag error / Table 1")
+    else:
+        ax.set_xlabel("vibration / Table 1")
+        ax.set_ylabel("response (contact force IAE; hand lag error) / Table 1")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     ax.set_title(
@@ -341,7 +373,7 @@ def parse_target(expr: str) -> list[tuple[str, str, float]]:
             if op in part:
                 col, _, val = part.partition(op)
                 col = col.strip()
-                known = [c for c in FRONT_COLUMNS if c not in TEXT_COLUMNS]
+                known = [c for c in dict.fromkeys(FRONT_COLUMNS + TWO_MODE_FRONT_COLUMNS) if c not in TEXT_COLUMNS]
                 if col not in known:
                     raise ConfigError(f"--target {part!r}: unknown column {col!r} (known: {known})")
                 try:
@@ -374,5 +406,10 @@ def pick_front_point(run_dir: Path, point: int | None = None, target: str | None
             raise ConfigError(f"--target {target!r}: no front point meets it ({len(rows)} points in front.csv)")
         r = min(ok, key=lambda x: x["vibration"])
     base = LimiterParams.paper()
+    out = {"point": int(r["point"]), "trial": int(r["trial"]), "row": r}
+    if "threshold_on" in r:  # a two-mode study's front: its schedule, with set 0 as the params
+        sched = TwoMode(base).from_record(r)
+        return {**out, "params": sched.sets[0].to_dict(), "schedule": {**sched.to_dict(),
+                "set_names": list(TwoMode.set_names)}}  # fmt: skip
     params = {**_rest(base), **{k: r[k] for k in ("J", "Js", "Jy", "H", "P")}}
-    return {"point": int(r["point"]), "trial": int(r["trial"]), "params": params, "row": r}
+    return {**out, "params": params}

@@ -138,3 +138,37 @@ def test_ctrl_c_stops_a_study_and_its_workers_at_once(tmp_path):
     ps = subprocess.run(["ps", "-o", "stat=,args=", "-g", str(proc.pid)], capture_output=True, text=True).stdout
     alive = [line for line in ps.splitlines() if line.strip() and not line.strip().startswith("Z")]
     assert not alive, alive  # no worker left running in the group (exited ones may wait to be reaped)
+
+
+def test_a_two_mode_study_searches_schedules_and_export_writes_a_two_mode_profile(tmp_path):
+    """optuna.schedule two_mode: trial 0 is Table 1 in both sets (objectives exactly 1), every trial a valid
+    schedule with six constraints, the front in the schedule's columns, and export writes a schema-2 profile."""
+    import optuna
+
+    import agents
+    from admitgym import profile
+    from admitgym.cli import main as cli
+    from agents.study_space import TwoMode
+
+    cfg = {**_tiny_config(tmp_path), "episodes": 16}
+    cfg["optuna"] = {**cfg["optuna"], "schedule": "two_mode"}
+    out = tmp_path / "two"
+    best = agents.tune("optuna", cfg, out, progress=False)
+    study = optuna.load_study(study_name=best["study"]["name"], storage=f"sqlite:///{out / 'study.db'}")
+    assert study.user_attrs["schedule"] == "two_mode"
+    assert study.user_attrs["objectives"] == ["contact_vibration_ratio", "hand_lag_ratio"]
+    t0 = study.trials[0]
+    assert t0.user_attrs["table1"] and t0.values == [1.0, 1.0]  # Table 1 against itself, on each scenario
+    for tr in study.trials:
+        assert len(tr.user_attrs["constraints"]) == 6
+        TwoMode(LimiterParams.paper()).from_record(tr.user_attrs["params"])  # a valid schedule (else raises)
+    header = next(csv.reader((out / "front.csv").open()))
+    assert {"free_J", "contact_J", "threshold_on", "threshold_off", "dwell", "hand_lag_ci_high"} <= set(header)
+    assert "schedule" in best and len(best["schedule"]["sets"]) == 2
+    path = tmp_path / "two.yaml"
+    assert cli(["export", "--run", str(out), "--out", str(path), "--no-evaluate"]) == 0
+    p = profile.load(path)
+    assert p.version == 2 and p.set_names == ("free_motion", "contact")
+    assert p.schedule.to_dict()["dwell"] == best["schedule"]["dwell"]
+    assert cli(["export", "--run", str(out), "--out", str(path), "--front-point", "0", "--no-evaluate"]) == 0
+    assert profile.load(path).version == 2

@@ -108,11 +108,13 @@ def run(args: argparse.Namespace) -> int:
         context = context_from_calibration(args.calibration, context)
     base = LimiterParams.paper()
     front_pick = None
+    picked_schedule = best.get("schedule")  # a two-mode study's chosen schedule (else None)
     if getattr(args, "front_point", None) is not None or getattr(args, "target", None):
         from agents.optuna_tuner import pick_front_point
 
         front_pick = pick_front_point(run_dir, args.front_point, args.target)
         params = LimiterParams.from_mapping(front_pick["params"])
+        picked_schedule = front_pick.get("schedule")
         source = f"front point {front_pick['point']} of {run_dir} (optuna trial {front_pick['trial']})"
     elif (run_dir / "model.zip").exists():
         # a context-conditioned policy: its action at the user's measured context (--calibration, --context),
@@ -136,6 +138,17 @@ def run(args: argparse.Namespace) -> int:
         except ValueError as exc:
             raise AdmitgymError(f"{run_dir / 'best.json'}: params: {exc}") from None
         source = f"best parameters of {run_dir} ({best.get('method', meta.get('method', '?'))})"
+    schedule, set_names = None, ()
+    if picked_schedule is not None:
+        from admitgym.control.schedule import Schedule
+
+        try:
+            schedule = Schedule.from_dict(picked_schedule)
+        except ValueError as exc:
+            raise AdmitgymError(f"{run_dir}: the chosen schedule: {exc}") from None
+        set_names = tuple(picked_schedule.get("set_names") or ())
+        params = schedule.sets[0]
+        source += f", a {len(schedule.sets)}-set schedule"
     n = params.n_joints or 1
     joints = tuple(range(n)) if n > 1 else (0,)
     config = meta.get("config", {})
@@ -143,7 +156,9 @@ def run(args: argparse.Namespace) -> int:
     env_cfg = config.get("env", {}) if isinstance(config, dict) else {}
     evaluation: dict[str, Any] = {}
     profile = prof.Profile(
-        params=params,
+        params=None if schedule is not None else params,
+        schedule=schedule,
+        set_names=set_names,
         joints=joints,
         dead_zone=(float(args.dead_zone),) * n,
         description=f"Tuned by admitgym: {source}.",
@@ -185,7 +200,7 @@ def run(args: argparse.Namespace) -> int:
             plan = plan_episodes(scen, args.episodes, args.contexts, 0, seeds=args.seeds)
         except ValueError as exc:
             raise AdmitgymError(str(exc)) from None
-        results = evaluate(params, plan, progress=True)
+        results = evaluate(profile.limiter, plan, progress=True)
         wall = time.perf_counter() - t0
         print(format_table(results))
         verdict_doc = verdict(results, use)
@@ -193,7 +208,8 @@ def run(args: argparse.Namespace) -> int:
         print("\n".join(summary_lines(results, use)))
         print(verdict_doc["line"])
         settings = {"contexts": args.contexts, "seeds": args.seeds, "episodes": args.episodes, "scenarios": scen,
-                    "code_version": code_version(), "params": params.to_dict(), "wall_s": round(wall, 2)}  # fmt: skip
+                    "code_version": code_version(), "params": params.to_dict(), "wall_s": round(wall, 2),
+                    "schedule": schedule.to_dict() if schedule is not None else None}  # fmt: skip
         evaluation = {
             "settings": settings,
             "declared_use": use,

@@ -178,6 +178,23 @@ class Schedule:
             "dwell": self.dwell,
         }
 
+    @classmethod
+    def from_dict(cls, data: Any) -> Schedule:
+        """The inverse of :meth:`to_dict` (extra keys, such as ``set_names``, ignored); ValueError names a bad key."""
+        if not isinstance(data, dict) or not isinstance(data.get("sets"), list):
+            raise ValueError(f"schedule: needs a mapping with a list of 'sets', got {type(data).__name__}")
+        sets = []
+        for i, d in enumerate(data["sets"]):
+            try:
+                sets.append(LimiterParams.from_mapping(d))
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"schedule.sets[{i}]: {exc}") from None
+
+        def levels(key: str) -> tuple:
+            return tuple(tuple(v) if isinstance(v, list) else v for v in data.get(key, ()))
+
+        return cls(tuple(sets), levels("threshold_on"), levels("threshold_off"), data.get("dwell", 0))
+
     def levels(self, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
         """(threshold_on, threshold_off) as arrays of shape (n_sets - 1, n_joints), Nm."""
         n = self.n_joints

@@ -1,0 +1,161 @@
+"""What an Optuna study searches, and what it minimises: one parameter set, or a two-mode schedule.
+
+``optuna.schedule: none`` (:class:`OneSet`): the tuners' one space (:mod:`admitgym.envs.space`, four unit
+numbers); objectives the pooled vibration and response ratios to Table 1 over the study's contexts; constraints
+no extra contact loss, no extra torque-cap tick, eq. (32).
+
+``optuna.schedule: two_mode`` (:class:`TwoMode`): a :class:`~admitgym.control.schedule.Schedule` of two sets,
+set 0 ``free_motion`` and set 1 ``contact``, each from the same four-number space, and its switching rule:
+
+======================  ======================================================================================
+unit                    map
+======================  ======================================================================================
+free_*, contact_*       the four numbers of :mod:`admitgym.envs.space` for each set
+on_unit                 threshold_on, log-uniform on [0.05, 3] Nm (|f| after the dead zone)
+off_unit                threshold_off / threshold_on, uniform on [0.1, 0.9] (hysteresis)
+dwell_unit              dwell, round(250 u) steps of T (0-0.5 s at 2 ms)
+======================  ======================================================================================
+
+The sets must share P (the region (8), :data:`admitgym.control.schedule.SHARED`); each set's own P is the
+space's (Table 1's, raised where J is below its floor), and the schedule takes the larger for both, which keeps
+eq. (32) for both (P >= A/J - T and H >= 1/P only get easier as P grows).
+
+Its objectives are the two figures the schedule exists for, each a ratio to Table 1 on the same episodes:
+the contact vibration and the hand-guiding lag. The other figures of the verdict (:mod:`agents.verdict`) are
+constraints at its margins, on the study's training contexts: contact response (force IAE) and contact impact
+at most 1.10, hand vibration at most 1, plus those of :class:`OneSet`. The study needs contact and hand
+contexts both (``env.scenarios``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from admitgym.control.params import LimiterParams
+from admitgym.control.schedule import Schedule
+from admitgym.envs.space import UNIT_KEYS, params_from_unit, unit_from_params
+from admitgym.errors import ConfigError
+
+SCHEDULES = ("none", "two_mode")
+SET_COLUMNS = ("J", "Js", "Jy", "H")
+ON_RANGE = (0.05, 3.0)  # Nm, threshold_on
+OFF_FRACTION = (0.1, 0.9)  # threshold_off / threshold_on
+DWELL_MAX = 250  # steps
+MARGIN = 1.10  # the verdict's non-inferiority margin (agents/verdict.py)
+
+
+def _eq32(p: LimiterParams) -> float:
+    """Eq. (32)'s margin A/J - T - P (s): feasible when <= 0."""
+    return float(p.A) / float(p.J) - float(p.T) - float(p.P)
+
+
+class OneSet:
+    """One parameter set (the tuners' one space)."""
+
+    name = "none"
+    columns: tuple[str, ...] = ("J", "Js", "Jy", "H", "P")
+    constraint_names: tuple[str, ...] = ("extra_contact_losses", "extra_violations", "eq32_margin")
+    objective_names: tuple[str, ...] = ("vibration_ratio", "response_ratio")
+
+    def __init__(self, base: LimiterParams) -> None:
+        self.base = base
+
+    def table1_point(self) -> dict[str, float]:
+        return unit_from_params(self.base)
+
+    def suggest(self, trial: Any) -> LimiterParams:
+        return params_from_unit({k: trial.suggest_float(k, 0.0, 1.0) for k in UNIT_KEYS}, self.base)
+
+    def record(self, p: LimiterParams) -> dict[str, float]:
+        return {k: float(getattr(p, k)) for k in self.columns}
+
+    def from_record(self, r: Mapping[str, Any]) -> LimiterParams:
+        return self.base.replace(**{k: float(r[k]) for k in self.columns})
+
+    def history_set(self, p: LimiterParams) -> LimiterParams:
+        """The set whose J, Js, Jy, H go into history.csv."""
+        return p
+
+    def objectives(self, sc: Mapping[str, Any]) -> list[float]:
+        return [sc["vibration"], sc["response"]]
+
+    def constraints(self, sc: Mapping[str, Any], p: LimiterParams) -> list[float]:
+        return [float(sc["extra_contact_losses"]), float(sc["extra_violations"]), _eq32(p)]
+
+
+class TwoMode(OneSet):
+    """A two-set schedule: ``free_motion`` (set 0) below the levels, ``contact`` (set 1) above them."""
+
+    name = "two_mode"
+    columns = (
+        *(f"free_{k}" for k in SET_COLUMNS), *(f"contact_{k}" for k in SET_COLUMNS), "P",
+        "threshold_on", "threshold_off", "dwell",
+    )  # fmt: skip
+    constraint_names = (
+        *OneSet.constraint_names, "contact_response_over_margin", "contact_impact_over_margin",
+        "hand_vibration_over_1",
+    )  # fmt: skip
+    objective_names = ("contact_vibration_ratio", "hand_lag_ratio")
+    set_names = ("free_motion", "contact")
+
+    def table1_point(self) -> dict[str, float]:
+        u = unit_from_params(self.base)
+        # both sets Table 1: the schedule is Table 1 whatever its levels (these are mid-range)
+        return {**{f"free_{k}": v for k, v in u.items()}, **{f"contact_{k}": v for k, v in u.items()},
+                "on_unit": 0.5, "off_unit": 0.5, "dwell_unit": 0.2}  # fmt: skip
+
+    def schedule(self, u: Mapping[str, float]) -> Schedule:
+        """The schedule of a unit point (a mapping of this space's unit keys); always valid."""
+        sets = [params_from_unit({k: u[f"{m}_{k}"] for k in UNIT_KEYS}, self.base) for m in ("free", "contact")]
+        P = max(float(s.P) for s in sets)
+        sets = [s.replace(P=P) for s in sets]
+        lo, hi = ON_RANGE
+        on = lo * math.exp(float(u["on_unit"]) * math.log(hi / lo))
+        off = on * (OFF_FRACTION[0] + float(u["off_unit"]) * (OFF_FRACTION[1] - OFF_FRACTION[0]))
+        return Schedule(tuple(sets), on, off, round(DWELL_MAX * float(u["dwell_unit"])))
+
+    def suggest(self, trial: Any) -> Schedule:  # type: ignore[override]
+        keys = [f"{m}_{k}" for m in ("free", "contact") for k in UNIT_KEYS] + ["on_unit", "off_unit", "dwell_unit"]
+        return self.schedule({k: trial.suggest_float(k, 0.0, 1.0) for k in keys})
+
+    def record(self, s: Schedule) -> dict[str, float]:  # type: ignore[override]
+        r = {f"{m}_{k}": float(getattr(p, k)) for m, p in zip(("free", "contact"), s.sets) for k in SET_COLUMNS}
+        return {**r, "P": float(s.sets[0].P), "threshold_on": float(s.threshold_on[0]),
+                "threshold_off": float(s.threshold_off[0]), "dwell": float(s.dwell)}  # fmt: skip
+
+    def from_record(self, r: Mapping[str, Any]) -> Schedule:  # type: ignore[override]
+        sets = tuple(
+            self.base.replace(P=float(r["P"]), **{k: float(r[f"{m}_{k}"]) for k in SET_COLUMNS})
+            for m in ("free", "contact")
+        )
+        return Schedule(sets, float(r["threshold_on"]), float(r["threshold_off"]), round(float(r["dwell"])))
+
+    def history_set(self, s: Schedule) -> LimiterParams:  # type: ignore[override]
+        return s.sets[1]
+
+    def objectives(self, sc: Mapping[str, Any]) -> list[float]:
+        return [sc["contact_vibration"], sc["hand_lag"]]
+
+    def constraints(self, sc: Mapping[str, Any], s: Schedule) -> list[float]:  # type: ignore[override]
+        base = [float(sc["extra_contact_losses"]), float(sc["extra_violations"]), max(_eq32(p) for p in s.sets)]
+        return [*base, math.log(sc["contact_response"] / MARGIN), math.log(sc["contact_impact"] / MARGIN),
+                math.log(sc["hand_vibration"])]  # fmt: skip
+
+
+def study_space(cfg: Mapping[str, Any], base: LimiterParams) -> OneSet:
+    """The space of ``cfg["optuna"]["schedule"]``; two_mode needs contact and hand in ``env.scenarios``."""
+    name = (cfg.get("optuna") or {}).get("schedule", "none") or "none"
+    if name not in SCHEDULES:
+        raise ConfigError(f"config: optuna.schedule must be one of {list(SCHEDULES)}, got {name!r}")
+    if name == "none":
+        return OneSet(base)
+    from agents.common import context_sampler
+
+    scen = set(context_sampler(cfg).scenarios)
+    if not {"contact", "hand"} <= scen:
+        raise ConfigError(
+            f"config: optuna.schedule two_mode needs env.scenarios with contact and hand, got {sorted(scen)}"
+        )
+    return TwoMode(base)
