@@ -3,7 +3,8 @@
 A run directory holds, for every method:
 
 * ``run.json``: method, the full config, its sha256 ``config_hash`` (of the canonical JSON), seed, episodes,
-  code version, start and finish times (UTC, ISO 8601) and the wall time in s;
+  code version, start and finish times (UTC, ISO 8601) and the wall time in s; with ``env.calibration``, also
+  ``calibration``: ``{path, sha256, servo}`` of that file (:func:`admitgym.sim.calibration.calibration_record`);
 * ``history.csv``: one row per simulated episode (:data:`HISTORY_COLUMNS`);
 * ``best.json``: ``{"params": LimiterParams.to_dict(), "action": [4 floats], "reward": float, "method": str,
   ...}``, the best parameter set the method found.
@@ -348,6 +349,11 @@ class RunRecord:
             "finished": None,
             "wall_s": None,
         }
+        if cfg.get("env", {}).get("calibration"):
+            from admitgym.sim.calibration import calibration_record
+
+            # which file (and which bytes of it) the twin was calibrated with: export checks it is unchanged
+            self.data["calibration"] = calibration_record(cfg["env"]["calibration"])
         self.prev_wall = float(prev.get("wall_s") or 0.0) if prev.get("method") == method else 0.0
         write_json(self.out / "run.json", self.data)
 

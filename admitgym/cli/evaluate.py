@@ -28,6 +28,11 @@ agents/verdict.py: TUNED or NOT TUNED, and why. The JSON carries every figure an
   {scenario: {"profile"|"paper"|"cN": {"vibration", "response", ..., "intervals": {metric: {...}}}},
    "settings": {...}, "wall_s": ..., "verdict": {"use", "tuned", "checks", "line"} or null}
 
+A profile exported from a run tuned with --calibration names that calibration in its provenance (path and
+sha256 of the file); evaluate then runs on the twin it calibrates (as with --calibration; it says so) and stops,
+naming the file, if the file is missing or has changed since. --calibration PATH picks a calibration (with a
+warning if it is not the profile's), --no-calibration the generic twin.
+
 Examples:
   admitgym evaluate --profile configs/profiles/ur3e-tuned.yaml      (held-out grid x 5 seeds)
   admitgym evaluate --profile P.yaml --scenario contact --contexts default --set servo.dead_time=0.012 --json -
@@ -41,7 +46,14 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", default="all", choices=["contact", "hand", "circle", "all"], help="default: all")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario value by its dotted key (as in `admitgym reproduce`)")  # fmt: skip
-    p.add_argument("--calibration", metavar="PATH", help="a twin calibration of `admitgym identify` (servo values)")
+    p.add_argument("--calibration", metavar="PATH",
+                   help="a twin calibration of `admitgym identify` (servo values); default: the one the profile's "
+                        "provenance names, if any")  # fmt: skip
+    p.add_argument(
+        "--no-calibration",
+        action="store_true",
+        help="evaluate on the generic twin even if the profile's provenance names a calibration",
+    )
     p.add_argument("--episodes", type=int, default=None,
                    help="default contexts: noise seeds per scenario (default 1); a context set: draw this many "
                         "contexts instead of its whole grid")  # fmt: skip
@@ -79,6 +91,42 @@ def profile_verdict(profile, results: dict) -> dict | None:
     return verdict(results, use)
 
 
+def evaluation_calibration(args: argparse.Namespace, profile) -> str | None:
+    """The calibration file the twin is calibrated with: --calibration, else the one the profile's provenance
+    names (checked unchanged: a missing or changed file is a ConfigError naming it), else None. Says when it uses
+    the profile's; --calibration other than the profile's own gets a warning (stderr)."""
+    from admitgym.errors import ConfigError
+    from admitgym.sim.calibration import check_calibration, file_sha256
+
+    recorded = profile.provenance.get("calibration")
+    if recorded is not None and not isinstance(recorded, dict):
+        raise ConfigError(f"{args.profile}: provenance.calibration: expected {{path, sha256, servo}}, got {recorded!r}")
+    explicit = getattr(args, "calibration", None)
+    if getattr(args, "no_calibration", False):
+        if explicit:
+            raise ConfigError("--calibration and --no-calibration: give one of them")
+        if recorded:
+            print(f"admitgym evaluate: --no-calibration: the generic twin, not the calibration {recorded.get('path')}"
+                  " the profile was tuned for", file=sys.stderr)  # fmt: skip
+        return None
+    if explicit:
+        now = file_sha256(explicit)
+        if recorded and recorded.get("sha256") != now:
+            print(f"admitgym evaluate: warning: {args.profile} was tuned for the calibration {recorded.get('path')} "
+                  f"(sha256 {str(recorded.get('sha256'))[:12]}...); --calibration {explicit} differs (sha256 "
+                  f"{now[:12]}...): evaluating on it", file=sys.stderr)  # fmt: skip
+        return explicit
+    if not recorded:
+        return None
+    path = check_calibration(
+        recorded, args.profile, "pass --calibration PATH to evaluate on a calibration, or --no-calibration"
+    )
+    out = sys.stderr if getattr(args, "json", None) == "-" else sys.stdout
+    print(f"calibrated twin: {path} (named by the profile's provenance; --no-calibration for the generic twin)",
+          file=out)  # fmt: skip
+    return str(path)
+
+
 def run(args: argparse.Namespace) -> int:
     from admitgym import profile as prof
     from admitgym._version import code_version
@@ -88,7 +136,8 @@ def run(args: argparse.Namespace) -> int:
     profile = prof.load(args.profile)  # validated before any simulation
     from admitgym.sim.calibration import calibration_overrides
 
-    overrides = {**calibration_overrides(getattr(args, "calibration", None)), **flat_overrides(args.overrides)}
+    calibration = evaluation_calibration(args, profile)
+    overrides = {**calibration_overrides(calibration), **flat_overrides(args.overrides)}
     seed = int(overrides.pop("seed", args.seed))
     scenarios = ["contact", "hand", "circle"] if args.scenario == "all" else [args.scenario]
     for s in scenarios:  # bad keys and values are reported before anything runs
@@ -134,6 +183,7 @@ def run(args: argparse.Namespace) -> int:
                 "profile": str(args.profile), "params": profile.params.to_dict(), "variant": profile.variant,
                 "scenarios": scenarios, "episodes": args.episodes, "seeds": args.seeds,
                 "contexts": args.contexts, "seed": seed, "overrides": {k: v for k, v in overrides.items()},
+                "calibration": str(calibration) if calibration is not None else None,
                 "aggregation": "geometric mean over contexts of per-context mean log-ratios; 95 % percentile "
                                "bootstrap over contexts (2000 resamples)",
                 "code_version": code_version(),

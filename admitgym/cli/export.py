@@ -26,6 +26,12 @@ replicates; upper CI bound of the vibration ratio below 1, upper CI bound of the
 deploy Table 1. The file is written
 atomically: an interrupted export leaves any earlier file intact.
 
+A run tuned with --calibration (`admitgym tune/train --calibration calib.yaml`) gives a profile for that arm:
+its provenance names the calibration (calibration: path, sha256 of the file, the servo values applied), and
+the held-out evaluation runs on the twin calibrated by it, Table 1 and cN on the same twin. The file must be
+unchanged since tuning (the sha256 in run.json), or export stops naming it; --calibration picks another file
+(with a warning if it is not the run's). `admitgym evaluate --profile` uses the provenance's calibration too.
+
 A run of `admitgym tune --method optuna` holds a Pareto front (front.csv): --front-point K picks its K-th
 point, --target "hand_lag<=1.1" (a front.csv column, <= or >=, comma-separated for several) the point with the
 least vibration among those meeting it.
@@ -48,8 +54,10 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="the context the profile is for (uses the trained policy when the run has one)")  # fmt: skip
     p.add_argument("--dead-zone", type=float, default=6.0, help="dead zone F of eq. (38) in Nm (default 6)")
     p.add_argument(
-        "--calibration", metavar="PATH", help="an `admitgym identify` calibration: the policy acts at its servo values"
-    )
+        "--calibration", metavar="PATH",
+        help="an `admitgym identify` calibration the profile is for (default: the one the run was tuned on): "
+             "the evaluation runs on that twin, a policy acts at its servo values",
+    )  # fmt: skip
     p.add_argument("--front-point", type=int, metavar="K", help="an Optuna run: the K-th point of its front.csv")
     p.add_argument("--target", metavar="EXPR", help='an Optuna run: e.g. "hand_lag<=1.1" (front.csv columns)')
     p.add_argument("--use", choices=["contact", "hand", "mixed"],
@@ -104,8 +112,9 @@ def run(args: argparse.Namespace) -> int:
     meta = _read_json(run_dir / "run.json")
     best = _read_json(run_dir / "best.json")
     context = parse_context(args.context) if args.context else None
-    if getattr(args, "calibration", None):
-        context = context_from_calibration(args.calibration, context)
+    calibration = profile_calibration(run_dir, meta, getattr(args, "calibration", None))
+    if calibration is not None and _has_servo(calibration):
+        context = context_from_calibration(calibration["path"], context)
     base = LimiterParams.paper()
     front_pick = None
     if getattr(args, "front_point", None) is not None or getattr(args, "target", None):
@@ -121,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
         from admitgym.envs.space import action_map
         from agents.sb3 import policy_action
 
-        where = "context" if context is not None else "the nominal context (no --calibration given)"
+        where = "context" if context is not None else "the nominal context (no calibration, no --context)"
         context = context if context is not None else Context()
         action = np.asarray(policy_action(run_dir, context.observation()), dtype=float)
         n = action.size // 4
@@ -159,6 +168,7 @@ def run(args: argparse.Namespace) -> int:
             },
             "seed": meta.get("seed"),
             "context": context.to_dict() if context is not None else None,
+            "calibration": calibration,
             "front_point": front_pick,
             "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         },
@@ -181,8 +191,11 @@ def run(args: argparse.Namespace) -> int:
             raise AdmitgymError(f"--seeds must be >= 1, got {args.seeds}")
         scen = list(use_scenarios(use))
         t0 = time.perf_counter()
+        overrides = record_overrides(calibration)
+        if calibration is not None:
+            print(f"evaluating on the twin calibrated by {calibration['path']}: {servo_line(calibration)}")
         try:
-            plan = plan_episodes(scen, args.episodes, args.contexts, 0, seeds=args.seeds)
+            plan = plan_episodes(scen, args.episodes, args.contexts, 0, overrides, seeds=args.seeds)
         except ValueError as exc:
             raise AdmitgymError(str(exc)) from None
         results = evaluate(params, plan, progress=True)
@@ -193,6 +206,7 @@ def run(args: argparse.Namespace) -> int:
         print("\n".join(summary_lines(results, use)))
         print(verdict_doc["line"])
         settings = {"contexts": args.contexts, "seeds": args.seeds, "episodes": args.episodes, "scenarios": scen,
+                    "calibration": calibration, "overrides": overrides,
                     "code_version": code_version(), "params": params.to_dict(), "wall_s": round(wall, 2)}  # fmt: skip
         evaluation = {
             "settings": settings,
@@ -236,6 +250,64 @@ def _compact(scen: dict[str, Any]) -> dict[str, Any]:
                 k: r["intervals"][k] for k in ("vibration", "response", "contact_losses", "violations")
             }
     return out
+
+
+def profile_calibration(run_dir: Path, meta: dict[str, Any], explicit: str | None) -> dict[str, Any] | None:
+    """The calibration a profile is exported for, as its provenance records it (``calibration_record``):
+    ``explicit`` (--calibration) if given, else the one the run was tuned on (its config's env.calibration),
+    else None. The run's file must be unchanged since tuning (its run.json's sha256), or a ConfigError names it;
+    an ``explicit`` file other than the run's is used with a warning."""
+    import sys
+
+    from admitgym.sim.calibration import calibration_record, check_calibration
+
+    env = (meta.get("config") or {}).get("env") or {}
+    tuned = meta.get("calibration")  # run.json's record (runs of this version on)
+    tuned_path = (tuned or {}).get("path") or env.get("calibration")
+    if explicit:
+        rec = calibration_record(explicit)
+        if tuned and tuned.get("sha256"):
+            same = tuned["sha256"] == rec["sha256"]
+        else:
+            same = not tuned_path or Path(tuned_path).resolve() == Path(rec["path"])
+        if not same:
+            print(f"admitgym export: warning: {run_dir} was tuned on the calibration {tuned_path}; --calibration "
+                  f"{explicit} differs (sha256 {rec['sha256'][:12]}...): exporting and evaluating for it",
+                  file=sys.stderr)  # fmt: skip
+        return rec
+    if not tuned_path:
+        return None
+    if tuned:
+        path = check_calibration(tuned, f"--run {run_dir}", "pass --calibration PATH to export for a calibration")
+        return calibration_record(path)
+    return calibration_record(tuned_path)  # a run from before run.json recorded its calibration
+
+
+def record_overrides(record: dict[str, Any] | None) -> dict[str, Any]:
+    """The scenario overrides of a recorded calibration (``{}`` for None): its servo block and other keys."""
+    if record is None:
+        return {}
+    return {**{f"servo.{k}": v for k, v in record["servo"].items()}, **record.get("overrides", {})}
+
+
+def _has_servo(record: dict[str, Any]) -> bool:
+    return any(k in record["servo"] for k in ("dead_time", "bandwidth_hz", "pd_frequency_hz"))
+
+
+def servo_line(record: dict[str, Any]) -> str:
+    """``dead time 8.00 ms, PD frequency 15.2 Hz, A* 5 rad/s^2`` of a recorded calibration."""
+    servo = record["servo"]
+    parts = []
+    if "dead_time" in servo:
+        parts.append(f"dead time {servo['dead_time'] * 1e3:.2f} ms")
+    for key in ("bandwidth_hz", "pd_frequency_hz"):
+        if key in servo:
+            parts.append(f"PD frequency {servo[key]:g} Hz")
+    if "accel_limit" in servo:
+        parts.append(f"A* {servo['accel_limit']:g} rad/s^2")
+    if record.get("overrides"):
+        parts.append(f"and {len(record['overrides'])} other scenario values")
+    return ", ".join(parts) or "no servo values"
 
 
 def context_from_calibration(path: str, base=None):

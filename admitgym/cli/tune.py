@@ -37,7 +37,10 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", help="output directory (default runs/tune-<methods>)")
     p.add_argument("--resume", action="store_true", help="PPO/SAC: continue from the newest checkpoint")
     p.add_argument(
-        "--calibration", metavar="PATH", help="a twin calibration of `admitgym identify`: train on that servo"
+        "--calibration",
+        metavar="PATH",
+        help="a twin calibration of `admitgym identify`: tune on that servo (run.json records the file's sha256; "
+        "`admitgym export` names it in the profile and evaluates on that twin)",
     )
     p.add_argument("--storage", metavar="URL", help="optuna: the study's storage (default sqlite:///OUT/study.db)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")

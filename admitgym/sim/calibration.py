@@ -60,3 +60,53 @@ def calibration_overrides(path: str | Path | None, physics_step: float = 0.0005)
     if "servo.dead_time" in out:
         out["servo.dead_time"] = round(round(out["servo.dead_time"] / physics_step) * physics_step, 9)
     return out
+
+
+def file_sha256(path: str | Path) -> str:
+    """The sha256 (hex) of a file's bytes; a missing file is a ``ConfigError`` naming it."""
+    import hashlib
+
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except FileNotFoundError:
+        raise ConfigError(f"calibration file {path}: missing") from None
+    except OSError as exc:
+        raise ConfigError(f"calibration file {path}: cannot be read ({exc.strerror})") from None
+
+
+def calibration_record(path: str | Path) -> dict[str, Any]:
+    """What a run or a profile records of the calibration it was tuned on: ``{"path": absolute path,
+    "sha256": of the file's bytes, "servo": {dead_time, bandwidth_hz, accel_limit, ...}}`` (the servo overrides
+    :func:`calibration_overrides` applies, without the ``servo.`` prefix) plus ``"overrides"`` (dotted keys)
+    when the file also fixes keys outside ``servo``."""
+    cal = calibration_overrides(path)
+    record: dict[str, Any] = {
+        "path": str(Path(path).resolve()),
+        "sha256": file_sha256(path),
+        "servo": {k.split(".", 1)[1]: v for k, v in cal.items() if k.startswith("servo.")},
+    }
+    other = {k: v for k, v in cal.items() if not k.startswith("servo.")}
+    if other:
+        record["overrides"] = other
+    return record
+
+
+def check_calibration(record: Any, where: str, hint: str = "") -> Path:
+    """The path of a recorded calibration (:func:`calibration_record`) once its file is found unchanged.
+
+    A record without a path, a missing file or one whose sha256 differs from the recorded one is a
+    ``ConfigError`` naming ``where`` (e.g. the profile) and the path, followed by ``hint``.
+    """
+    if not isinstance(record, dict) or not isinstance(record.get("path"), str) or not record["path"]:
+        raise ConfigError(f"{where}: calibration: expected {{path, sha256, servo}}, got {record!r}")
+    path = Path(record["path"])
+    tail = f"; {hint}" if hint else ""
+    if not path.is_file():
+        raise ConfigError(f"{where}: its calibration file {path} is missing{tail}")
+    now = file_sha256(path)
+    if record.get("sha256") and now != record["sha256"]:
+        raise ConfigError(
+            f"{where}: its calibration file {path} has changed (sha256 {now[:12]}..., recorded "
+            f"{str(record['sha256'])[:12]}...){tail}"
+        )
+    return path
