@@ -30,7 +30,10 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="held-out contexts per scenario (default 0: the whole grid the verdict needs)")  # fmt: skip
     p.add_argument("--seeds", type=int, default=5, help="replicates per held-out context (default 5)")
     p.add_argument("--episodes", type=int, default=None, help=argparse.SUPPRESS)  # former name of --contexts
-    p.add_argument("--calibration", metavar="PATH", help="an `admitgym identify` file: the policy acts at its context")
+    p.add_argument(
+        "--calibration", metavar="PATH",
+        help="an `admitgym identify` file: the policy acts at its context, the profile is judged on its twin",
+    )  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
