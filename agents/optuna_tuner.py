@@ -64,7 +64,7 @@ TWO_MODE_FRONT_COLUMNS = (
 def _space_of(study) -> OneSet:
     """The space a stored study searched (studies of before the two-mode space searched one set)."""
     base = LimiterParams.paper()
-    return TwoMode(base) if study.user_attrs.get("schedule") == "two_mode" else OneSet(base)
+    return TwoMode(base) if study.user_attrs.get("schedule") == "two_mode" else OneSet(base)  # (columns only)
 
 
 def study_contexts(cfg: Mapping[str, Any], n: int, seed: int) -> list:

@@ -22,9 +22,11 @@ eq. (32) for both (P >= A/J - T and H >= 1/P only get easier as P grows).
 
 Its objectives are the two figures the schedule exists for, each a ratio to Table 1 on the same episodes:
 the contact vibration and the hand-guiding lag. The other figures of the verdict (:mod:`agents.verdict`) are
-constraints at its margins, on the study's training contexts: contact response (force IAE) and contact impact
-at most 1.10, hand vibration at most 1, plus those of :class:`OneSet`. The study needs contact and hand
-contexts both (``env.scenarios``).
+constraints on the study's training contexts: contact response (force IAE) and contact impact at most
+``optuna.response_bound`` (default 1.10, the verdict's margin), hand vibration at most 1, plus those of
+:class:`OneSet`. A study drives its front onto its constraints' boundaries, where the estimates on a few
+training contexts are most often optimistic (the winner's curse), so a bound below the verdict's margin leaves
+room for the held-out shift. The study needs contact and hand contexts both (``env.scenarios``).
 """
 
 from __future__ import annotations
@@ -59,8 +61,9 @@ class OneSet:
     constraint_names: tuple[str, ...] = ("extra_contact_losses", "extra_violations", "eq32_margin")
     objective_names: tuple[str, ...] = ("vibration_ratio", "response_ratio")
 
-    def __init__(self, base: LimiterParams) -> None:
+    def __init__(self, base: LimiterParams, bound: float = MARGIN) -> None:
         self.base = base
+        self.bound = float(bound)  # the two-mode constraints' bound on the contact response and impact ratios
 
     def table1_point(self) -> dict[str, float]:
         return unit_from_params(self.base)
@@ -140,7 +143,8 @@ class TwoMode(OneSet):
 
     def constraints(self, sc: Mapping[str, Any], s: Schedule) -> list[float]:  # type: ignore[override]
         base = [float(sc["extra_contact_losses"]), float(sc["extra_violations"]), max(_eq32(p) for p in s.sets)]
-        return [*base, math.log(sc["contact_response"] / MARGIN), math.log(sc["contact_impact"] / MARGIN),
+        b = self.bound
+        return [*base, math.log(sc["contact_response"] / b), math.log(sc["contact_impact"] / b),
                 math.log(sc["hand_vibration"])]  # fmt: skip
 
 
@@ -158,4 +162,7 @@ def study_space(cfg: Mapping[str, Any], base: LimiterParams) -> OneSet:
         raise ConfigError(
             f"config: optuna.schedule two_mode needs env.scenarios with contact and hand, got {sorted(scen)}"
         )
-    return TwoMode(base)
+    bound = (cfg.get("optuna") or {}).get("response_bound", MARGIN)
+    if not (isinstance(bound, (int, float)) and not isinstance(bound, bool) and 0.5 <= bound <= 2.0):
+        raise ConfigError(f"config: optuna.response_bound must be a number in [0.5, 2], got {bound!r}")
+    return TwoMode(base, float(bound))
