@@ -93,6 +93,7 @@ DEFAULTS: dict[str, Any] = {
         "storage": None,
         "study_name": None,
         "schedule": "none",
+        "response_bound": 1.10,
     },
     # agents/selection.py: every tuner's `top` candidates re-scored on `contexts` common training contexts
     "selection": {"top": 4, "contexts": 8},

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -34,6 +35,13 @@ def test_defaults_are_filled_and_the_shipped_configs_validate():
     for name in ("quick", "full"):
         c = load_config(f"configs/train/{name}.yaml")
         assert c["n_envs"] == 2 and c["episodes"] >= 600
+    shipped = sorted(Path("configs/train").glob("*.yaml"))
+    assert len(shipped) >= 6
+    for path in shipped:  # every shipped training config loads (compare.yaml is a comparison's own schema)
+        if path.name != "compare.yaml":
+            load_config(path)
+    two = load_config("configs/train/two-mode.yaml")
+    assert two["optuna"]["schedule"] == "two_mode" and two["optuna"]["response_bound"] == 1.0
     assert config_hash(cfg) == config_hash(json.loads(json.dumps(cfg)))
     assert config_hash(cfg) != config_hash({**cfg, "seed": 1})
 

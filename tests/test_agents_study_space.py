@@ -77,3 +77,20 @@ def test_the_space_comes_from_the_config():
         study_space(cfg("two_mode", ["contact"]), base)
     with pytest.raises(ConfigError, match=r"optuna\.schedule must be one of"):
         load_config({"optuna": {"schedule": "bogus"}})
+
+
+def test_the_response_bound_sets_the_two_mode_constraints():
+    from agents.common import load_config
+
+    c = load_config(
+        {"env": {"scenarios": ["contact", "hand"]}, "optuna": {"schedule": "two_mode", "response_bound": 1.0}}
+    )
+    space = study_space(c, LimiterParams.paper())
+    s = space.schedule(space.table1_point())
+    sc = {"extra_contact_losses": 0, "extra_violations": 0, "contact_response": 1.05, "contact_impact": 0.9,
+          "hand_vibration": 1.0}  # fmt: skip
+    cons = space.constraints(sc, s)
+    assert cons[3] == pytest.approx(math.log(1.05)) and cons[4] == pytest.approx(math.log(0.9))  # bound 1.0
+    c["optuna"]["response_bound"] = 5.0
+    with pytest.raises(ConfigError, match=r"optuna\.response_bound must be a number in \[0\.5, 2\]"):
+        study_space(c, LimiterParams.paper())

@@ -211,3 +211,20 @@ def test_evaluate_gives_the_verdict_for_the_profiles_declared_use(tmp_path):
     r = admitgym("evaluate", "--profile", str(ROOT / "configs/profiles/ur3e-tuned.yaml"), "--scenario", "hand",
                  "--episodes", "2", "--seeds", "1", "--json", str(js))  # fmt: skip
     assert r.returncode == 0 and json.loads(js.read_text())["verdict"] is None  # hand is not its use
+
+
+def test_only_set_evaluates_one_set_of_a_schedule_alone(tmp_path):
+    two_mode = str(ROOT / "configs/profiles/paper-table1-two-mode-example.yaml")
+    out = tmp_path / "set1.json"
+    r = admitgym("evaluate", "--profile", two_mode, "--only-set", "1", "--scenario", "contact", "--episodes", "2",
+                 "--seeds", "1", "--contexts", "train", "--workers", "1", "--json", str(out))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "set 1 (contact) alone" in r.stdout and "TUNED" not in r.stdout  # an ablation: no verdict
+    doc = json.loads(out.read_text())
+    assert doc["settings"]["only_set"] == 1
+    # set 1 of the example is Table 1 itself: alone it is the reference, ratio exactly 1
+    assert doc["contact"]["profile"]["ratio_vibration"] == 1.0
+    bad = admitgym("evaluate", "--profile", two_mode, "--only-set", "2", "--scenario", "contact")
+    assert bad.returncode == 2 and "the schedule has sets 0..1" in bad.stderr
+    single = admitgym("evaluate", "--profile", str(ROOT / "configs/profiles/paper-table1.yaml"), "--only-set", "0")
+    assert single.returncode == 2 and "has no schedule" in single.stderr

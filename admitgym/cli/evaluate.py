@@ -63,6 +63,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="heldout (default), extrapolate, train: that set's grid; default: the scenario's")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the noise and of the context draws (default 0)")
     p.add_argument("--json", metavar="PATH|-", help="write the results as JSON (- for stdout)")
+    p.add_argument("--only-set", type=int, default=None, metavar="K",
+                   help="a scheduled profile: evaluate its set K alone, without the schedule (an ablation: what "
+                        "the switching adds); no verdict is printed")  # fmt: skip
     p.add_argument("--ray", action="store_true",
                    help="run the rollouts on Ray (local, or --address); results identical to local")  # fmt: skip
     p.add_argument("--address", metavar="auto|HOST:PORT", help="with --ray: join this Ray cluster")
@@ -130,10 +133,19 @@ def evaluation_calibration(args: argparse.Namespace, profile) -> str | None:
 def run(args: argparse.Namespace) -> int:
     from admitgym import profile as prof
     from admitgym._version import code_version
+    from admitgym.errors import ConfigError
     from admitgym.sim.scenario import load_scenario
     from agents.evaluation import evaluate, format_table, params_summary, plan_episodes
 
     profile = prof.load(args.profile)  # validated before any simulation
+    limiter = profile.limiter
+    only = getattr(args, "only_set", None)
+    if only is not None:
+        if profile.schedule is None:
+            raise ConfigError(f"--only-set {only}: {args.profile} has no schedule (a single parameter set)")
+        if not 0 <= only < len(profile.schedule.sets):
+            raise ConfigError(f"--only-set {only}: the schedule has sets 0..{len(profile.schedule.sets) - 1}")
+        limiter = profile.schedule.sets[only]
     from admitgym.sim.calibration import calibration_overrides
 
     calibration = evaluation_calibration(args, profile)
@@ -144,8 +156,6 @@ def run(args: argparse.Namespace) -> int:
         load_scenario(s, overrides)
     import time
 
-    from admitgym.errors import ConfigError
-
     if args.seeds < 1 or (args.workers is not None and args.workers < 1):
         raise ConfigError(f"--seeds and --workers must be >= 1, got {args.seeds} and {args.workers}")
     try:
@@ -154,21 +164,23 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(str(exc)) from None
     t0 = time.perf_counter()
     out = sys.stderr if args.json == "-" else sys.stdout
-    shown = profile.limiter if profile.schedule is not None else profile.params.joint(0)
+    shown = limiter if only is None and profile.schedule is not None else limiter.joint(0)
+    if only is not None:
+        print(f"set {only} ({profile.set_names[only]}) alone, without the schedule:", file=out)
     print(f"profile {args.profile}: {profile.variant}, {params_summary(shown)}", file=out)
     if args.ray or args.address:
         from admitgym.distributed import ray_map
 
         with ray_map(args.address) as map_fn:
-            results = evaluate(profile.limiter, plan, variant=profile.variant, progress=False, map_fn=map_fn)
+            results = evaluate(limiter, plan, variant=profile.variant, progress=False, map_fn=map_fn)
     else:
         results = evaluate(
-            profile.limiter, plan, variant=profile.variant, progress=out is sys.stdout, workers=args.workers, seed=seed
+            limiter, plan, variant=profile.variant, progress=out is sys.stdout, workers=args.workers, seed=seed
         )
     wall = time.perf_counter() - t0
     print(format_table(results), file=out)
     print(f"{len(plan) * 3} rollouts in {wall:.1f} s", file=out)
-    judged = profile_verdict(profile, results)
+    judged = profile_verdict(profile, results) if only is None else None
     if judged is not None:
         print(judged["line"], file=out)
     if args.json:
@@ -177,6 +189,7 @@ def run(args: argparse.Namespace) -> int:
             "settings": {
                 "profile": str(args.profile), "params": profile.params.to_dict(), "variant": profile.variant,
                 "schedule": profile.schedule.to_dict() if profile.schedule is not None else None,
+                "only_set": only,
                 "scenarios": scenarios, "episodes": args.episodes, "seeds": args.seeds,
                 "contexts": args.contexts, "seed": seed, "overrides": {k: v for k, v in overrides.items()},
                 "calibration": str(calibration) if calibration is not None else None,
