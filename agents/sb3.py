@@ -42,6 +42,7 @@ from agents.common import (
     write_best,
     write_json,
 )
+from agents.workers import SignalFlag
 
 _CKPT = re.compile(r"model_(\d+)_steps\.zip$")
 
@@ -57,34 +58,12 @@ def _env_fn(cfg: dict[str, Any]):
     return make_env(cfg)
 
 
-class _StopOnSignal:
+class _StopOnSignal(SignalFlag):
     """SIGINT/SIGTERM set a flag that a callback turns into a clean stop at the next environment step.
 
     Raising KeyboardInterrupt wherever the signal lands can cut a SubprocVecEnv message in half, and the
     environments' shutdown then waits forever; stopping between steps leaves the pipes whole.
     """
-
-    def __init__(self) -> None:
-        self.signum: int | None = None
-        self._old: dict[int, Any] = {}
-
-    def __enter__(self) -> _StopOnSignal:
-        import signal
-        import threading
-
-        if threading.current_thread() is threading.main_thread():
-            for s in (signal.SIGINT, signal.SIGTERM):
-                self._old[s] = signal.signal(s, self._handle)
-        return self
-
-    def _handle(self, signum: int, frame: Any) -> None:
-        self.signum = signum
-
-    def __exit__(self, *exc: Any) -> None:
-        import signal
-
-        for s, old in self._old.items():
-            signal.signal(s, old)
 
     def callback(self):
         from stable_baselines3.common.callbacks import BaseCallback

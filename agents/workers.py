@@ -31,16 +31,15 @@ def ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-class _Deferred(contextlib.AbstractContextManager):
-    """SIGINT/SIGTERM set a flag inside the block (main thread only); on leaving it, the signal is re-raised as
-    KeyboardInterrupt (SIGINT) or re-delivered to the previous handler (SIGTERM)."""
+class SignalFlag(contextlib.AbstractContextManager):
+    """Inside the block, SIGINT and SIGTERM only set ``signum`` (main thread only; elsewhere no handler is
+    installed); leaving it restores the previous handlers."""
 
-    def __init__(self, reraise: bool = True) -> None:
+    def __init__(self) -> None:
         self.signum: int | None = None
-        self.reraise = reraise
         self._old: dict[int, Any] = {}
 
-    def __enter__(self) -> _Deferred:
+    def __enter__(self) -> SignalFlag:
         if threading.current_thread() is threading.main_thread():
             for s in (signal.SIGINT, signal.SIGTERM):
                 self._old[s] = signal.signal(s, self._handle)
@@ -53,6 +52,18 @@ class _Deferred(contextlib.AbstractContextManager):
         for s, old in self._old.items():
             signal.signal(s, old)
         self._old = {}
+
+
+class _Deferred(SignalFlag):
+    """A :class:`SignalFlag` whose signal is re-raised on leaving the block: KeyboardInterrupt for SIGINT, the
+    previous handler's action for SIGTERM (``reraise=False``: dropped, for code that is already stopping)."""
+
+    def __init__(self, reraise: bool = True) -> None:
+        super().__init__()
+        self.reraise = reraise
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
+        super().__exit__(exc_type, exc, tb)
         if self.signum is not None and exc_type is None and self.reraise:
             if self.signum == signal.SIGINT:
                 raise KeyboardInterrupt
