@@ -176,6 +176,52 @@ class Profile:
             arr = self.params.arrays(self.n_joints)
             object.__setattr__(self, "params", self.params.replace(**{s: tuple(arr[s]) for s in SYMBOLS}))
 
+    @classmethod
+    def from_run(
+        cls,
+        run_dir: str | os.PathLike[str],
+        *,
+        params: LimiterParams | None = None,
+        schedule: Schedule | None = None,
+        method: str | None = None,
+        provenance: Mapping[str, Any] | None = None,
+        **fields: Any,
+    ) -> Profile:
+        """A profile of a tuning run's result, its provenance read from ``run_dir/run.json`` (written by
+        ``admitgym train`` and ``tune``): code version, method, the run, its config and the config's canonical
+        hash, the scenario set, seed and date; ``provenance`` adds or replaces keys (e.g. context, calibration).
+        ``fields`` are the profile's other fields (joints, dead_zone, description, set_names, ...)."""
+        import datetime as dt
+        import json
+
+        from admitgym._version import code_version
+        from admitgym.configio import config_hash
+
+        run = Path(run_dir)
+        try:
+            meta = json.loads((run / "run.json").read_text())
+        except FileNotFoundError:
+            meta = {}
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ProfileError(f"{run / 'run.json'}: unreadable ({exc})") from None
+        config = meta.get("config", {}) if isinstance(meta.get("config"), dict) else {}
+        env = config.get("env") or {}
+        prov = {
+            "code_version": code_version(),
+            "method": method or meta.get("method"),
+            "run": str(run),
+            "config": config,
+            "config_hash": meta.get("config_hash") or config_hash(config),
+            "scenario_set": {
+                "scenarios": env.get("scenarios") or ["contact", "hand"],
+                "context_set": env.get("context_set", "train"),
+            },
+            "seed": meta.get("seed", config.get("seed")),
+            "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+            **dict(provenance or {}),
+        }
+        return cls(params=params, schedule=schedule, provenance=prov, **fields)
+
     @property
     def n_joints(self) -> int:
         """Number of controlled joints."""

@@ -236,7 +236,6 @@ def tune_and_evaluate(spec: Mapping[str, Any], tmp: Path) -> dict[str, Any]:
     """Tune into ``tmp/run``, evaluate the best parameters on held-out contexts, export ``tmp/profile.yaml``."""
     import agents
     from admitgym import profile as prof
-    from admitgym._version import code_version
     from admitgym.control.params import LimiterParams
     from agents.evaluation import evaluate, plan_episodes
 
@@ -259,20 +258,11 @@ def tune_and_evaluate(spec: Mapping[str, Any], tmp: Path) -> dict[str, Any]:
         row.update(_figures(results, ev["scenarios"]))
         where = f"{ev['contexts']}, {ev['episodes']} per scenario, seed {ev['seed']}"
         evaluation = dict(contexts=where, overrides=ev["overrides"] or {}, results=results)
-    meta = json.loads((tmp / "run" / "run.json").read_text())
-    scenario_set = dict(scenarios=cfg["env"]["scenarios"] or ["contact", "hand"], context_set=cfg["env"]["context_set"])
-    provenance = dict(
-        code_version=code_version(),
-        method=spec["method"],
-        settings=spec["settings"],
-        config=cfg,
-        config_hash=meta.get("config_hash"),
-        seed=cfg["seed"],
-        scenario_set=scenario_set,
-        date=meta.get("finished"),
-    )
     desc = f"Tuned by an admitgym sweep trial ({spec['method']}, {spec['settings']})."
-    profile = prof.Profile(params=params, description=desc, provenance=provenance, evaluation=evaluation)
+    profile = prof.Profile.from_run(
+        tmp / "run", params=params, description=desc, evaluation=evaluation, method=spec["method"],
+        provenance={"settings": spec["settings"]},
+    )  # fmt: skip
     prof.save(profile, tmp / "profile.yaml")
     return row
 

@@ -227,3 +227,22 @@ def test_the_gate_refuses_a_schedule_whose_params_are_not_its_set_0():
     object.__setattr__(p, "params", p.params.replace(V=0.5))
     with pytest.raises(ProfileError, match=r"must be its schedule's set 0"):
         check_run(p, [0], RunSettings())
+
+
+def test_from_run_reads_the_provenance_of_a_run(tmp_path):
+    import json
+
+    from admitgym._version import code_version
+    from admitgym.configio import config_hash
+
+    cfg = {"seed": 3, "env": {"scenarios": ["contact"], "context_set": "train"}}
+    (tmp_path / "run.json").write_text(json.dumps({"method": "cmaes", "config": cfg, "seed": 3}))
+    p = prof.Profile.from_run(tmp_path, params=LimiterParams.paper(), provenance={"context": {"dead_time": 0.006}})
+    pv = p.provenance
+    assert pv["method"] == "cmaes" and pv["seed"] == 3 and pv["run"] == str(tmp_path)
+    assert pv["config_hash"] == config_hash(cfg) and pv["code_version"] == code_version()
+    assert pv["scenario_set"] == {"scenarios": ["contact"], "context_set": "train"}
+    assert pv["context"] == {"dead_time": 0.006} and pv["date"]
+    (tmp_path / "run.json").write_text("{not json")
+    with pytest.raises(prof.ProfileError, match=r"run\.json: unreadable"):
+        prof.Profile.from_run(tmp_path, params=LimiterParams.paper())

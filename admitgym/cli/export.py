@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 from pathlib import Path
 from typing import Any
@@ -102,7 +101,6 @@ def run(args: argparse.Namespace) -> int:
 
     from admitgym import profile as prof
     from admitgym._version import code_version
-    from admitgym.configio import config_hash as canonical_hash
     from admitgym.control.params import LimiterParams
     from admitgym.errors import AdmitgymError
 
@@ -160,32 +158,20 @@ def run(args: argparse.Namespace) -> int:
         source += f", a {len(schedule.sets)}-set schedule"
     n = params.n_joints or 1
     joints = tuple(range(n)) if n > 1 else (0,)
-    config = meta.get("config", {})
-    config_hash = meta.get("config_hash") or canonical_hash(config)
-    env_cfg = config.get("env", {}) if isinstance(config, dict) else {}
     evaluation: dict[str, Any] = {}
-    profile = prof.Profile(
+    profile = prof.Profile.from_run(
+        run_dir,
         params=None if schedule is not None else params,
         schedule=schedule,
         set_names=set_names,
         joints=joints,
         dead_zone=(float(args.dead_zone),) * n,
         description=f"Tuned by admitgym: {source}.",
+        method=meta.get("method", best.get("method")),
         provenance={
-            "code_version": code_version(),
-            "method": meta.get("method", best.get("method")),
-            "run": str(run_dir),
-            "config": config,
-            "config_hash": config_hash,
-            "scenario_set": {
-                "scenarios": env_cfg.get("scenarios", ["contact", "hand"]),
-                "context_set": env_cfg.get("context_set", "train"),
-            },
-            "seed": meta.get("seed"),
             "context": context.to_dict() if context is not None else None,
             "calibration": calibration,
             "front_point": front_pick,
-            "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         },
     )
     from agents.verdict import declared_use, resolve_use, use_scenarios
