@@ -466,6 +466,73 @@ def test_a_two_mode_profile_presses_the_pole_and_logs_its_switches(tmp_path):
     assert f"parameter set switches (all joints): {len(switches)}" in out.stdout
 
 
+HAND_THEN_POLE = ["world.hand.path=push_hold_release", "world.hand.t_attach=1.5", "world.hand.t_push_end=2.5",
+                  "world.hand.t_hold_end=3.0", "world.hand.push_speed=0.05"]  # fmt: skip
+
+
+def test_a_two_mode_profile_is_hand_guided_then_presses_the_pole_in_one_run(tmp_path):
+    # one run on the twin emulator with the pole of Experiment II and a hand: 1.5 s after the program starts the
+    # hand takes the flange and pushes it along +q0 (away from the pole, which is on the -q0 side) for 1 s, holds it
+    # 0.5 s and lets go; the arm returns to p_d = -2.67 rad, then from 5 s p_d runs into the pole (at -2.6758 rad) and
+    # 14 mrad past it (0.3 rad past, tried, presses hard enough to turn wrist 2 beyond the runner's 0.05 rad bound on
+    # an uncontrolled joint). The set switches under the hand and again in contact, each switch by the rule, no fault
+    from admitgym import profile as profiles
+
+    # the mechanism, not the example's levels: the example's 6 Nm dead zone stays (it keeps the twin's joint-0
+    # friction, 2 Nm Coulomb, and the rotor's inertia out of |f| while the arm returns on its own), but its 0.5 /
+    # 0.2 Nm levels are crossed only in some of the hand's and the contact's transients; 0.1 / 0.05 Nm are crossed
+    # in both every time
+    two_mode = tmp_path / "two-mode.yaml"
+    text = open(TWO_MODE).read()
+    two_mode.write_text(
+        text.replace("threshold_on:\n  - [0.5]", "threshold_on:\n  - [0.1]").replace(
+            "threshold_off:\n  - [0.2]", "threshold_off:\n  - [0.05]"
+        )
+    )
+    sched = profiles.load(two_mode).schedule
+    on, off, dwell = sched.threshold_on[0][0], sched.threshold_off[0][0], sched.dwell
+    assert (on, off) == (0.1, 0.05) and profiles.load(two_mode).dead_zone == (6.0,)
+    host = "127.0.42.1"
+    pd = tmp_path / "pd.csv"
+    pd.write_text("time,pd0\n0,-2.67\n5.0,-2.67\n6.0,-2.69\n")  # the hand is gone by 3.0 s
+    log = tmp_path / "run.csv"
+    with EmulatorProcess(host, physics="twin", scenario="contact", settings=HAND_THEN_POLE, duration_s=60,
+                         ready_timeout_s=60) as emu:  # fmt: skip
+        out = subprocess.run([sys.executable, "-m", "admitgym", "run", "--profile", str(two_mode), "--robot", host,
+                              "--duration", "8.5", "--pd", str(pd), "--log", str(log), *LENIENT],
+                             capture_output=True, text=True, timeout=90)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    start = emu.events("program_start")[0]
+    (attach,), (release,) = emu.events("hand_attach"), emu.events("hand_release")
+    contact = emu.events("contact_start")
+    assert contact and start["t"] < attach["t"] < release["t"] < contact[0]["t"]
+    assert attach["t"] - start["t"] >= 1.5 - 0.01  # the hand's script counts from the program, not the emulator
+    assert release["q"][0] - attach["q"][0] > 0.05  # the arm went with the hand (rad, along +q0)
+    table = [r for r in rows(log) if int(r["cycle"]) >= 0]
+    sets = [int(r["set0"]) for r in table]
+    assert set(sets) <= {0, 1} and sets[0] == 0
+    switches = [k for k in range(1, len(sets)) if sets[k] != sets[k - 1]]
+    for k in switches:
+        f = abs(float(table[k]["f0"]))
+        assert int(table[k]["stale"]) == 0  # only a controller step switches
+        assert (f > on) if sets[k] == 1 else (f < off), (k, sets[k], f)
+    fresh = [k for k, r in enumerate(table) if int(r["stale"]) == 0]
+    steps_at = {k: i for i, k in enumerate(fresh)}
+    gaps = [steps_at[b] - steps_at[a] for a, b in itertools.pairwise(switches)]
+    assert all(g > dwell for g in gaps), gaps
+    ups = [table[k] for k in switches if sets[k] == 1]
+    q_start, pole = -2.67, -2.6758
+    # under the hand: the arm pushed off p_d = q_start along +q0 (only the hand does that), before it lets go
+    # (3.0 s after the program started; the runner's clock starts after that, with its zeroing)
+    assert any(float(r["q0"]) > q_start + 0.01 and float(r["time_s"]) < 3.0 for r in ups), "no switch under the hand"
+    # in contact: at the pole (or pressed into it) while p_d is past it
+    assert any(float(r["q0"]) < pole + 5e-4 and float(r["pd0"]) < pole for r in ups), "no switch in contact"
+    # between the two, the arm back on its own near p_d: the free-motion set, |f| inside the dead zone
+    free = next(k for k, r in enumerate(table) if float(r["time_s"]) >= 4.0)
+    assert sets[free] == 0 and float(table[free]["q0"]) > pole, table[free]
+    assert f"parameter set switches (all joints): {len(switches)}" in out.stdout
+
+
 SECOND_SET = [
     ("eq. (32)", lambda t: t.replace("H: [3000.0]", "H: [20.0]"), "schedule.sets[1].limiter: eq. (32) violated"),
     ("UR3e jerk", lambda t: t.replace("Js: [500.0]", "Js: [500000.0]"), "schedule.sets[1].limiter.Js: 500000.0"),

@@ -145,3 +145,26 @@ def test_an_input_register_held_by_another_connection_is_in_use():
                 pass
             out = rtde_speed_stop(emu.host)
     assert out.startswith("refused") and "IN_USE" in out
+
+
+def test_the_twin_s_hand_waits_for_the_client_s_first_program():
+    # the emulator starts long before a client: the hand's script (t_attach ...) counts from the first program
+    from admitgym.hardware.emulator.twin_physics import TwinPhysics
+
+    keys = {"world.hand.path": "push_hold_release", "world.hand.t_attach": 0.1, "world.hand.t_push_end": 0.2,
+            "world.hand.t_hold_end": 0.3}  # fmt: skip
+    phys = TwinPhysics("contact", keys)
+    for _ in range(100):  # 0.2 s before any program: past t_attach, no hand
+        phys.tick([0.0] * 6, 5.0)
+        assert not phys.hand_attached
+    phys.program_started()
+    attached = []
+    for _ in range(200):
+        phys.tick([0.0] * 6, 5.0)
+        attached.append(phys.hand_attached)
+    phys.program_started()  # a later program (a reconnect) does not restart the script
+    phys.tick([0.0] * 6, 5.0)
+    assert not phys.hand_attached
+    on = [i for i, a in enumerate(attached) if a]  # tick i ends at 2 (i + 1) ms after the program start
+    assert on and on[0] == 50 and on[-1] == 149 and len(on) == 100, (on[:3], on[-3:])
+    assert not phys.in_contact

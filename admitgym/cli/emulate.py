@@ -13,7 +13,8 @@ default flags (speedJ, speedStop, stopScript, setWatchdog and the getters).
 
 Physics 'kinematic' integrates the ramped speedJ velocity after a dead time (keys: servo.dead_time,
 servo.bandwidth_hz, robot.q0, robot.torque_constants, current.noise, seed); 'twin' drives the MuJoCo twin
-(with --scenario contact, the pole of Experiment II). Faults KIND@SECONDS (seconds after the control script
+(with --scenario contact, the pole of Experiment II; a hand, --scenario hand or --set world.hand.path=..., runs
+its script from the client's first program). Faults KIND@SECONDS (seconds after the control script
 starts): protective_stop, emergency_stop, safeguard_stop, reduced, speed_scaling (fault.speed_scaling,
 default 0.5), pause, drop (the program runs on until the watchdog), freeze (the stream stops, the last
 speedj runs on until the watchdog; freeze@0: accepts and never answers), latency (fault.latency seconds,

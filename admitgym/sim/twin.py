@@ -162,8 +162,12 @@ class Twin:
 
     # ------------------------------------------------------------------ state
     def reset(self, q0: np.ndarray | None = None, seed: int | None = None) -> None:
-        """Arm at rest at ``q0`` (default: the scenario's), servo targets there, time 0."""
+        """Arm at rest at ``q0`` (default: the scenario's), servo targets there, time 0 (the hand's script too)."""
         m, d = self.model, self.data
+        #: s, the twin time at which the hand's script starts (its t = 0): the emulator sets it to the start of the
+        #: client's program, so that ``world.hand.t_attach`` and the rest count from the run, not from the emulator's
+        #: start; before it the hand is off
+        self.hand_t0 = 0.0
         q = self.q0 if q0 is None else np.asarray(q0, dtype=float)
         if q.shape != (6,) or not np.all(np.isfinite(q)):
             raise ValueError(f"q0 must be 6 finite joint angles (rad), got {q0!r}")
@@ -339,7 +343,7 @@ class Twin:
         hb = self._hand_body
         p = d.xpos[hb].tolist()
         e = self._hand_prev
-        fa = hand.force(d.time, p, ((p[0] - e[0]) / T, (p[1] - e[1]) / T, (p[2] - e[2]) / T))
+        fa = hand.force(d.time - self.hand_t0, p, ((p[0] - e[0]) / T, (p[1] - e[1]) / T, (p[2] - e[2]) / T))
         if hand.attached != self._hand_on:
             self._attach(hand.attached)
             p = d.xpos[hb].tolist() if hand.attached else p

@@ -91,6 +91,9 @@ class ScriptProgram:
         if s.program_t0 is None:
             s.program_t0 = time.monotonic()
         s.log("program_start")
+        started = getattr(s.physics, "program_started", None)
+        if started is not None:  # the twin's hand counts its script's time from the first program
+            started()
 
     def end(self, why: str) -> None:
         s = self.state

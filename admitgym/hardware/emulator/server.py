@@ -247,6 +247,10 @@ class Emulator:
             st.in_contact = contact
             st.contacts += contact
             self.log("contact_start" if contact else "contact_end", q=list(self.physics.q))
+        hand = bool(getattr(self.physics, "hand_attached", False))
+        if hand != st.hand_attached:
+            st.hand_attached = hand
+            self.log("hand_attach" if hand else "hand_release", q=list(self.physics.q))
 
     def summary(self) -> dict:
         st = self.state.stats

@@ -36,6 +36,7 @@ class ReceivedStats:
     speedj_max_abs: float = 0.0
     speedj_max_accel: float = 0.0
     in_contact: bool = False
+    hand_attached: bool = False  # the twin's hand holds the arm
     contacts: int = 0
     frozen_inputs: int = 0
 

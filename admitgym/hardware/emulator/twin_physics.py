@@ -5,7 +5,11 @@ actual_current is the twin's motor torque over the emulated arm's own torque con
 (:data:`~admitgym.hardware.emulator.arm.EMULATED_TORQUE_CONSTANTS`, not the paper's that profiles use)
 plus the current offsets, and the twin's gravity (MuJoCo's) is not the runner's DH model: the force estimate
 has a bias. ``--scenario contact`` puts the pole of Experiment II there; ``--set KEY=VALUE`` are the twin's
-dotted scenario keys.
+dotted scenario keys. A hand (``world.hand.path``, e.g. ``--scenario hand``, or the contact scenario with
+``--set world.hand.path=push_hold_release``: the pole and the hand in one run) runs its script from the start of
+the client's first program, not from the emulator's start: ``world.hand.t_attach`` counts from the run (the
+runner's zeroing at rest takes its first 0.1 s). ``hand_attached`` says whether it holds the arm (the emulator
+logs ``hand_attach`` and ``hand_release``).
 """
 
 from __future__ import annotations
@@ -32,11 +36,22 @@ class TwinPhysics:
         self.twin = Twin(sc)
         self.accel_range = ACCEL_RANGE
         self.in_contact = False
+        self.hand_attached = False
+        self._clock_started = False
+        self.twin.hand_t0 = float("inf")  # no hand before a program runs
         self._read()
 
     def reset(self, q0=None) -> None:
         self.twin.reset(q0)
+        self._clock_started = False
+        self.twin.hand_t0 = float("inf")
         self._read()
+
+    def program_started(self) -> None:
+        """The client's first program started: the hand's script starts now (later programs do not restart it)."""
+        if not self._clock_started:
+            self._clock_started = True
+            self.twin.hand_t0 = self.twin.time
 
     def _read(self) -> None:
         t = self.twin
@@ -48,6 +63,7 @@ class TwinPhysics:
                                                           EMULATED_CURRENT_OFFSET)]  # fmt: skip
         self.motor_torque = t.motor_torque.tolist()
         self.in_contact = bool(t.in_contact)
+        self.hand_attached = t.hand is not None and t.hand.attached
 
     def tick(self, v_cmd, accel: float) -> None:
         lo, hi = self.accel_range
