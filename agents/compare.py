@@ -472,8 +472,10 @@ def run_compare(cfg: Mapping[str, Any], out: Path, progress: bool = True) -> dic
         cache = EpisodeCache(cfg["workers"], out / "heldout_cache.pkl", progress=progress, salt=cache_salt(cfg))
         try:
             cn = score_params(LimiterParams.paper(), plan, cache)
-        finally:
-            cache.close()
+        except BaseException:
+            cache.close(terminate=True)  # Ctrl-C or an error: do not wait for the queued rollouts
+            raise
+        cache.close()
     doc = summarise(cfg, results, {s: cn[s]["cN"] for s in SCENARIOS if s in cn and "cN" in cn[s]})
     doc["config"] = cfg
     doc["config_hash"] = config_hash(cfg)

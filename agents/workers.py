@@ -55,8 +55,10 @@ class SignalFlag(contextlib.AbstractContextManager):
 
 
 class _Deferred(SignalFlag):
-    """A :class:`SignalFlag` whose signal is re-raised on leaving the block: KeyboardInterrupt for SIGINT, the
-    previous handler's action for SIGTERM (``reraise=False``: dropped, for code that is already stopping)."""
+    """A :class:`SignalFlag` whose signal is delivered again on leaving the block, to the handler that was there
+    before (the default SIGINT handler raises KeyboardInterrupt; SIG_IGN ignores it; a custom handler runs).
+    A SIGTERM is always delivered; a SIGINT is dropped when the block raised or with ``reraise=False`` (code
+    that is already stopping: a second Ctrl-C changes nothing)."""
 
     def __init__(self, reraise: bool = True) -> None:
         super().__init__()
@@ -64,9 +66,7 @@ class _Deferred(SignalFlag):
 
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
         super().__exit__(exc_type, exc, tb)
-        if self.signum is not None and exc_type is None and self.reraise:
-            if self.signum == signal.SIGINT:
-                raise KeyboardInterrupt
+        if self.signum == signal.SIGTERM or (self.signum is not None and exc_type is None and self.reraise):
             signal.raise_signal(self.signum)
 
 
@@ -135,12 +135,26 @@ class WorkerPool:
         return list(self.imap(fn, items, chunksize))
 
     def close(self) -> None:
-        """Let the workers finish and stop them (after a normal end)."""
-        if self._pool is not None:
-            with _Deferred():
-                self._pool.close()
-                self._pool.join()
-            self._pool = None
+        """Let the workers finish and stop them (after a normal end). Tasks whose results nobody will read (a
+        map left early) are not waited for: the pool is terminated instead; a Ctrl-C while the workers finish
+        terminates it too."""
+        pool = self._pool
+        if pool is None:
+            return
+        if getattr(pool, "_cache", None):
+            self.terminate()
+            return
+        with SignalFlag() as flag:
+            pool.close()
+            t = threading.Thread(target=pool.join, daemon=True)
+            t.start()
+            while t.is_alive() and flag.signum is None:
+                t.join(POLL_S)
+        if flag.signum is not None:
+            self.terminate()
+            signal.raise_signal(flag.signum)
+            return
+        self._pool = None
 
     def terminate(self) -> None:
         """Stop the workers now, queued tasks dropped; bounded by :data:`TERMINATE_S`."""
@@ -151,8 +165,8 @@ class WorkerPool:
             t = threading.Thread(target=lambda: (pool.terminate(), pool.join()), daemon=True)
             t.start()
             t.join(TERMINATE_S)
-            if t.is_alive():
-                _abandon(pool)
+            if t.is_alive() or any(p.is_alive() for p in list(getattr(pool, "_pool", []))):
+                _abandon(pool)  # stuck, or its shutdown raised and left workers behind
 
     def __enter__(self) -> WorkerPool:
         return self

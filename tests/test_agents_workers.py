@@ -118,3 +118,42 @@ def test_terminate_is_bounded_and_the_process_exits_when_the_pools_own_shutdown_
     lines = dict(line.split() for line in out.stdout.splitlines())
     assert float(lines["returned"]) < 5.0  # bounded by TERMINATE_S, not the hour
     assert lines["alive"] == "0"  # killed, and none respawned
+
+
+def test_a_map_left_early_is_not_waited_for_on_close():
+    pool = WorkerPool(2)
+    t0 = time.perf_counter()
+    for _ in pool.imap(time.sleep, [0.0] + [5.0] * 6):
+        break  # the consumer stops after the first result; 6 x 5 s are queued or running
+    pool.close()
+    assert time.perf_counter() - t0 < 4.0  # terminated, not joined after 15 s of work
+    assert pool._pool is None
+
+
+def test_the_previous_handler_gets_the_deferred_signal():
+    seen = []
+    old = signal.signal(signal.SIGINT, lambda s, f: seen.append(s))
+    try:
+        with _Deferred():
+            signal.raise_signal(signal.SIGINT)
+            assert seen == []  # deferred inside the block
+        assert seen == [signal.SIGINT]  # then the custom handler, not a KeyboardInterrupt
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        with _Deferred():
+            signal.raise_signal(signal.SIGINT)  # an ignored Ctrl-C stays ignored
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def test_a_deferred_sigterm_is_delivered_even_when_the_block_raises():
+    seen = []
+    old = signal.signal(signal.SIGTERM, lambda s, f: seen.append(s))
+    try:
+        with pytest.raises(ValueError), _Deferred():
+            signal.raise_signal(signal.SIGTERM)
+            raise ValueError("the block fails")
+        with _Deferred(reraise=False):
+            signal.raise_signal(signal.SIGTERM)
+        assert seen == [signal.SIGTERM, signal.SIGTERM]
+    finally:
+        signal.signal(signal.SIGTERM, old)
