@@ -5,12 +5,12 @@ numbers); objectives the pooled vibration and response ratios to Table 1 over th
 no extra contact loss, no extra torque-cap tick, eq. (32).
 
 ``optuna.schedule: two_mode`` (:class:`TwoMode`): a :class:`~admitgym.control.schedule.Schedule` of two sets,
-set 0 ``free_motion`` and set 1 ``contact``, each from the same four-number space, and its switching rule:
+set 0 ``low_force`` and set 1 ``high_force``, each from the same four-number space, and its switching rule:
 
 ======================  ======================================================================================
 unit                    map
 ======================  ======================================================================================
-free_*, contact_*       the four numbers of :mod:`admitgym.envs.space` for each set
+low_*, high_*           the four numbers of :mod:`admitgym.envs.space` for each set
 on_unit                 threshold_on, log-uniform on [0.05, 3] Nm (|f| after the dead zone)
 off_unit                threshold_off / threshold_on, uniform on [0.1, 0.9] (hysteresis)
 dwell_unit              dwell, round(250 u) steps of T (0-0.5 s at 2 ms)
@@ -45,6 +45,7 @@ SET_COLUMNS = ("J", "Js", "Jy", "H")
 ON_RANGE = (0.05, 3.0)  # Nm, threshold_on
 OFF_FRACTION = (0.1, 0.9)  # threshold_off / threshold_on
 DWELL_MAX = 250  # steps
+MODES = ("low", "high")  # the sets' prefixes: set 0 below the levels, set 1 above
 MARGIN = 1.10  # the verdict's non-inferiority margin (agents/verdict.py)
 
 
@@ -89,11 +90,14 @@ class OneSet:
 
 
 class TwoMode(OneSet):
-    """A two-set schedule: ``free_motion`` (set 0) below the levels, ``contact`` (set 1) above them."""
+    """A two-set schedule: ``low_force`` (set 0) below the levels, ``high_force`` (set 1) above them.
+
+    The sets are named by the rule, not by a use: what each one ends up doing is the study's finding (in the
+    studies of docs/two-mode.md the hand pushed harder than the contact, so set 1 served the hand)."""
 
     name = "two_mode"
     columns = (
-        *(f"free_{k}" for k in SET_COLUMNS), *(f"contact_{k}" for k in SET_COLUMNS), "P",
+        *(f"low_{k}" for k in SET_COLUMNS), *(f"high_{k}" for k in SET_COLUMNS), "P",
         "threshold_on", "threshold_off", "dwell",
     )  # fmt: skip
     constraint_names = (
@@ -101,17 +105,17 @@ class TwoMode(OneSet):
         "hand_vibration_over_1",
     )  # fmt: skip
     objective_names = ("contact_vibration_ratio", "hand_lag_ratio")
-    set_names = ("free_motion", "contact")
+    set_names = ("low_force", "high_force")
 
     def table1_point(self) -> dict[str, float]:
         u = unit_from_params(self.base)
         # both sets Table 1: the schedule is Table 1 whatever its levels (these are mid-range)
-        return {**{f"free_{k}": v for k, v in u.items()}, **{f"contact_{k}": v for k, v in u.items()},
+        return {**{f"low_{k}": v for k, v in u.items()}, **{f"high_{k}": v for k, v in u.items()},
                 "on_unit": 0.5, "off_unit": 0.5, "dwell_unit": 0.2}  # fmt: skip
 
     def schedule(self, u: Mapping[str, float]) -> Schedule:
         """The schedule of a unit point (a mapping of this space's unit keys); always valid."""
-        sets = [params_from_unit({k: u[f"{m}_{k}"] for k in UNIT_KEYS}, self.base) for m in ("free", "contact")]
+        sets = [params_from_unit({k: u[f"{m}_{k}"] for k in UNIT_KEYS}, self.base) for m in MODES]
         P = max(float(s.P) for s in sets)
         sets = [s.replace(P=P) for s in sets]
         lo, hi = ON_RANGE
@@ -120,18 +124,17 @@ class TwoMode(OneSet):
         return Schedule(tuple(sets), on, off, round(DWELL_MAX * float(u["dwell_unit"])))
 
     def suggest(self, trial: Any) -> Schedule:  # type: ignore[override]
-        keys = [f"{m}_{k}" for m in ("free", "contact") for k in UNIT_KEYS] + ["on_unit", "off_unit", "dwell_unit"]
+        keys = [f"{m}_{k}" for m in MODES for k in UNIT_KEYS] + ["on_unit", "off_unit", "dwell_unit"]
         return self.schedule({k: trial.suggest_float(k, 0.0, 1.0) for k in keys})
 
     def record(self, s: Schedule) -> dict[str, float]:  # type: ignore[override]
-        r = {f"{m}_{k}": float(getattr(p, k)) for m, p in zip(("free", "contact"), s.sets) for k in SET_COLUMNS}
+        r = {f"{m}_{k}": float(getattr(p, k)) for m, p in zip(MODES, s.sets) for k in SET_COLUMNS}
         return {**r, "P": float(s.sets[0].P), "threshold_on": float(s.threshold_on[0]),
                 "threshold_off": float(s.threshold_off[0]), "dwell": float(s.dwell)}  # fmt: skip
 
     def from_record(self, r: Mapping[str, Any]) -> Schedule:  # type: ignore[override]
         sets = tuple(
-            self.base.replace(P=float(r["P"]), **{k: float(r[f"{m}_{k}"]) for k in SET_COLUMNS})
-            for m in ("free", "contact")
+            self.base.replace(P=float(r["P"]), **{k: float(r[f"{m}_{k}"]) for k in SET_COLUMNS}) for m in MODES
         )
         return Schedule(sets, float(r["threshold_on"]), float(r["threshold_off"]), round(float(r["dwell"])))
 

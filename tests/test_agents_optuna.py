@@ -163,12 +163,12 @@ def test_a_two_mode_study_searches_schedules_and_export_writes_a_two_mode_profil
         assert len(tr.user_attrs["constraints"]) == 6
         TwoMode(LimiterParams.paper()).from_record(tr.user_attrs["params"])  # a valid schedule (else raises)
     header = next(csv.reader((out / "front.csv").open()))
-    assert {"free_J", "contact_J", "threshold_on", "threshold_off", "dwell", "hand_lag_ci_high"} <= set(header)
+    assert {"low_J", "high_J", "threshold_on", "threshold_off", "dwell", "hand_lag_ci_high"} <= set(header)
     assert "schedule" in best and len(best["schedule"]["sets"]) == 2
     path = tmp_path / "two.yaml"
     assert cli(["export", "--run", str(out), "--out", str(path), "--no-evaluate"]) == 0
     p = profile.load(path)
-    assert p.version == 2 and p.set_names == ("free_motion", "contact")
+    assert p.version == 2 and p.set_names == ("low_force", "high_force")
     assert p.schedule.to_dict()["dwell"] == best["schedule"]["dwell"]
     assert cli(["export", "--run", str(out), "--out", str(path), "--front-point", "0", "--no-evaluate"]) == 0
     assert profile.load(path).version == 2

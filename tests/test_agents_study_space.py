@@ -13,7 +13,7 @@ from admitgym.control.schedule import Schedule
 from admitgym.errors import ConfigError
 from agents.study_space import DWELL_MAX, MARGIN, ON_RANGE, OneSet, TwoMode, study_space
 
-KEYS = [f"{m}_{k}" for m in ("free", "contact") for k in ("J_unit", "Jy_unit", "h_unit", "knee_unit")]
+KEYS = [f"{m}_{k}" for m in ("low", "high") for k in ("J_unit", "Jy_unit", "h_unit", "knee_unit")]
 UNIT = st.floats(0.0, 1.0, allow_nan=False)
 
 
