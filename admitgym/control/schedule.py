@@ -28,7 +28,8 @@ The set chosen from f_k is the one whose bounds step k uses (f_k is known at ste
 :meth:`Schedule.initial_state`, is set 0 with the dwell already elapsed.
 
 No velocity condition. What a rule could see, under Table 1 on held-out contexts (``python
-scripts/switching_signals.py``: |f| after the 6 Nm dead zone, |v| the commanded velocity, p50/p95):
+scripts/switching_signals.py``: |f| after each scenario's dead zone, contact 6 Nm and hand 28 Nm as in the
+paper, |v| the commanded velocity, p50/p95):
 
 * contact, in contact (2-4 s): |f| 0 / 0.44-0.73 Nm, |v| 0.002 / 0.004-0.005 rad/s;
 * hand guiding, moving (1.25-2.5 s, 3.75-5 s): |f| 0.04 / 0.9-1.3 Nm, |v| 0.06 / 0.12-0.19 rad/s;
