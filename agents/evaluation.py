@@ -408,6 +408,14 @@ def paired_statistics(
 LIMITER_SYMBOLS = ("J", "Js", "Jy", "H", "P")
 
 
+def _dead_zone(episode: Episode) -> list[float]:
+    """The dead zone F (Nm) of the controlled joints in an episode's scenario: what |f| is measured after."""
+    from admitgym.sim.scenario import load_scenario
+
+    cfg = load_scenario(episode.scenario, episode.overrides_dict()).config
+    return [float(cfg["sensor"]["dead_zone"][j]) for j in cfg["controller"]["joints"]]
+
+
 def reference_params(params: LimiterParams | Schedule) -> LimiterParams:
     """The reference of a profile: Table 1's limiter (J, Js, Jy, H, P) on the profile's own admittance and
     limits (M, B, K, V, A, T), per joint when the profile is; a ConfigError naming the field if Table 1's limiter
@@ -464,6 +472,7 @@ def evaluate(
     out: dict[str, dict[str, dict[str, Any]]] = {}
     for scen, by in per.items():
         out[scen] = {}
+        dead_zone = _dead_zone(eps[scen][0])
         for who, ms in by.items():
             row: dict[str, Any] = {}
             for k in METRICS:
@@ -479,6 +488,9 @@ def evaluate(
             row["full_grid"] = len(sets) == 1 and all(e.full_grid for e in eps[scen])
             if who != "profile":
                 row["params"] = paper.to_dict()
+            else:
+                row["scheduled"] = isinstance(params, Schedule)
+            row["dead_zone"] = dead_zone
             out[scen][who] = row
         for who in by:
             if who == "paper":

@@ -20,7 +20,10 @@ scenario of its declared use:
    same non-inferiority of its impact ratio (``impact_ratio``: peak force change after contact over the
    steady change);
 3. contact losses: its total over the evaluation is at most Table 1's on the same episodes;
-4. violations (ticks at a torque cap): its total is at most Table 1's on the same episodes.
+4. violations (ticks at a torque cap): its total is at most Table 1's on the same episodes;
+5. a schedule (a scheduled limiter) switches on |f| after the dead zone, so its evaluation counts only at the
+   dead zone it is deployed with: each scenario's F (the paper's: contact 6 Nm, hand 28 Nm) must equal the
+   profile's own (``dead_zone``, when given); otherwise the levels were judged on another |f|.
 
 The ratios are to the reference of :func:`agents.evaluation.reference_params` (Table 1's limiter on the
 profile's own admittance), so they judge the limiter alone. :func:`summary_lines` shows every scenario of the
@@ -97,8 +100,9 @@ def _evidence(s: str, row: Mapping[str, Any]) -> list[dict[str, Any]]:
     ]  # fmt: skip
 
 
-def verdict(results: Mapping[str, Any], use: str) -> dict[str, Any]:
-    """The rule of the module on an evaluation ``results`` (of :func:`agents.evaluation.evaluate`)."""
+def verdict(results: Mapping[str, Any], use: str, dead_zone: Iterable[float] | None = None) -> dict[str, Any]:
+    """The rule of the module on an evaluation ``results`` (of :func:`agents.evaluation.evaluate`); ``dead_zone``
+    (Nm, per controlled joint) is the profile's own, for rule 5."""
     checks = []
     bound = 1.0 + NONINFERIORITY_MARGIN
     for s in use_scenarios(use):
@@ -127,6 +131,15 @@ def verdict(results: Mapping[str, Any], use: str) -> dict[str, Any]:
             {"scenario": s, "check": "extra violations <= 0", "value": iv["violations"]["diff"],
              "ok": bool(iv["violations"]["diff"] <= 0)},
         ]  # fmt: skip
+        if row.get("scheduled") and dead_zone is not None and row.get("dead_zone") is not None:
+            own, ran = [float(x) for x in dead_zone], [float(x) for x in row["dead_zone"]]
+            same = own == ran if len(own) == len(ran) else len(own) == 1 and all(x == own[0] for x in ran)
+            checks.append(
+                {"scenario": s, "check": "a schedule evaluated at its own dead zone", "value": [own, ran], "ok": same,
+                 "why": f"the schedule's levels were evaluated after the scenario's dead zone F = {ran} Nm, but the "
+                        f"profile runs at F = {own} Nm (evaluate it with --set sensor.dead_zone=..., or set its "
+                        "dead_zone)"}
+            )  # fmt: skip
     tuned = all(c["ok"] for c in checks)
     return {"use": use, "tuned": tuned, "checks": checks, "line": verdict_line(use, tuned, checks)}
 

@@ -127,3 +127,29 @@ def test_the_summary_shows_every_scenario_of_the_results_the_declared_use_first(
     assert lines[0].startswith("  contact: ") and "impact x1.000" in lines[0]
     assert lines[1].startswith("  hand (not in the declared use: not judged): ") and "impact" not in lines[1]
     assert [ln.split(":")[0].strip() for ln in summary_lines(res, "mixed")] == ["contact", "hand"]
+
+
+def _scheduled(dead_zones: dict[str, list[float]]) -> dict:
+    res = _results()
+    for s, f in dead_zones.items():
+        res[s]["profile"].update(scheduled=True, dead_zone=f)
+    return res
+
+
+def test_a_schedule_counts_only_at_its_own_dead_zone():
+    # the paper's scenarios: contact at 6 Nm, hand at 28 Nm; a schedule's levels are on |f| after F
+    res = _scheduled({"contact": [6.0], "hand": [28.0]})
+    v = verdict(res, "mixed", dead_zone=(6.0,))
+    assert (
+        not v["tuned"]
+        and "hand: the schedule's levels were evaluated after the scenario's dead zone F = [28.0]" in v["line"]
+    )
+    assert "contact: the schedule" not in v["line"]  # evaluated at its own 6 Nm there
+    assert verdict(_scheduled({"contact": [6.0], "hand": [6.0]}), "mixed", dead_zone=(6.0,))["tuned"]
+    assert verdict(res, "mixed")["tuned"]  # no dead zone given: the rule cannot be applied
+    one_set = _results()
+    for s in one_set:
+        one_set[s]["profile"].update(scheduled=False, dead_zone=[28.0])
+    assert verdict(one_set, "mixed", dead_zone=(6.0,))["tuned"]  # one set: no levels to misjudge
+    six = _scheduled({"contact": [6.0] * 6, "hand": [6.0] * 6})
+    assert verdict(six, "mixed", dead_zone=(6.0,))["tuned"]  # a one-joint profile broadcast to six joints

@@ -28,19 +28,27 @@ def test_results_match_in_process_in_order_and_unordered():
 
 
 def test_a_signal_inside_the_deferred_block_is_raised_only_on_leaving_it():
-    reached = False
-    with pytest.raises(KeyboardInterrupt):
-        with _Deferred():
-            signal.raise_signal(signal.SIGINT)
-            reached = True  # the block's own code is not cut in the middle
-    assert reached
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the old handler is back
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)  # whatever an earlier test left installed
+    try:
+        reached = False
+        with pytest.raises(KeyboardInterrupt):
+            with _Deferred():
+                signal.raise_signal(signal.SIGINT)
+                reached = True  # the block's own code is not cut in the middle
+        assert reached
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the old handler is back
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def test_a_deferred_signal_is_dropped_while_already_stopping():
-    with _Deferred(reraise=False):
-        signal.raise_signal(signal.SIGINT)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with _Deferred(reraise=False):
+            signal.raise_signal(signal.SIGINT)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 _SCRIPT = textwrap.dedent(

@@ -88,6 +88,8 @@ def test_a_schedule_is_evaluated_as_a_whole_not_by_its_first_set():
     never = evaluate(_two_mode(fast, 1e3, 5e2), plan, **kw)["contact"]["profile"]
     for k in ("vibration", "vibration_measured", "response", "impact_ratio"):
         assert never[k] == alone[k]
+    assert never["scheduled"] is True and alone["scheduled"] is False
+    assert never["dead_zone"] == [6.0]  # the contact scenario's F, which the verdict checks a schedule against
     same = evaluate(_two_mode(LimiterParams.paper(), 0.3, 0.1), plan, **kw)["contact"]["profile"]
     assert same["ratio_vibration"] == 1.0 and same["ratio_responsiveness"] == 1.0
     switched = evaluate(_two_mode(fast, 0.3, 0.1), plan, **kw)["contact"]["profile"]

@@ -91,7 +91,7 @@ def profile_verdict(profile, results: dict) -> dict | None:
         return None
     if not all(s in results for s in needed):
         return None
-    return verdict(results, use)
+    return verdict(results, use, profile.dead_zone)
 
 
 def evaluation_calibration(args: argparse.Namespace, profile) -> str | None:

@@ -202,7 +202,7 @@ def run(args: argparse.Namespace) -> int:
         results = evaluate(profile.limiter, plan, progress=True)
         wall = time.perf_counter() - t0
         print(format_table(results))
-        verdict_doc = verdict(results, use)
+        verdict_doc = verdict(results, use, profile.dead_zone)
         print(f"declared use: {use} (tuned on {', '.join(trained_on)}); held-out result against Table 1:")
         print("\n".join(summary_lines(results, use)))
         print(verdict_doc["line"])
