@@ -27,19 +27,20 @@ At step k, with the joint in set s and ``ticks`` steps since its last switch:
 The set chosen from f_k is the one whose bounds step k uses (f_k is known at step k: causal). The start state,
 :meth:`Schedule.initial_state`, is set 0 with the dwell already elapsed.
 
-No velocity condition. What a rule could see, under Table 1 on held-out contexts (``python
+No velocity condition. What a rule could see, under Table 1 on 3 held-out contexts per scenario (``python
 scripts/switching_signals.py``: |f| after each scenario's dead zone, contact 6 Nm and hand 28 Nm as in the
 paper, |v| the commanded velocity, p50/p95):
 
-* contact, in contact (2-4 s): |f| 0 / 0.44-0.73 Nm, |v| 0.002 / 0.004-0.005 rad/s;
+* contact, in steady contact (2-4 s; the impact, near 1.65 s, is not in this window): |f| 0 / 0.44-0.73 Nm,
+  |v| 0.002 / 0.004-0.005 rad/s;
 * hand guiding, moving (1.25-2.5 s, 3.75-5 s): |f| 0.04 / 0.9-1.3 Nm, |v| 0.06 / 0.12-0.19 rad/s;
 * hand guiding, held still (2.5-3.75 s): |f| 0.07 / 1.7 Nm, |v| 0.004 / 0.010 rad/s.
 
-A hand that holds the arm still looks like stiff contact in both signals (and pushes harder), so |v| would
-only add a parameter; the moving hand pushes harder than the contact too. With |f| alone a low level selects
-the contact set under the hand as well, and a dwell bridges the contact's ticks inside the dead zone (|f| = 0
-half the time). Where the levels and the dwell sit is the tuner's choice (``optuna.schedule: two_mode``,
-:mod:`agents.study_space`), and the hand-guiding lag it reports is what that choice costs.
+A hand that holds the arm still shows as little |v| as steady contact, so |v| cannot tell them apart and would
+only add a parameter; |f| can, in these scenarios, because the hand pushes harder than the steady contact, but
+an impact's |f| reaches the hand's level (docs/two-mode.md: the tuned schedule's losses come from there). The
+contact's |f| is 0 half the time (inside the dead zone), which a dwell bridges. Where the levels and the dwell
+sit is the tuner's choice (``optuna.schedule: two_mode``, :mod:`agents.study_space`).
 """
 
 from __future__ import annotations
