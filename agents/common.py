@@ -32,6 +32,8 @@ from admitgym.errors import ConfigError
 from admitgym.paths import config_dir, resolve_config
 
 METHODS = ("random", "cmaes", "ppo", "sac", "optuna")
+#: what an Optuna study searches (agents/study_space.py): one parameter set, or a two-mode schedule
+SCHEDULES = ("none", "two_mode")
 TRAIN_CONFIG_DIR = config_dir("train")
 
 HISTORY_COLUMNS = (
@@ -189,8 +191,6 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     _int(o, "population", 2, "optuna.")
     _int(o, "contexts", 1, "optuna.")
     _int(o, "batch", 1, "optuna.")
-    from agents.study_space import SCHEDULES
-
     if o["schedule"] not in SCHEDULES:
         raise ConfigError(f"config: optuna.schedule must be one of {list(SCHEDULES)}, got {o['schedule']!r}")
     for k in ("storage", "study_name"):

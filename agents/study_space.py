@@ -39,8 +39,8 @@ from admitgym.control.params import LimiterParams
 from admitgym.control.schedule import Schedule
 from admitgym.envs.space import UNIT_KEYS, params_from_unit, unit_from_params
 from admitgym.errors import ConfigError
+from agents.common import SCHEDULES
 
-SCHEDULES = ("none", "two_mode")
 SET_COLUMNS = ("J", "Js", "Jy", "H")
 ON_RANGE = (0.05, 3.0)  # Nm, threshold_on
 OFF_FRACTION = (0.1, 0.9)  # threshold_off / threshold_on
