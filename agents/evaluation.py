@@ -41,7 +41,7 @@ the metrics of one :func:`run_episode` per job, bit for bit.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -258,13 +258,19 @@ def _episode_key(ep: Episode) -> tuple[str, str, int]:
     return ep.scenario, repr(ep.overrides), ep.seed
 
 
-def plan_chunks(jobs: list[tuple], workers: int = 1, max_batch: int | None = None) -> list[list[tuple[int, tuple]]]:
+def plan_chunks(
+    jobs: list[tuple],
+    workers: int = 1,
+    max_batch: int | None = None,
+    key: Callable[[tuple], Any] | None = None,
+) -> list[list[tuple[int, tuple]]]:
     """The jobs as chunks of (index, job) pairs for :func:`_run_chunk`: jobs of the same episode (its controllers)
     in the same chunk, chunks of one scenario kind of at most ``max_batch`` (default
     :data:`admitgym.sim.batch.MAX_BATCH`) episodes, consecutive in the plan's order and of near-equal size. With
     several ``workers``, about four chunks per worker or more (smaller chunks if need be), ordered longest first
     (episodes times the scenario's duration), so that a pool that hands them out in turn ends its workers
-    together."""
+    together. ``key(job)`` says which jobs share an episode (default: :func:`_episode_key` of ``job[0]``, an
+    :class:`Episode`); ``job[0].scenario`` is the scenario kind either way."""
     import math
 
     from admitgym.sim.batch import MAX_BATCH
@@ -275,7 +281,8 @@ def plan_chunks(jobs: list[tuple], workers: int = 1, max_batch: int | None = Non
         raise ValueError(f"max_batch must be a positive integer, got {max_batch!r}")
     by_scenario: dict[str, dict[tuple, list[tuple[int, tuple]]]] = {}
     for i, job in enumerate(jobs):
-        by_scenario.setdefault(job[0].scenario, {}).setdefault(_episode_key(job[0]), []).append((i, job))
+        unit = _episode_key(job[0]) if key is None else key(job)
+        by_scenario.setdefault(job[0].scenario, {}).setdefault(unit, []).append((i, job))
     total = sum(len(u) for u in by_scenario.values())
     workers = max(1, int(workers))
     size = max_batch if workers == 1 else max(1, min(max_batch, math.ceil(total / (4 * workers))))

@@ -94,15 +94,59 @@ def _episode(job: tuple) -> dict[str, Any]:
     return rollout_metrics(ctx, params, "cP", ov)
 
 
+def _unit_key(job: tuple) -> tuple:
+    """What fixes a tuner job's twin and noise: its context and its overrides."""
+    from admitgym.envs.scoring import overrides_key
+
+    return job[0], overrides_key(job[1])
+
+
+def _episode_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, Any]]]:
+    """Metrics of (index, (context, overrides, params)) jobs of one scenario kind on the batched twin: one twin
+    per distinct (context, overrides), built once and reset for each of its jobs, the jobs in rounds of one
+    :func:`admitgym.sim.batch.run_batch` each; the same metrics as :func:`_episode` per job, bit for bit."""
+    from admitgym.envs.scoring import rollout_figures
+    from admitgym.sim import Twin, load_scenario
+    from admitgym.sim.batch import run_batch
+    from agents.evaluation import _params_for
+
+    units: dict[tuple, list[tuple[int, tuple]]] = {}
+    for i, job in chunk:
+        units.setdefault(_unit_key(job), []).append((i, job))
+    members = list(units.values())
+    scenarios = [load_scenario(m[0][1][0].scenario, {**m[0][1][1], **m[0][1][0].overrides()}) for m in members]
+    twins = [Twin(sc, seed=m[0][1][0].seed()) for sc, m in zip(scenarios, members)]
+    out: list[tuple[int, dict[str, Any]]] = []
+    for j in range(max(len(m) for m in members)):
+        rows = [u for u, m in enumerate(members) if len(m) > j]
+        jobs = [members[u][j] for u in rows]
+        params = [
+            _params_for(job[2], len(scenarios[u].config["controller"]["joints"])) for u, (_, job) in zip(rows, jobs)
+        ]
+        rollouts = run_batch([scenarios[u] for u in rows], params, ["cP"] * len(rows),
+                             [job[0].seed() for _, job in jobs], twins=[twins[u] for u in rows])  # fmt: skip
+        out += [(i, rollout_figures(job[0], r)) for (i, job), r in zip(jobs, rollouts)]
+    return out
+
+
 class EpisodePool(WorkerPool):
-    """Runs (context, overrides, params) rollouts in ``workers`` spawned processes (in this one with 1).
+    """Runs (context, overrides, params) rollouts (Table 1's limiter variant cP) in ``workers`` spawned
+    processes (in this one with 1), on the batched twin: jobs of the same context share one twin, and each task
+    is a chunk of one scenario kind (:func:`agents.evaluation.plan_chunks`); the metrics equal one
+    :func:`admitgym.envs.scoring.rollout_metrics` per job, bit for bit.
 
     ``close()`` after a normal end; ``terminate()`` on an error or Ctrl-C, so nothing waits on queued work.
     Use as a context manager to get that right.
     """
 
     def map(self, jobs: Sequence[tuple]) -> list[dict[str, Any]]:  # type: ignore[override]
-        return list(self.imap(_episode, jobs))
+        from agents.evaluation import _place, plan_chunks
+
+        jobs = list(jobs)
+        if not jobs:
+            return []
+        chunks = plan_chunks(jobs, self.workers, key=_unit_key)
+        return _place(len(jobs), (pair for res in self.imap(_episode_chunk, chunks, unordered=True) for pair in res))
 
 
 def select(

@@ -31,17 +31,25 @@ FAST = {
 
 @pytest.fixture
 def count_rollouts(monkeypatch):
-    """Counts calls of admitgym.sim.rollout.run_scenario (every simulated episode goes through it)."""
+    """Counts the rollouts of admitgym.sim.rollout.run_scenario and admitgym.sim.batch.run_batch (every
+    simulated episode goes through one of them)."""
+    import admitgym.sim.batch as batch
     import admitgym.sim.rollout as rollout
 
     calls = {"n": 0}
-    real = rollout.run_scenario
+    real, real_batch = rollout.run_scenario, batch.run_batch
 
     def counted(*a, **k):
         calls["n"] += 1
         return real(*a, **k)
 
+    def counted_batch(scenarios, *a, **k):
+        out = real_batch(scenarios, *a, **k)
+        calls["n"] += len(out)
+        return out
+
     monkeypatch.setattr(rollout, "run_scenario", counted)
+    monkeypatch.setattr(batch, "run_batch", counted_batch)
     return calls
 
 
@@ -107,3 +115,24 @@ def test_cmaes_starts_exactly_at_table1_and_ranks_a_generation_on_common_context
     gen = rows[: 3 * 2]  # popsize 3 x repeats 2
     per_cand = [tuple(tuple(r[k] for k in keys) for r in gen[i : i + 2]) for i in range(0, 6, 2)]
     assert len(set(per_cand)) == 1  # every candidate on the same two contexts
+
+
+def test_the_episode_pool_on_the_batched_twin_equals_one_rollout_per_job():
+    """Bit for bit, in this process and over 2 workers: jobs sharing a context share a twin there."""
+    from agents.selection import EpisodePool, _episode, pinned_contexts
+
+    cfg = agents.load_config(FAST)
+    env = agents.common.make_env(cfg)
+    ctxs = pinned_contexts(cfg, 3, 7, 0)
+    ovs = [env.overrides_for(c) for c in ctxs]
+    env.close()
+    fast = LimiterParams.paper().replace(J=900.0, Js=1800.0, Jy=60.0, H=400.0)
+    jobs = [(c, o, p) for p in (LimiterParams.paper(), fast) for c, o in zip(ctxs, ovs)]
+    want = [_episode(j) for j in jobs]
+    for workers in (1, 2):
+        with EpisodePool(workers) as pool:
+            got = pool.map(jobs)
+        for g, w in zip(got, want):
+            assert set(g) == set(w)
+            for k in w:
+                assert g[k] == w[k] or (isinstance(w[k], float) and np.isnan(w[k]) and np.isnan(g[k])), k
