@@ -219,38 +219,59 @@ def _run_job(job: tuple) -> dict[str, Any]:
     return run_episode(job[0], job[2], job[3])
 
 
-def _run_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, Any]]]:
-    """Metrics of (index, job) pairs of one scenario kind (a chunk of :func:`plan_chunks`) in this process:
-    one twin per episode, built once and reset for each of its controllers; the chunk's episodes run in rounds,
-    round j being the j-th job of every episode, each round one :func:`admitgym.sim.batch.run_batch` over the
-    episodes' twins. The metrics equal :func:`run_episode`'s for each job, bit for bit, as run_batch equals
-    run_scenario."""
-    from admitgym.envs.scoring import episode_metrics
-    from admitgym.sim import Twin, load_scenario
+def batch_rounds(
+    chunk: list[tuple[int, tuple]],
+    key: Callable[[tuple], Any],
+    scenario_of: Callable[[tuple], Any],
+    seed_of: Callable[[tuple], int],
+    params_of: Callable[[tuple], Any],
+    variant_of: Callable[[tuple], str],
+) -> list[tuple[int, tuple, Any]]:
+    """(index, job, rollout) for the (index, job) pairs of one scenario kind, on the batched twin: one twin per
+    distinct ``key(job)`` (built from ``scenario_of(job)`` and ``seed_of(job)`` once, reset for each of its jobs),
+    the jobs in rounds, round j being the j-th job of every twin, each round one
+    :func:`admitgym.sim.batch.run_batch`. Every rollout equals ``run_scenario`` of its job, bit for bit."""
+    from admitgym.sim import Twin
     from admitgym.sim.batch import run_batch
 
-    units: dict[tuple, list[tuple[int, tuple]]] = {}
+    units: dict[Any, list[tuple[int, tuple]]] = {}
     for i, job in chunk:
-        units.setdefault(_episode_key(job[0]), []).append((i, job))
+        units.setdefault(key(job), []).append((i, job))
     members = list(units.values())
-    scenarios = [load_scenario(m[0][1][0].scenario, m[0][1][0].overrides_dict()) for m in members]
-    twins = [Twin(sc, seed=m[0][1][0].seed) for sc, m in zip(scenarios, members)]
-    out: list[tuple[int, dict[str, Any]]] = []
+    scenarios = [scenario_of(m[0][1]) for m in members]
+    twins = [Twin(sc, seed=seed_of(m[0][1])) for sc, m in zip(scenarios, members)]
+    out: list[tuple[int, tuple, Any]] = []
     for j in range(max(len(m) for m in members)):
         rows = [u for u, m in enumerate(members) if len(m) > j]
         jobs = [members[u][j] for u in rows]
-        params = [
-            _params_for(job[2], len(scenarios[u].config["controller"]["joints"])) for u, (_, job) in zip(rows, jobs)
-        ]
+        n_joints = [len(scenarios[u].config["controller"]["joints"]) for u in rows]
         rollouts = run_batch(
             [scenarios[u] for u in rows],
-            params,
-            [job[3] for _, job in jobs],
-            [job[0].seed for _, job in jobs],
+            [_params_for(params_of(job), n) for (_, job), n in zip(jobs, n_joints)],
+            [variant_of(job) for _, job in jobs],
+            [seed_of(job) for _, job in jobs],
             twins=[twins[u] for u in rows],
         )
-        out += [(i, episode_metrics(r)) for (i, _), r in zip(jobs, rollouts)]
+        out += [(i, job, r) for (i, job), r in zip(jobs, rollouts)]
     return out
+
+
+def _run_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, Any]]]:
+    """Metrics of (index, job) pairs of one scenario kind (a chunk of :func:`plan_chunks`) in this process, on
+    the batched twin (:func:`batch_rounds`: one twin per episode, reset for each of its controllers). The metrics
+    equal :func:`run_episode`'s for each job, bit for bit, as run_batch equals run_scenario."""
+    from admitgym.envs.scoring import episode_metrics
+    from admitgym.sim import load_scenario
+
+    done = batch_rounds(
+        chunk,
+        key=lambda job: _episode_key(job[0]),
+        scenario_of=lambda job: load_scenario(job[0].scenario, job[0].overrides_dict()),
+        seed_of=lambda job: job[0].seed,
+        params_of=lambda job: job[2],
+        variant_of=lambda job: job[3],
+    )
+    return [(i, episode_metrics(r)) for i, _, r in done]
 
 
 def _episode_key(ep: Episode) -> tuple[str, str, int]:

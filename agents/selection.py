@@ -102,31 +102,22 @@ def _unit_key(job: tuple) -> tuple:
 
 
 def _episode_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, Any]]]:
-    """Metrics of (index, (context, overrides, params)) jobs of one scenario kind on the batched twin: one twin
-    per distinct (context, overrides), built once and reset for each of its jobs, the jobs in rounds of one
-    :func:`admitgym.sim.batch.run_batch` each; the same metrics as :func:`_episode` per job, bit for bit."""
+    """Metrics of (index, (context, overrides, params)) jobs of one scenario kind on the batched twin
+    (:func:`agents.evaluation.batch_rounds`: one twin per distinct context and overrides, reset for each of its
+    jobs); the same metrics as :func:`_episode` per job, bit for bit."""
     from admitgym.envs.scoring import rollout_figures
-    from admitgym.sim import Twin, load_scenario
-    from admitgym.sim.batch import run_batch
-    from agents.evaluation import _params_for
+    from admitgym.sim import load_scenario
+    from agents.evaluation import batch_rounds
 
-    units: dict[tuple, list[tuple[int, tuple]]] = {}
-    for i, job in chunk:
-        units.setdefault(_unit_key(job), []).append((i, job))
-    members = list(units.values())
-    scenarios = [load_scenario(m[0][1][0].scenario, {**m[0][1][1], **m[0][1][0].overrides()}) for m in members]
-    twins = [Twin(sc, seed=m[0][1][0].seed()) for sc, m in zip(scenarios, members)]
-    out: list[tuple[int, dict[str, Any]]] = []
-    for j in range(max(len(m) for m in members)):
-        rows = [u for u, m in enumerate(members) if len(m) > j]
-        jobs = [members[u][j] for u in rows]
-        params = [
-            _params_for(job[2], len(scenarios[u].config["controller"]["joints"])) for u, (_, job) in zip(rows, jobs)
-        ]
-        rollouts = run_batch([scenarios[u] for u in rows], params, ["cP"] * len(rows),
-                             [job[0].seed() for _, job in jobs], twins=[twins[u] for u in rows])  # fmt: skip
-        out += [(i, rollout_figures(job[0], r)) for (i, job), r in zip(jobs, rollouts)]
-    return out
+    done = batch_rounds(
+        chunk,
+        key=_unit_key,
+        scenario_of=lambda job: load_scenario(job[0].scenario, {**job[1], **job[0].overrides()}),
+        seed_of=lambda job: job[0].seed(),
+        params_of=lambda job: job[2],
+        variant_of=lambda job: "cP",
+    )
+    return [(i, rollout_figures(job[0], r)) for i, job, r in done]
 
 
 class EpisodePool(WorkerPool):
