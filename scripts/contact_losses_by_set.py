@@ -9,6 +9,7 @@ gaps last, and whether set 1 was active in the 100 ms before each (docs/two-mode
 from __future__ import annotations
 
 import argparse
+import ast
 from collections import Counter
 
 import numpy as np
@@ -50,9 +51,12 @@ def main() -> None:
         for k in ends:
             back = np.flatnonzero(c[k:])
             gaps.append(int(back[0]) if back.size else len(c) - k)
-        by_class[dict(ep.overrides).get("stiffness_class", sc.config.get("world", {}).get("pole_class", "?"))] += len(
-            ends
-        )
+        group = ep.group  # the context: "(scenario, dead time, servo frequency, stiffness class, stiffness, ...)"
+        try:
+            cls = ast.literal_eval(group)[3] if isinstance(group, str) else group[3]
+        except (ValueError, SyntaxError, TypeError, IndexError):
+            cls = "?"
+        by_class[cls] += len(ends)
         seps += len(ends)
         after_set1 += sum(bool((r.active_set[max(0, k - BEFORE) : k] > 0).any()) for k in ends)
     n = len(pick)

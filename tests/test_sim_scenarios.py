@@ -40,6 +40,13 @@ def test_overrides_as_list_or_mapping():
     assert sc.get("servo.bandwidth_hz") == 30.0 and sc.get("sensor.current_noise") == 0.0
     sc = load_scenario("circle", ["sensor.dead_zone=2"])
     assert sc.get("sensor.dead_zone") == [2.0] * 6
+    # a mapping of the command line's strings (evaluate --set), a per-joint key included
+    sc = load_scenario("hand", {"sensor.dead_zone": "6"})
+    assert sc.get("sensor.dead_zone") == [6.0] * 6
+    sc = load_scenario("hand", {"sensor.dead_zone": "[1, 2, 3, 4, 5, 6.5]"})
+    assert sc.get("sensor.dead_zone") == [1.0, 2.0, 3.0, 4.0, 5.0, 6.5]
+    with pytest.raises(ConfigError, match=r"sensor\.dead_zone: expected a number or a list of 6 numbers"):
+        load_scenario("hand", {"sensor.dead_zone": "[1, 2]"})
 
 
 @pytest.mark.parametrize(

@@ -125,6 +125,13 @@ def _number(key: str, v: Any) -> float:
 
 def _check(key: str, default: Any, v: Any) -> Any:
     if key in _SIX_KEYS:
+        if isinstance(v, str):  # from the command line (--set KEY=6 or KEY=[1, 2, 3, 4, 5, 6])
+            import yaml
+
+            try:
+                v = yaml.safe_load(v)
+            except yaml.YAMLError:
+                raise ConfigError(f"{key}: expected a number or a list of 6 numbers, got {v!r}") from None
         if isinstance(v, (int, float)) and not isinstance(v, bool):
             v = [v] * 6
         if not isinstance(v, (list, tuple)) or len(v) != 6:
