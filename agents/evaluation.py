@@ -192,13 +192,6 @@ def _params_for(params: LimiterParams | Schedule, n_joints: int) -> LimiterParam
     if n in (None, n_joints):
         return params
     if n == 1:
-        if isinstance(params, Schedule):
-
-            def first(levels: tuple) -> tuple:
-                return tuple(v[0] if isinstance(v, tuple) else v for v in levels)
-
-            sets = tuple(p.joint(0) for p in params.sets)
-            return Schedule(sets, first(params.threshold_on), first(params.threshold_off), params.dwell)
         return params.joint(0)
     raise ValueError(f"the profile has {n} joints but the scenario controls {n_joints}")
 

@@ -261,10 +261,6 @@ def run(
     return doc
 
 
-def _rest(base: LimiterParams) -> dict[str, float]:
-    return {k: float(getattr(base, k)) for k in ("M", "B", "K", "V", "A", "T")}
-
-
 def _history(episode, ctx, params, m, ref, history_row) -> dict[str, Any]:
     from admitgym.envs.scoring import RewardWeights, reward_terms
 
@@ -308,7 +304,7 @@ def write_front(study, out: Path, seed: int = 0) -> list[dict[str, Any]]:
 
     rows = front_rows(study, seed)
     space = _space_of(study)
-    columns = TWO_MODE_FRONT_COLUMNS if space.name == "two_mode" else FRONT_COLUMNS
+    columns = {"none": FRONT_COLUMNS, "two_mode": TWO_MODE_FRONT_COLUMNS}[space.name]
     with (Path(out) / "front.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=columns)
         w.writeheader()
@@ -321,7 +317,7 @@ def write_front(study, out: Path, seed: int = 0) -> list[dict[str, Any]]:
     if infeas:
         ax.scatter([t.values[0] for t in infeas], [t.values[1] for t in infeas], s=8, c="0.8", label="infeasible")
     ax.scatter([t.values[0] for t in feas], [t.values[1] for t in feas], s=8, c="C0", alpha=0.5, label="feasible")
-    xk, yk = ("contact_vibration", "hand_lag") if space.name == "two_mode" else ("vibration", "response")
+    xk, yk = space.plot_axes
     if rows:
         x = np.array([r[xk] for r in rows])
         y = np.array([r[yk] for r in rows])
@@ -335,12 +331,8 @@ def write_front(study, out: Path, seed: int = 0) -> list[dict[str, Any]]:
     ax.scatter([1.0], [1.0], marker="*", s=250, c="gold", edgecolor="k", zorder=5, label="Table 1")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    if space.name == "two_mode":
-        ax.set_xlabel("contact vibration / Table 1")
-        ax.set_ylabel("hand-guiding lag error / Table 1")
-    else:
-        ax.set_xlabel("vibration / Table 1")
-        ax.set_ylabel("response (contact force IAE; hand lag error) / Table 1")
+    ax.set_xlabel(space.plot_labels[0])
+    ax.set_ylabel(space.plot_labels[1])
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     ax.set_title(
@@ -405,11 +397,9 @@ def pick_front_point(run_dir: Path, point: int | None = None, target: str | None
         if not ok:
             raise ConfigError(f"--target {target!r}: no front point meets it ({len(rows)} points in front.csv)")
         r = min(ok, key=lambda x: x["vibration"])
-    base = LimiterParams.paper()
     out = {"point": int(r["point"]), "trial": int(r["trial"]), "row": r}
     if "threshold_on" in r:  # a two-mode study's front: its schedule, with set 0 as the params
-        sched = TwoMode(base).from_record(r)
+        sched = TwoMode(LimiterParams.paper()).from_record(r)
         return {**out, "params": sched.sets[0].to_dict(), "schedule": {**sched.to_dict(),
                 "set_names": list(TwoMode.set_names)}}  # fmt: skip
-    params = {**_rest(base), **{k: r[k] for k in ("J", "Js", "Jy", "H", "P")}}
-    return {**out, "params": params}
+    return {**out, "params": OneSet(LimiterParams.paper()).from_record(r).to_dict()}

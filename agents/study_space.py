@@ -40,13 +40,14 @@ from admitgym.control.schedule import Schedule
 from admitgym.envs.space import UNIT_KEYS, params_from_unit, unit_from_params
 from admitgym.errors import ConfigError
 from agents.common import SCHEDULES
+from agents.verdict import NONINFERIORITY_MARGIN
 
 SET_COLUMNS = ("J", "Js", "Jy", "H")
 ON_RANGE = (0.05, 3.0)  # Nm, threshold_on
 OFF_FRACTION = (0.1, 0.9)  # threshold_off / threshold_on
 DWELL_MAX = 250  # steps
 MODES = ("low", "high")  # the sets' prefixes: set 0 below the levels, set 1 above
-MARGIN = 1.10  # the verdict's non-inferiority margin (agents/verdict.py)
+MARGIN = 1.0 + NONINFERIORITY_MARGIN  # the verdict's non-inferiority bound on a response ratio, 1.10
 
 
 def _eq32(p: LimiterParams) -> float:
@@ -61,10 +62,12 @@ class OneSet:
     columns: tuple[str, ...] = ("J", "Js", "Jy", "H", "P")
     constraint_names: tuple[str, ...] = ("extra_contact_losses", "extra_violations", "eq32_margin")
     objective_names: tuple[str, ...] = ("vibration_ratio", "response_ratio")
+    #: front.csv's columns of the objectives (the front plot's axes) and their axis labels
+    plot_axes: tuple[str, str] = ("vibration", "response")
+    plot_labels: tuple[str, str] = ("vibration / Table 1", "response (contact force IAE; hand lag error) / Table 1")
 
-    def __init__(self, base: LimiterParams, bound: float = MARGIN) -> None:
+    def __init__(self, base: LimiterParams) -> None:
         self.base = base
-        self.bound = float(bound)  # the two-mode constraints' bound on the contact response and impact ratios
 
     def table1_point(self) -> dict[str, float]:
         return unit_from_params(self.base)
@@ -105,7 +108,13 @@ class TwoMode(OneSet):
         "hand_vibration_over_1",
     )  # fmt: skip
     objective_names = ("contact_vibration_ratio", "hand_lag_ratio")
+    plot_axes = ("contact_vibration", "hand_lag")
+    plot_labels = ("contact vibration / Table 1", "hand-guiding lag error / Table 1")
     set_names = ("low_force", "high_force")
+
+    def __init__(self, base: LimiterParams, bound: float = MARGIN) -> None:
+        super().__init__(base)
+        self.bound = float(bound)  # the constraints' bound on the contact response and impact ratios
 
     def table1_point(self) -> dict[str, float]:
         u = unit_from_params(self.base)

@@ -422,6 +422,38 @@ def test_a_dropped_link_is_handed_to_the_supervisor_whose_speedstop_is_not_in_us
 TWO_MODE = "configs/profiles/paper-table1-two-mode-example.yaml"
 
 
+def _two_mode_copy(tmp_path, dead_zone: float | None = None) -> tuple:
+    """The example two-mode profile with levels of 0.1 / 0.05 Nm (and ``dead_zone``, Nm, if given), in tmp_path;
+    returns (path, threshold_on, threshold_off, dwell) as loaded."""
+    from admitgym import profile as profiles
+
+    text = open(TWO_MODE).read()
+    if dead_zone is not None:
+        text = text.replace("dead_zone: [6.0]", f"dead_zone: [{dead_zone}]")
+    path = tmp_path / "two-mode.yaml"
+    path.write_text(text.replace("threshold_on:\n  - [0.5]", "threshold_on:\n  - [0.1]").replace(
+        "threshold_off:\n  - [0.2]", "threshold_off:\n  - [0.05]"))  # fmt: skip
+    sched = profiles.load(path).schedule
+    return path, sched.threshold_on[0][0], sched.threshold_off[0][0], sched.dwell
+
+
+def _switches_by_the_rule(table: list[dict], on: float, off: float, dwell: int) -> tuple[list[int], list[int]]:
+    """The log's set0 per row and the rows where it switched, each switch checked against the rule: 0 -> 1 only
+    with |f| > on, 1 -> 0 only with |f| < off, only on a fresh sample, more than ``dwell`` steps apart."""
+    sets = [int(r["set0"]) for r in table]
+    assert set(sets) <= {0, 1} and sets[0] == 0
+    switches = [k for k in range(1, len(sets)) if sets[k] != sets[k - 1]]
+    for k in switches:
+        f = abs(float(table[k]["f0"]))
+        assert int(table[k]["stale"]) == 0  # only a controller step switches
+        assert (f > on) if sets[k] == 1 else (f < off), (k, sets[k], f)
+    fresh = [k for k, r in enumerate(table) if int(r["stale"]) == 0]
+    steps_at = {k: i for i, k in enumerate(fresh)}
+    gaps = [steps_at[b] - steps_at[a] for a, b in itertools.pairwise(switches)]
+    assert all(g > dwell for g in gaps), gaps  # the switch step, then dwell steps in the set
+    return sets, switches
+
+
 def test_a_two_mode_profile_presses_the_pole_and_logs_its_switches(tmp_path):
     # the twin emulator with the pole of Experiment II: p_d runs into the pole, |f| rises past the example's
     # threshold_on and the contact set takes over; every switch in the log obeys the rule (0 -> 1 only with
@@ -430,15 +462,7 @@ def test_a_two_mode_profile_presses_the_pole_and_logs_its_switches(tmp_path):
 
     # the mechanism, not the example's levels: with its 6 Nm dead zone, whether |f| crosses 0.5 Nm depends on the
     # contact's transients; a 2 Nm dead zone and levels of 0.1 / 0.05 Nm make the switches certain
-    two_mode = tmp_path / "two-mode.yaml"
-    text = open(TWO_MODE).read().replace("dead_zone: [6.0]", "dead_zone: [2.0]")
-    two_mode.write_text(
-        text.replace("threshold_on:\n  - [0.5]", "threshold_on:\n  - [0.1]").replace(
-            "threshold_off:\n  - [0.2]", "threshold_off:\n  - [0.05]"
-        )
-    )
-    sched = profiles.load(two_mode).schedule
-    on, off, dwell = sched.threshold_on[0][0], sched.threshold_off[0][0], sched.dwell
+    two_mode, on, off, dwell = _two_mode_copy(tmp_path, dead_zone=2.0)
     assert (on, off) == (0.1, 0.05) and profiles.load(two_mode).dead_zone == (2.0,)
     host = "127.0.37.1"
     pd = tmp_path / "pd.csv"
@@ -451,18 +475,8 @@ def test_a_two_mode_profile_presses_the_pole_and_logs_its_switches(tmp_path):
     assert out.returncode == 0, out.stderr
     assert emu.events("contact_start")
     table = [r for r in rows(log) if int(r["cycle"]) >= 0]
-    sets = [int(r["set0"]) for r in table]
-    assert set(sets) <= {0, 1} and sets[0] == 0
-    switches = [k for k in range(1, len(sets)) if sets[k] != sets[k - 1]]
+    _, switches = _switches_by_the_rule(table, on, off, dwell)
     assert switches, "the contact set never took over"
-    for k in switches:
-        f = abs(float(table[k]["f0"]))
-        assert int(table[k]["stale"]) == 0  # only a controller step switches
-        assert (f > on) if sets[k] == 1 else (f < off), (k, sets[k], f)
-    fresh = [k for k, r in enumerate(table) if int(r["stale"]) == 0]
-    steps_at = {k: i for i, k in enumerate(fresh)}
-    gaps = [steps_at[b] - steps_at[a] for a, b in itertools.pairwise(switches)]
-    assert all(g > dwell for g in gaps), gaps  # the switch step, then dwell steps in the set
     assert f"parameter set switches (all joints): {len(switches)}" in out.stdout
 
 
@@ -482,15 +496,7 @@ def test_a_two_mode_profile_is_hand_guided_then_presses_the_pole_in_one_run(tmp_
     # friction, 2 Nm Coulomb, and the rotor's inertia out of |f| while the arm returns on its own), but its 0.5 /
     # 0.2 Nm levels are crossed only in some of the hand's and the contact's transients; 0.1 / 0.05 Nm are crossed
     # in both every time
-    two_mode = tmp_path / "two-mode.yaml"
-    text = open(TWO_MODE).read()
-    two_mode.write_text(
-        text.replace("threshold_on:\n  - [0.5]", "threshold_on:\n  - [0.1]").replace(
-            "threshold_off:\n  - [0.2]", "threshold_off:\n  - [0.05]"
-        )
-    )
-    sched = profiles.load(two_mode).schedule
-    on, off, dwell = sched.threshold_on[0][0], sched.threshold_off[0][0], sched.dwell
+    two_mode, on, off, dwell = _two_mode_copy(tmp_path)
     assert (on, off) == (0.1, 0.05) and profiles.load(two_mode).dead_zone == (6.0,)
     host = "127.0.42.1"
     pd = tmp_path / "pd.csv"
@@ -509,17 +515,7 @@ def test_a_two_mode_profile_is_hand_guided_then_presses_the_pole_in_one_run(tmp_
     assert attach["t"] - start["t"] >= 1.5 - 0.01  # the hand's script counts from the program, not the emulator
     assert release["q"][0] - attach["q"][0] > 0.05  # the arm went with the hand (rad, along +q0)
     table = [r for r in rows(log) if int(r["cycle"]) >= 0]
-    sets = [int(r["set0"]) for r in table]
-    assert set(sets) <= {0, 1} and sets[0] == 0
-    switches = [k for k in range(1, len(sets)) if sets[k] != sets[k - 1]]
-    for k in switches:
-        f = abs(float(table[k]["f0"]))
-        assert int(table[k]["stale"]) == 0  # only a controller step switches
-        assert (f > on) if sets[k] == 1 else (f < off), (k, sets[k], f)
-    fresh = [k for k, r in enumerate(table) if int(r["stale"]) == 0]
-    steps_at = {k: i for i, k in enumerate(fresh)}
-    gaps = [steps_at[b] - steps_at[a] for a, b in itertools.pairwise(switches)]
-    assert all(g > dwell for g in gaps), gaps
+    sets, switches = _switches_by_the_rule(table, on, off, dwell)
     ups = [table[k] for k in switches if sets[k] == 1]
     q_start, pole = -2.67, -2.6758
     # under the hand: the arm pushed off p_d = q_start along +q0 (only the hand does that), before it lets go

@@ -191,6 +191,15 @@ class Schedule:
             "dwell": self.dwell,
         }
 
+    def joint(self, i: int) -> Schedule:
+        """The schedule of joint ``i`` alone (scalar values), as :meth:`LimiterParams.joint`."""
+
+        def pick(levels: tuple) -> tuple:
+            return tuple(v[i] if isinstance(v, tuple) else v for v in levels)
+
+        return Schedule(tuple(p.joint(i) for p in self.sets), pick(self.threshold_on), pick(self.threshold_off),
+                        self.dwell)  # fmt: skip
+
     @classmethod
     def from_dict(cls, data: Any) -> Schedule:
         """The inverse of :meth:`to_dict` (extra keys, such as ``set_names``, ignored); ValueError names a bad key."""
