@@ -52,6 +52,12 @@ def tune(
         cfg["seed"] = int(seed)
     if method in ("ppo", "sac"):
         cfg["algo"] = method
+    if cfg["env"].get("per_joint") and method in ("random", "optuna"):
+        from admitgym.errors import ConfigError
+
+        raise ConfigError(
+            f"env.per_joint: the {method} tuner searches one parameter set; use cmaes, ppo or sac for one set per joint"
+        )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     seed_everything(cfg["seed"])

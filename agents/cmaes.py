@@ -5,6 +5,11 @@ with ``action_space: wide`` whatever the config says), where Table 1 is interior
 exactly at Table 1's point (``cmaes.x0: table1``, the default; ``center`` or four numbers otherwise) with step
 size ``cmaes.sigma0`` (capped at ``cmaes.maxstd``) and population ``cmaes.popsize``, bounded to the box.
 
+One set per joint (``env.per_joint: true``, the six-joint circle): 24 numbers, x0 Table 1's point on every
+joint, the reward judging each joint on its own (:func:`admitgym.envs.scoring.reward_terms`). Restarts
+(``cmaes.restarts``, IPOP): when the strategy stops (its own termination criteria: tolerances, flat fitness)
+before the budget is spent, it restarts from x0 with twice the population, up to that many times.
+
 Common random numbers: each generation draws ``cmaes.repeats`` (k, default 4) training contexts and every
 candidate of the generation is scored on those same k contexts (mean reward), so a generation is ranked on
 the same draws and the objective does not flip between contact and hand from one candidate to the next.
@@ -48,27 +53,37 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
     cfg = wide_config(cfg)
     c = cfg["cmaes"]
     k, popsize = int(c["repeats"]), int(c["popsize"])
+    n_joints = 6 if cfg["env"].get("per_joint") else 1
     search = int(episodes) - reserve(cfg)
-    x0 = table1_action("wide") if c["x0"] == "table1" else np.zeros(4) if c["x0"] == "center" else np.asarray(c["x0"])
-    es = cma.CMAEvolutionStrategy(
-        np.asarray(x0, dtype=float).tolist(),
-        float(c["sigma0"]),
-        {
-            "bounds": [-1.0, 1.0],
-            "popsize": popsize,
-            "seed": int(seed) + 1,
-            "verbose": -9,
-            "maxstd": float(c["maxstd"]),  # the reward is jagged across contexts: keep the search from diverging
-        },
-    )
+    one = table1_action("wide") if c["x0"] == "table1" else np.zeros(4) if c["x0"] == "center" else None
+    x0 = np.tile(one, n_joints) if one is not None else np.asarray(c["x0"], dtype=float)
+
+    def strategy(restart: int):
+        return cma.CMAEvolutionStrategy(
+            np.asarray(x0, dtype=float).tolist(),
+            float(c["sigma0"]),
+            {
+                "bounds": [-1.0, 1.0],
+                "popsize": popsize * 2**restart,  # IPOP: each restart doubles the population
+                "seed": int(seed) + 1 + 1000 * restart,
+                "verbose": -9,
+                "maxstd": float(c["maxstd"]),  # the reward is jagged across contexts: keep the search from diverging
+            },
+        )
+
+    es = strategy(0)
     runner = EpisodeRunner(cfg, out, seed, search, progress)
     contexts = context_sampler(cfg)
     n_twins = env_twins(cfg)
     ctx_rng = np.random.default_rng([int(seed), 7919])
     evaluated: list[tuple[float, np.ndarray, int]] = []
-    generations = 0
+    generations, restarts = 0, 0
     try:
-        while runner.left >= popsize * k + k + 2 * runner.n_envs:
+        while runner.left >= es.popsize * k + k + 2 * runner.n_envs:
+            if es.stop() and restarts < int(c["restarts"]):
+                restarts += 1
+                es = strategy(restarts)
+                continue
             xs = es.ask()
             gen_ctx = [contexts.sample(ctx_rng, n_twins) for _ in range(k)]
             results = runner.run_many([x for x in xs for _ in range(k)], gen_ctx * len(xs))
@@ -90,7 +105,7 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
     mean_x = np.clip(np.asarray(es.result.xfavorite, dtype=float), -1.0, 1.0)
     wm, base = WideMap(), LimiterParams.paper()
     cands = [
-        Candidate(f"generation {g} candidate", s, params=wm.to_params(x, base), extra={"action": x.tolist()})
+        Candidate(f"generation {g} candidate", s, params=wm.to_params(x, base, n_joints), extra={"action": x.tolist()})
         for s, x, g in evaluated
     ]
     if not cands:
@@ -107,6 +122,8 @@ def run(cfg: dict[str, Any], out: Path, episodes: int, seed: int, progress: bool
         vibration_ratio=sel["vibration_ratio"],
         responsiveness_ratio=sel["responsiveness_ratio"],
         generations=generations,
+        restarts=restarts,
+        per_joint=n_joints > 1,
         sigma=float(es.sigma),
         x0=np.asarray(x0, dtype=float).tolist(),
         final_mean={"action": mean_x.tolist()},

@@ -58,6 +58,7 @@ DEFAULTS: dict[str, Any] = {
         "episode_overrides": None,
         "calibration": None,
         "action_space": None,
+        "per_joint": None,
     },
     "ppo": {
         "n_steps": 32,
@@ -84,8 +85,9 @@ DEFAULTS: dict[str, Any] = {
         "net_arch": [64, 64],
     },
     "random": {"repeats": 1, "center": None, "radius": 0.2, "common": False},
-    # cmaes.repeats: the common contexts every candidate of a generation is scored on
-    "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 4, "x0": "table1", "maxstd": 0.5},
+    # cmaes.repeats: the common contexts every candidate of a generation is scored on; cmaes.restarts: IPOP
+    # restarts (population doubled each time) when a run converges before the budget is spent
+    "cmaes": {"sigma0": 0.3, "popsize": 8, "repeats": 4, "x0": "table1", "maxstd": 0.5, "restarts": 0},
     # agents/optuna_tuner.py: every trial on the same `contexts` training contexts, `batch` trials at a time
     "optuna": {
         "sampler": "nsga2",
@@ -151,6 +153,8 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
         calibration_overrides(env["calibration"])  # a bad file is reported before anything runs
     if env["action_space"] is not None and env["action_space"] not in ("box", "wide"):
         raise ConfigError(f"config: env.action_space must be 'box' or 'wide', got {env['action_space']!r}")
+    if env["per_joint"] is not None and not isinstance(env["per_joint"], bool):
+        raise ConfigError(f"config: env.per_joint must be true or false, got {env['per_joint']!r}")
     if env["episode_overrides"] is not None and not isinstance(env["episode_overrides"], Mapping):
         raise ConfigError("config: env.episode_overrides must map scenario names to override mappings")
     p = cfg["ppo"]
@@ -181,8 +185,10 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     _num(c, "maxstd", "cmaes.", positive=True)
     _int(c, "popsize", 2, "cmaes.")
     _int(c, "repeats", 1, "cmaes.")
-    if not (c["x0"] in ("table1", "center") or (isinstance(c["x0"], list) and len(c["x0"]) == 4)):
-        raise ConfigError(f"config: cmaes.x0 must be 'table1', 'center' or a list of 4 numbers, got {c['x0']!r}")
+    _int(c, "restarts", 0, "cmaes.")
+    n_x = 4 * (6 if env["per_joint"] else 1)
+    if not (c["x0"] in ("table1", "center") or (isinstance(c["x0"], list) and len(c["x0"]) == n_x)):
+        raise ConfigError(f"config: cmaes.x0 must be 'table1', 'center' or a list of {n_x} numbers, got {c['x0']!r}")
     _int(cfg["selection"], "top", 1, "selection.")
     _int(cfg["selection"], "contexts", 1, "selection.")
     o = cfg["optuna"]
@@ -392,12 +398,12 @@ def write_best(
     out: Path, method: str, action: Iterable[float], reward: float, base=None, space: str = "box", **extra: Any
 ) -> dict:
     """Write ``best.json`` for an action of the ``space`` map (Table 1's M, B, K, V, A, T stay fixed; the box
-    keeps P too); return its content."""
+    keeps P too; 4 n numbers: one set per joint); return its content."""
     from admitgym.control.params import LimiterParams
     from admitgym.envs.space import action_map
 
     a = np.clip(np.asarray(list(action), dtype=float), -1.0, 1.0)
-    params = action_map(space).to_params(a, base or LimiterParams.paper(), 1)
+    params = action_map(space).to_params(a, base or LimiterParams.paper(), max(1, a.size // 4))
     best = {
         "params": params.to_dict(),
         "action": [float(x) for x in a],

@@ -63,6 +63,12 @@ RATIO_METRICS = {
     "force_iae_s": 0.01, "lag_error": 1e-4,
 }  # fmt: skip
 COUNT_METRICS = ("contact_losses", "violations")
+#: per-joint metrics compared with Table 1 joint by joint (scenarios with several controlled joints: the circle):
+#: key in the episode metrics -> (name in the results, floor)
+JOINT_METRICS = {
+    "vibration_joints": ("vibration", 1e-3), "vibration_measured_joints": ("vibration_measured", 1e-3),
+    "lag_error_joints": ("lag_error", 1e-4),
+}  # fmt: skip
 DEFAULT_SEEDS = 5
 BOOTSTRAP_RESAMPLES = 2000
 
@@ -424,6 +430,38 @@ def paired_statistics(
     return out
 
 
+def joint_statistics(
+    episodes: list[Episode], mine: list[dict[str, Any]], ref: list[dict[str, Any]], seed: int = 0
+) -> dict[str, list[dict[str, float]]]:
+    """The one aggregation rule per controlled joint, for scenarios with more than one:
+    ``{"vibration"|"vibration_measured"|"lag_error": [{"ratio", "ci_low", "ci_high"} per joint]}`` (the
+    geometric mean over contexts of each joint's per-context mean log-ratio to Table 1, bootstrap over
+    contexts); empty for a one-joint scenario."""
+    from admitgym.envs.scoring import log_ratio
+
+    if not mine or len(mine[0].get("vibration_joints", [])) < 2:
+        return {}
+    groups: dict[str, list[int]] = {}
+    for i, ep in enumerate(episodes):
+        groups.setdefault(ep.key(), []).append(i)
+    out: dict[str, list[dict[str, float]]] = {}
+    for key, (name, floor) in JOINT_METRICS.items():
+        per = np.asarray(
+            [
+                np.mean([[log_ratio(a, b, floor) for a, b in zip(mine[i][key], ref[i][key])] for i in g], axis=0)
+                for g in groups.values()
+            ]
+        )  # (contexts, joints)
+        rows = []
+        for j in range(per.shape[1]):
+            lo, hi = bootstrap_mean_ci(per[:, j], seed)
+            rows.append(
+                {"ratio": float(np.exp(per[:, j].mean())), "ci_low": float(np.exp(lo)), "ci_high": float(np.exp(hi))}
+            )
+        out[name] = rows
+    return out
+
+
 #: the limiter symbols the reference takes from Table 1 (the admittance M, B, K, the limits V, A and T are the
 #: profile's own)
 LIMITER_SYMBOLS = ("J", "Js", "Jy", "H", "P")
@@ -500,6 +538,9 @@ def evaluate(
                 vals = [m[k] for m in ms]
                 row[k] = int(np.sum(vals)) if k in COUNT_METRICS else float(np.mean(vals))
             row["response_kind"] = ms[0]["response_kind"]
+            if len(ms[0].get("vibration_joints", [])) > 1:  # per controlled joint: means over the episodes
+                for key, (name, _) in JOINT_METRICS.items():
+                    row[f"{name}_joints"] = [float(x) for x in np.mean([m[key] for m in ms], axis=0)]
             row["episodes"] = len(ms)
             per_ctx = Counter(e.key() for e in eps[scen])
             row["contexts"] = len(per_ctx)
@@ -518,6 +559,9 @@ def evaluate(
                 continue
             iv = paired_statistics(eps[scen], by[who], by["paper"], seed)
             out[scen][who]["intervals"] = iv
+            joints = joint_statistics(eps[scen], by[who], by["paper"], seed)
+            if joints:
+                out[scen][who]["intervals_joints"] = joints
             out[scen][who]["ratio_vibration"] = iv["vibration"]["ratio"]
             out[scen][who]["ratio_responsiveness"] = iv["response"]["ratio"]
     return out
@@ -563,8 +607,27 @@ def format_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> str:
                 f"{r['impact_ratio']:6.3g} {r['contact_losses']:6d} {_diff(iv.get('contact_losses')):>18s} "
                 f"{r['violations']:6d} {_diff(iv.get('violations')):>18s}"
             )
+        lines += _joint_lines(rows)
         lines.append("")
     return "\n".join(lines)
+
+
+def _joint_lines(rows: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """Per-joint lines of a scenario with several controlled joints: each controller's ratio to Table 1 with its
+    interval, per joint, for the true and measured vibration and the lag error."""
+    if not any("intervals_joints" in r for r in rows.values()):
+        return []
+    names = {"vibration": "vib. (true)", "vibration_measured": "vib. (meas.)", "lag_error": "lag error"}
+    n = len(rows["paper"]["vibration_joints"])
+    out = ["  per joint, x Table 1 [95 % CI] (Table 1's own value below each block):"]
+    for name, title in names.items():
+        out.append(f"  {title:12s} " + " ".join(f"{'joint ' + str(j):>24s}" for j in range(n)))
+        for who in CONTROLLERS:
+            if who in rows and "intervals_joints" in rows[who]:
+                out.append(f"  {who:12s} " + " ".join(f"{_ci(x):>24s}" for x in rows[who]["intervals_joints"][name]))
+        unit = "rad/s" if name == "lag_error" else "Nm"
+        out.append(f"  {'T1 ' + unit:12s} " + " ".join(f"{x:>24.4g}" for x in rows["paper"][f"{name}_joints"]))
+    return out
 
 
 def params_summary(params: LimiterParams | Schedule) -> str:

@@ -155,7 +155,7 @@ def select(
     ctxs = selection_contexts(cfg, seed)
     env = make_env(cfg)
     ovs = [env.overrides_for(c) for c in ctxs]
-    weights = env.weights
+    weights, per_joint = env.weights, env.per_joint
     env.close()
     paper = LimiterParams.paper()
     jobs = [(c, o, paper) for c, o in zip(ctxs, ovs)]
@@ -172,10 +172,10 @@ def select(
         bar.close()
     n = len(ctxs)
     refs, rest = ms[:n], ms[n:]
-    table1 = [reward_terms(r, r, weights) for r in refs]
+    table1 = [reward_terms(r, r, weights, per_joint) for r in refs]
     scores, rows = [], []
     for i, cand in enumerate(top):
-        terms = [reward_terms(m, r, weights) for m, r in zip(rest[i * n : (i + 1) * n], refs)]
+        terms = [reward_terms(m, r, weights, per_joint) for m, r in zip(rest[i * n : (i + 1) * n], refs)]
         scores.append(
             {
                 "label": cand.label,

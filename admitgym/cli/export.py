@@ -51,7 +51,11 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, metavar="PATH.yaml", help="where to write the profile")
     p.add_argument("--context", action="append", default=[], metavar="KEY=VALUE",
                    help="the context the profile is for (uses the trained policy when the run has one)")  # fmt: skip
-    p.add_argument("--dead-zone", type=float, default=6.0, help="dead zone F of eq. (38) in Nm (default 6)")
+    p.add_argument(
+        "--dead-zone", type=float, default=None,
+        help="dead zone F of eq. (38) in Nm, every joint (default 6; a per-joint circle profile: the circle "
+             "scenario's, (4, 6, 3, 1, 0.5, 0.4) as in Experiment III)",
+    )  # fmt: skip
     p.add_argument(
         "--calibration", metavar="PATH",
         help="an `admitgym identify` calibration the profile is for (default: the one the run was tuned on): "
@@ -59,7 +63,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     p.add_argument("--front-point", type=int, metavar="K", help="an Optuna run: the K-th point of its front.csv")
     p.add_argument("--target", metavar="EXPR", help='an Optuna run: e.g. "hand_lag<=1.1" (front.csv columns)')
-    p.add_argument("--use", choices=["contact", "hand", "mixed"],
+    p.add_argument("--use", choices=["contact", "hand", "mixed", "circle"],
                    help="widen the declared use (default: from the scenarios the run was tuned on)")  # fmt: skip
     p.add_argument("--contexts", default="heldout", choices=["heldout", "extrapolate", "train", "default"],
                    help="evaluation contexts (default heldout: the whole grid)")  # fmt: skip
@@ -158,6 +162,15 @@ def run(args: argparse.Namespace) -> int:
         source += f", a {len(schedule.sets)}-set schedule"
     n = params.n_joints or 1
     joints = tuple(range(n)) if n > 1 else (0,)
+    dead_zone = (6.0 if args.dead_zone is None else float(args.dead_zone),) * n
+    if n > 1:  # one set per joint: the six-joint circle, deployed as its scenario runs (its F, and its K = 0)
+        from admitgym.sim.scenario import load_scenario
+
+        circle = load_scenario("circle").config
+        if args.dead_zone is None:
+            dead_zone = tuple(float(circle["sensor"]["dead_zone"][j]) for j in joints)
+        if circle["controller"]["K"] is not None and schedule is None:
+            params = params.replace(K=float(circle["controller"]["K"]))
     evaluation: dict[str, Any] = {}
     profile = prof.Profile.from_run(
         run_dir,
@@ -165,7 +178,7 @@ def run(args: argparse.Namespace) -> int:
         schedule=schedule,
         set_names=set_names,
         joints=joints,
-        dead_zone=(float(args.dead_zone),) * n,
+        dead_zone=dead_zone,
         description=f"Tuned by admitgym: {source}.",
         method=meta.get("method", best.get("method")),
         provenance={

@@ -65,9 +65,13 @@ def run(args: argparse.Namespace) -> int:
             storage=args.storage,
         )  # fmt: skip
         p = best["params"]
+
+        def fmt(v):  # one number, or one per joint
+            return f"{v:.0f}" if isinstance(v, (int, float)) else "[" + ", ".join(f"{x:.0f}" for x in v) + "]"
+
         print(
-            f"{m}: best J={p['J']:.0f} Js={p['Js']:.0f} Jy={p['Jy']:.0f} H={p['H']:.0f}, reward {best['reward']:.3f}"
-            f" -> {d}/best.json"
+            f"{m}: best J={fmt(p['J'])} Js={fmt(p['Js'])} Jy={fmt(p['Jy'])} H={fmt(p['H'])}, "
+            f"reward {best['reward']:.3f} -> {d}/best.json"
         )
         if m == "optuna":
             print(

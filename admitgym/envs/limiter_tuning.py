@@ -262,7 +262,7 @@ class LimiterTuningEnv(gym.Env):
         self._last_rollout = metrics.pop("rollout", None)
         misses = self.references.misses
         ref = self.references.get(ctx, ov)
-        terms = reward_terms(metrics, ref, self.weights)
+        terms = reward_terms(metrics, ref, self.weights, per_joint=self.per_joint)
         info = {
             **terms,
             "metrics": metrics,

@@ -87,12 +87,14 @@ def episode_metrics(rollout: Any) -> dict[str, Any]:
     controlled joints: the physical vibration, without the sensor's current noise, which in stiff contact
     is a floor of the same size as cP's vibration and would hide the differences between profiles. The
     figure from the measured torque estimate k_t c (what a real robot reports) is kept as
-    ``vibration_measured``, with its current-noise floor as ``noise_floor``.
+    ``vibration_measured``, with its current-noise floor as ``noise_floor``. ``vibration_joints``: the true
+    figure per controlled joint.
     """
     from admitgym.sim.metrics import evaluate_rollout
 
     out = dict(evaluate_rollout(rollout))
     out["vibration"] = out["vibration_true"]
+    out["vibration_joints"] = out["vibration_true_joints"]
     return out
 
 
@@ -164,15 +166,45 @@ class ReferenceCache:
         return m
 
 
-def reward_terms(metrics: dict[str, Any], reference: dict[str, Any], weights: RewardWeights) -> dict[str, float]:
+def joint_log_ratios(metrics: dict[str, Any], reference: dict[str, Any]) -> tuple[list[float], list[float]]:
+    """Per controlled joint, the log-ratios to Table 1 of the vibration (``vibration_joints``) and of the
+    response: each joint's ``lag_error_joints`` where the response is the lag error (hand, circle), else the
+    scenario's one ``response`` figure for every joint (contact: the force IAE of the first controlled joint)."""
+    lv = [
+        log_ratio(m, r, VIBRATION_FLOOR_NM)
+        for m, r in zip(metrics["vibration_joints"], reference["vibration_joints"], strict=True)
+    ]
+    kind = metrics["response_kind"]
+    floor = response_floor(kind)
+    if kind == "lag_error":
+        lr = [log_ratio(m, r, floor) for m, r in zip(metrics["lag_error_joints"], reference["lag_error_joints"])]
+    else:
+        lr = [log_ratio(metrics["response"], reference["response"], floor)] * len(lv)
+    return lv, lr
+
+
+def reward_terms(
+    metrics: dict[str, Any], reference: dict[str, Any], weights: RewardWeights, per_joint: bool = False
+) -> dict[str, float]:
     """The reward and each of its terms (all already weighted and signed as they enter the reward:
     ``reward_vibration``, ``reward_responsiveness``, ``reward_response_hinge``, ``reward_contact_loss``,
     ``reward_violation``), and the ratios to Table 1: ``vibration_ratio``, ``responsiveness_ratio`` (of the
-    ``response`` figure) and their logs ``log_vibration_ratio``, ``log_responsiveness_ratio``."""
-    lv = log_ratio(metrics["vibration"], reference["vibration"], VIBRATION_FLOOR_NM)
-    floor = response_floor(metrics["response_kind"])
-    lr = log_ratio(metrics["response"], reference["response"], floor)
-    excess = max(0.0, lr - float(np.log1p(weights.response_margin)))
+    ``response`` figure) and their logs ``log_vibration_ratio``, ``log_responsiveness_ratio``.
+
+    ``per_joint`` (one parameter set per joint, e.g. the six-joint circle): each joint is judged on its own, as
+    the evaluation's per-joint figures are: the log-ratios are the means over the controlled joints of each
+    joint's (:func:`joint_log_ratios`), and the hinge the mean of each joint's excess over the margin, so a
+    light wrist counts as much as the shoulder (the mean vibration in Nm would be the shoulder's alone)."""
+    margin = float(np.log1p(weights.response_margin))
+    if per_joint:
+        lvs, lrs = joint_log_ratios(metrics, reference)
+        lv, lr = float(np.mean(lvs)), float(np.mean(lrs))
+        excess = float(np.mean([max(0.0, x - margin) for x in lrs]))
+    else:
+        lv = log_ratio(metrics["vibration"], reference["vibration"], VIBRATION_FLOOR_NM)
+        floor = response_floor(metrics["response_kind"])
+        lr = log_ratio(metrics["response"], reference["response"], floor)
+        excess = max(0.0, lr - margin)
     terms = {
         "reward_vibration": -weights.vibration * lv,
         "reward_responsiveness": -weights.responsiveness * lr,

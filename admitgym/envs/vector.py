@@ -164,7 +164,7 @@ class LimiterTuningVectorEnv(VectorEnv):
         for i, env in enumerate(self.envs):
             ref = self.references[keys[i]]
             self.references.move_to_end(keys[i])
-            terms = reward_terms(metrics[i], ref, env.weights)
+            terms = reward_terms(metrics[i], ref, env.weights, per_joint=env.per_joint)
             info = {
                 **terms,
                 "metrics": metrics[i],

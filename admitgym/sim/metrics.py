@@ -249,26 +249,32 @@ def admittance_tracking(
     measured velocity against the low-passed ideal admittance eq. (5) on the ``free`` ticks (see module).
 
     Both signals are low-passed over the whole run (zero phase, ``cutoff_hz``), then cut to the free ticks.
-    lag_error is the RMS of their difference (mean over columns); the lag is the shift d in [0, max_lag_s]
-    maximising sum v_meas[k + d] v_ideal[k]; the gain the least-squares factor of v_meas[k + d] on v_ideal[k].
+    lag_error is the RMS of their difference (mean over columns; ``lag_error_joints``: per column); the
+    lag is the shift d in [0, max_lag_s] maximising sum v_meas[k + d] v_ideal[k]; the gain the least-squares
+    factor of v_meas[k + d] on v_ideal[k].
     """
     a = np.atleast_2d(np.asarray(v_meas, dtype=float).T).T
     b = np.atleast_2d(np.asarray(v_ideal, dtype=float).T).T
     free = np.asarray(free, dtype=bool)
-    zero = {"lag_error": 0.0, "tracking_lag_s": 0.0, "gain": 1.0, "gain_error": 0.0}
+    zero = {"lag_error": 0.0, "lag_error_joints": [0.0] * a.shape[1], "tracking_lag_s": 0.0, "gain": 1.0,
+            "gain_error": 0.0}  # fmt: skip
     if free.sum() < 4:
         return zero
     fs = 1.0 / T
     a, b = lowpass(a, fs, cutoff_hz)[free], lowpass(b, fs, cutoff_hz)[free]
     e = a - b
-    err = float(np.mean(np.sqrt(np.mean(e * e, axis=0))))
+    per_joint = np.sqrt(np.mean(e * e, axis=0))
+    err = float(np.mean(per_joint))
     n = a.shape[0]
     lags = range(min(round(max_lag_s / T), n - 2) + 1)
     score = [float(np.sum(a[d:] * b[: n - d])) for d in lags]
     d = int(np.argmax(score)) if any(s != 0 for s in score) else 0
     bb = float(np.sum(b[: n - d] ** 2))
     gain = float(np.sum(a[d:] * b[: n - d]) / bb) if bb > 0 else 1.0
-    return {"lag_error": err, "tracking_lag_s": d * T, "gain": gain, "gain_error": abs(gain - 1.0)}
+    return {
+        "lag_error": err, "lag_error_joints": [float(x) for x in per_joint], "tracking_lag_s": d * T, "gain": gain,
+        "gain_error": abs(gain - 1.0),
+    }  # fmt: skip
 
 
 def noise_floor(
@@ -304,11 +310,11 @@ def evaluate_rollout(r: Any) -> dict[str, Any]:
     - ``violations``: ticks at which any motor torque sat at its cap.
     - ``vibration_true``: the same statistic of the true motor torque; ``vibration_measured``: of k_t c
       (= ``vibration``); ``noise_floor``: :func:`noise_floor`, the part of the measured figure that is
-      current noise.
+      current noise. ``vibration_true_joints`` and ``vibration_measured_joints``: the two per controlled joint.
     - ``impact_ratio``, ``settling_s`` and ``force_iae_s``: :func:`contact_figures` of the first controlled
       joint's true motor torque (scenarios with a pole; 1.0, 0.0 and 0.0 otherwise).
-    - ``lag_error`` (rad/s), ``tracking_lag_s`` (s), ``gain``, ``gain_error``: :func:`admittance_tracking`
-      on the free-motion ticks.
+    - ``lag_error`` (rad/s), ``lag_error_joints`` (per controlled joint), ``tracking_lag_s`` (s), ``gain``,
+      ``gain_error``: :func:`admittance_tracking` on the free-motion ticks.
     - ``response``: the responsiveness figure of the scenario (lower is better): ``force_iae_s`` with a pole
       (contact), ``lag_error`` otherwise (hand guiding, free motion); ``response_kind`` names it.
     """
@@ -326,6 +332,8 @@ def evaluate_rollout(r: Any) -> dict[str, Any]:
         "vibration_true": float(np.mean(true)),
         "vibration_measured": float(np.mean(hp)),
         "noise_floor": noise_floor(r.f_c[:, J], r.motor_torque[:, J], r.t, r.window, cutoff),
+        "vibration_true_joints": [float(x) for x in true],
+        "vibration_measured_joints": [float(x) for x in hp],
     }
     out.update(
         admittance_tracking(r.qd_meas[:, J], r.v_ideal, r.free, cutoff_hz=r.settings.get("metrics.lowpass_hz", 5.0))
