@@ -23,7 +23,11 @@ scenario of its declared use:
 4. violations (ticks at a torque cap): its total is at most Table 1's on the same episodes;
 5. a schedule (a scheduled limiter) switches on |f| after the dead zone, so its evaluation counts only at the
    dead zone it is deployed with: each scenario's F (the paper's: contact 6 Nm, hand 28 Nm) must equal the
-   profile's own (``dead_zone``, when given); otherwise the levels were judged on another |f|.
+   profile's own (``dead_zone``, when given); otherwise the levels were judged on another |f|;
+6. a scenario with several controlled joints (the six-joint circle) is judged joint by joint as well
+   (:func:`agents.evaluation.joint_statistics`): on every joint, the upper bound of the 95 % interval of its
+   vibration ratio and of its lag-error ratio to Table 1 is at most 1.10 (no joint worse than Table 1 beyond
+   the margin), so that a shoulder's gain cannot hide a wrist's loss in the mean.
 
 The ratios are to the reference of :func:`agents.evaluation.reference_params` (Table 1's limiter on the
 profile's own admittance), so they judge the limiter alone. :func:`summary_lines` shows every scenario of the
@@ -131,6 +135,14 @@ def verdict(results: Mapping[str, Any], use: str, dead_zone: Iterable[float] | N
             {"scenario": s, "check": "extra violations <= 0", "value": iv["violations"]["diff"],
              "ok": bool(iv["violations"]["diff"] <= 0)},
         ]  # fmt: skip
+        for name, rows in sorted(row.get("intervals_joints", {}).items()):
+            if name == "vibration_measured":
+                continue  # reported beside the true figure, not judged (rule 1 judges the true torque too)
+            for j, x in enumerate(rows):
+                checks.append(
+                    {"scenario": s, "check": f"joint {j} {name} ratio CI high <= {bound:.2f} (non-inferiority)",
+                     "value": x["ratio"], "ci": [x["ci_low"], x["ci_high"]], "ok": bool(x["ci_high"] <= bound)}
+                )  # fmt: skip
         if row.get("scheduled") and dead_zone is not None and row.get("dead_zone") is not None:
             own, ran = [float(x) for x in dead_zone], [float(x) for x in row["dead_zone"]]
             same = own == ran if len(own) == len(ran) else len(own) == 1 and all(x == own[0] for x in ran)
@@ -192,4 +204,9 @@ def summary_lines(results: Mapping[str, Any], use: str) -> list[str]:
             f"violations {iv['violations']['diff']:+.0f} vs Table 1 "
             f"({p['contexts']} contexts, {p['episodes']} episodes)"
         )
+        for name, rows in sorted(p.get("intervals_joints", {}).items()):
+            cells = ", ".join(
+                f"{j}: x{x['ratio']:.3f} [{x['ci_low']:.3f}, {x['ci_high']:.3f}]" for j, x in enumerate(rows)
+            )
+            out.append(f"    {name} per joint: {cells}")
     return out

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import csv
+from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
+import pytest
 
 import agents
 from agents import cmaes
@@ -74,3 +77,75 @@ def test_cmaes_on_the_twin_improves_on_its_first_generation(tmp_path):
     keys = ("scenario", "dead_time", "bandwidth_hz", "stiffness_class", "pole_stiffness", "payload")
     first_gen = {tuple(r[k] for k in keys) for r in rows[:4]}
     assert len(first_gen) == 1  # common random numbers: a generation shares its context
+
+
+class _FlatRunner(_FakeRunner):
+    """A flat landscape: CMA-ES's own termination (flat fitness) stops each run after a few generations."""
+
+    sizes: ClassVar[list[int]] = []
+
+    def run_many(self, actions, contexts=None):
+        _FlatRunner.sizes.append(len(actions))
+        _FakeRunner.last = self
+        n = min(len(actions), self.left)
+        self.episode += n
+        return [(0.0, {"reward": 0.0}) for _ in range(n)]
+
+
+def test_per_joint_cmaes_searches_24_numbers_from_table1_on_every_joint(tmp_path, monkeypatch):
+    target = np.linspace(-0.5, 0.5, 24)
+
+    class Bowl24(_FakeRunner):
+        def run(self, action):
+            self.episode += 1
+            x = np.asarray(action) - target
+            r = -float(x @ x)
+            self.rewards.append(r)
+            _FakeRunner.last = self
+            return r, {"reward": r}
+
+    monkeypatch.setattr(cmaes, "EpisodeRunner", Bowl24)
+    monkeypatch.setattr(cmaes, "select", _best_estimate)
+    cfg = agents.load_config(
+        {"env": {"per_joint": True, "scenarios": ["circle"]}, "cmaes": {"popsize": 12, "repeats": 1},
+         "selection": {"top": 1, "contexts": 1}}
+    )  # fmt: skip
+    best = cmaes.run(cfg, tmp_path, episodes=2400, seed=0, progress=False)
+    assert best["x0"] == pytest.approx(np.tile(agents.common.table1_action("wide"), 6).tolist())
+    assert len(best["action"]) == 24 and best["per_joint"] is True
+    assert all(len(best["params"][s]) == 6 for s in ("J", "Js", "Jy", "H", "P"))
+    assert np.abs(np.asarray(best["action"]) - target).max() < 0.15
+    # each joint's parameters come from its own four numbers
+    from admitgym.control.params import LimiterParams
+    from admitgym.envs.space import WideMap
+
+    one = WideMap().to_params(np.asarray(best["action"][4:8]), LimiterParams.paper())
+    assert best["params"]["J"][1] == pytest.approx(one.J)
+
+
+def test_ipop_restarts_double_the_population_when_the_strategy_stops(tmp_path, monkeypatch):
+    _FlatRunner.sizes = []
+    monkeypatch.setattr(cmaes, "EpisodeRunner", _FlatRunner)
+    monkeypatch.setattr(cmaes, "select", _best_estimate)
+    cfg = agents.load_config(
+        {"cmaes": {"popsize": 4, "repeats": 1, "restarts": 2}, "selection": {"top": 1, "contexts": 1}}
+    )
+    best = cmaes.run(cfg, tmp_path, episodes=4000, seed=0, progress=False)
+    assert best["restarts"] == 2
+    assert sorted(set(_FlatRunner.sizes)) == [4, 8, 16]  # popsize x 2 per restart
+    assert _FlatRunner.sizes == sorted(_FlatRunner.sizes)  # each restart after the one before
+
+
+def test_one_set_per_joint_is_refused_by_the_one_set_tuners_and_bad_keys_are_named():
+    from admitgym.errors import ConfigError
+
+    cfg = {"env": {"per_joint": True, "scenarios": ["circle"]}}
+    for method in ("random", "optuna"):
+        with pytest.raises(ConfigError, match="per_joint"):
+            agents.tune(method, cfg, Path("/nonexistent/never-written"))
+    with pytest.raises(ConfigError, match=r"env\.per_joint"):
+        agents.load_config({"env": {"per_joint": "yes"}})
+    with pytest.raises(ConfigError, match="24 numbers"):
+        agents.load_config({"env": {"per_joint": True}, "cmaes": {"x0": [0.0] * 4}})
+    with pytest.raises(ConfigError, match=r"cmaes\.restarts"):
+        agents.load_config({"cmaes": {"restarts": -1}})

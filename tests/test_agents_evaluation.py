@@ -10,6 +10,7 @@ from admitgym.control.params import LimiterParams
 from agents.evaluation import (
     Episode,
     bootstrap_mean_ci,
+    joint_statistics,
     paired_statistics,
     plan_chunks,
     plan_episodes,
@@ -265,3 +266,23 @@ def test_table1s_limiter_invalid_on_the_profiles_limits_is_a_config_error():
     fast = PAPER.replace(A=6.0, J=600.0, Js=900.0)  # valid itself; Table 1's P = 0.015 < 6 / 300 - T = 0.018
     with pytest.raises(ConfigError, match=r"Table 1's limiter is not valid with this profile's A = 6.0: eq. \(32\)"):
         reference_params(fast)
+
+
+def _mj(vib: list[float], lag: list[float]) -> dict:
+    return {**_m(float(np.mean(vib)), float(np.mean(lag))), "vibration_joints": vib, "vibration_measured_joints": vib,
+            "lag_error_joints": lag}  # fmt: skip
+
+
+def test_joint_statistics_apply_the_one_rule_to_each_joint():
+    eps = [Episode("circle", (), i, group=f"c{i // 2}") for i in range(8)]  # 4 contexts x 2 replicates
+    ref = [_mj([0.2, 0.01], [0.1, 0.1]) for _ in eps]
+    # joint 0: half Table 1's vibration everywhere; joint 1: half in two contexts, double in two (ratio 1)
+    mine = [_mj([0.1, 0.005 if i < 4 else 0.02], [0.1, 0.11]) for i in range(8)]
+    st = joint_statistics(eps, mine, ref, seed=0)
+    v0, v1 = st["vibration"]
+    assert v0 == {"ratio": pytest.approx(0.5), "ci_low": pytest.approx(0.5), "ci_high": pytest.approx(0.5)}
+    assert v1["ratio"] == pytest.approx(1.0) and v1["ci_low"] < 1.0 < v1["ci_high"]
+    assert [x["ratio"] for x in st["lag_error"]] == pytest.approx([1.0, 1.1])
+    assert set(st) == {"vibration", "vibration_measured", "lag_error"}
+    one = [_mj([0.1], [0.1]) for _ in eps]  # one controlled joint: nothing per joint
+    assert joint_statistics(eps, one, one) == {}

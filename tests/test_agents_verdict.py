@@ -153,3 +153,26 @@ def test_a_schedule_counts_only_at_its_own_dead_zone():
     assert verdict(one_set, "mixed", dead_zone=(6.0,))["tuned"]  # one set: no levels to misjudge
     six = _scheduled({"contact": [6.0] * 6, "hand": [6.0] * 6})
     assert verdict(six, "mixed", dead_zone=(6.0,))["tuned"]  # a one-joint profile broadcast to six joints
+
+
+def _circle(joint_vib, joint_lag):
+    res = _results(scen=("circle",))
+    res["circle"]["profile"]["intervals_joints"] = {
+        "vibration": [dict(zip(("ratio", "ci_low", "ci_high"), x)) for x in joint_vib],
+        "vibration_measured": [{"ratio": 5.0, "ci_low": 4.0, "ci_high": 6.0}] * len(joint_vib),  # not judged
+        "lag_error": [dict(zip(("ratio", "ci_low", "ci_high"), x)) for x in joint_lag],
+    }
+    return res
+
+
+def test_a_six_joint_profile_is_judged_on_every_joint_within_the_margin():
+    ok = [*[(0.8, 0.7, 0.9)] * 5, (1.05, 1.0, 1.10)]  # the last joint no better, but within the 10 % margin
+    v = verdict(_circle(ok, ok), "circle")
+    assert v["tuned"], v["line"]
+    assert sum("joint" in c["check"] for c in v["checks"]) == 12  # 6 vibration + 6 lag, the measured not judged
+    worse = [*ok[:5], (1.12, 1.05, 1.2)]  # a wrist worse beyond the margin, however good the mean
+    for vib, lag, name in ((worse, ok, "joint 5 vibration"), (ok, worse, "joint 5 lag_error")):
+        v = verdict(_circle(vib, lag), "circle")
+        assert not v["tuned"] and name in v["line"], v["line"]
+    lines = summary_lines(_circle(ok, ok), "circle")
+    assert any(line.strip().startswith("lag_error per joint: 0: x0.800") for line in lines)

@@ -230,3 +230,25 @@ def test_only_set_evaluates_one_set_of_a_schedule_alone(tmp_path):
     assert bad.returncode == 2 and "the schedule has sets 0..1" in bad.stderr
     single = admitgym("evaluate", "--profile", str(ROOT / "configs/profiles/paper-table1.yaml"), "--only-set", "0")
     assert single.returncode == 2 and "has no schedule" in single.stderr
+
+
+def test_a_per_joint_circle_run_exports_at_the_circles_dead_zone_and_k_and_is_judged_per_joint(tmp_path):
+    from admitgym.sim.scenario import load_scenario
+
+    run = tmp_path / "run"
+    run.mkdir()
+    six = LimiterParams.paper().replace(J=(300.0, 350.0, 400.0, 300.0, 320.0, 450.0))
+    (run / "best.json").write_text(json.dumps({"params": six.to_dict(), "method": "cmaes", "per_joint": True}))
+    cfg = {"env": {"scenarios": ["circle"], "per_joint": True}}
+    (run / "run.json").write_text(json.dumps({"method": "cmaes", "config": cfg, "seed": 0}))
+    out = tmp_path / "circle.yaml"
+    r = admitgym("export", "--run", str(run), "--out", str(out), "--no-evaluate")
+    assert r.returncode == 0, r.stderr
+    p = prof.load(out)
+    circle = load_scenario("circle").config
+    assert list(p.dead_zone) == [float(x) for x in circle["sensor"]["dead_zone"]]  # (4, 6, 3, 1, 0.5, 0.4)
+    assert list(p.params.K) == [0.0] * 6 and list(p.params.J) == list(six.J)  # Experiment III's mass-damper
+    r = admitgym("export", "--run", str(run), "--out", str(out), "--episodes", "2", "--seeds", "2")
+    assert r.returncode == 0, r.stderr
+    assert "declared use: circle" in r.stdout and "vibration per joint: 0: x" in r.stdout
+    assert "joint 5" in r.stdout  # the per-joint table

@@ -69,3 +69,33 @@ def test_weights_must_be_non_negative_numbers():
         RewardWeights(response_hinge=-1.0)
     with pytest.raises(ValueError, match="response_margin"):
         RewardWeights(response_margin="0.1")
+
+
+def _mj(vib, lag, ref_vib=(0.02, 0.02), ref_lag=(0.01, 0.01)):
+    return (
+        {**_m(float(np.mean(vib)), float(np.mean(lag))), "vibration_joints": list(vib), "lag_error_joints": list(lag)},
+        {**_m(float(np.mean(ref_vib)), float(np.mean(ref_lag))), "vibration_joints": list(ref_vib),
+         "lag_error_joints": list(ref_lag)},
+    )  # fmt: skip
+
+
+def test_per_joint_the_log_ratios_and_the_hinge_are_means_over_the_joints():
+    # joint 0: half the vibration and 21 % slower (11 % beyond the 10 % margin); joint 1: as Table 1
+    m, ref = _mj((0.01, 0.02), (0.0121, 0.01))
+    t = reward_terms(m, ref, RewardWeights(), per_joint=True)
+    assert t["log_vibration_ratio"] == pytest.approx(np.log(2) / -2)
+    assert t["log_responsiveness_ratio"] == pytest.approx(np.log(1.21) / 2)
+    assert t["reward_response_hinge"] == pytest.approx(-10.0 * (np.log(1.21) - np.log(1.1)) / 2)
+    # a light joint counts as much as a heavy one: the mean torque would hide joint 1's doubling
+    m, ref = _mj((0.5, 0.004), (0.01, 0.01), ref_vib=(0.5, 0.002))
+    assert reward_terms(m, ref, RewardWeights())["log_vibration_ratio"] == pytest.approx(np.log(0.504 / 0.502))
+    assert reward_terms(m, ref, RewardWeights(), per_joint=True)["log_vibration_ratio"] == pytest.approx(np.log(2) / 2)
+
+
+def test_per_joint_table1_against_itself_scores_zero_and_contact_uses_its_one_response():
+    m, _ = _mj((0.01, 0.03), (0.02, 0.005))
+    assert reward_terms(m, m, RewardWeights(), per_joint=True)["reward"] == 0.0
+    c = {**m, "response_kind": "force_iae_s", "response": 0.1}
+    ref = {**c, "response": 0.05}
+    t = reward_terms(c, ref, RewardWeights(), per_joint=True)
+    assert t["log_responsiveness_ratio"] == pytest.approx(np.log(2))  # the force IAE, on every joint

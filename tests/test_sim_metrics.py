@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from admitgym.sim.metrics import (
+    admittance_tracking,
     bounces,
     contact_losses,
     highpass,
@@ -232,3 +233,12 @@ def test_physical_stats_on_synthetic_arrays():
     bare = physical_stats(sat)  # no hand
     assert bare["anchor_distance_mean"] is None and bare["hand_force_max"] is None
     assert physical_stats(sat, ee, np.full((n, 3), np.nan), f)["anchor_distance_mean"] is None
+
+
+def test_admittance_tracking_reports_each_joints_lag_error_and_their_mean():
+    t = np.arange(0, 4, 0.002)
+    ideal = np.stack([np.sin(2 * np.pi * 0.5 * t), 0.2 * np.sin(2 * np.pi * 0.5 * t)], axis=1)
+    meas = ideal + np.array([0.1, 0.0])  # a constant offset on joint 0 only: its RMS error is 0.1
+    out = admittance_tracking(meas, ideal, np.ones(len(t), dtype=bool))
+    assert out["lag_error_joints"] == pytest.approx([0.1, 0.0], abs=1e-3)
+    assert out["lag_error"] == pytest.approx(np.mean(out["lag_error_joints"]))
