@@ -76,6 +76,11 @@ class LimiterTuningEnv(gym.Env):
     counts the scenario rollouts the environment has run: 1 per step, plus 1 when Table 1's reference on
     the step's context was not cached yet (the tuners count both in their budget).
 
+    With ``per_joint=True`` (one set per joint, the six-joint circle) each joint is judged on its own: the two
+    log terms are the means over the controlled joints of each joint's log-ratio (vibration:
+    ``vibration_joints``; response: ``lag_error_joints``), and the hinge the mean of each joint's excess
+    (:func:`admitgym.envs.scoring.reward_terms`), as the evaluation and the verdict judge such a profile.
+
     ## Metrics (``info["metrics"]``; :func:`admitgym.sim.metrics.evaluate_rollout`)
 
     - ``vibration`` (all scenarios; the shaking in contact or while held, the paper's Tables 2-4): the 15 Hz
