@@ -34,6 +34,8 @@ from admitgym.paths import config_dir, resolve_config
 METHODS = ("random", "cmaes", "ppo", "sac", "optuna")
 #: what an Optuna study searches (agents/study_space.py): one parameter set, or a two-mode schedule
 SCHEDULES = ("none", "two_mode")
+#: how a run's n_envs environments step: the native batched vector environment, or a SubprocVecEnv
+VECTOR_MODES = ("native", "subproc")
 TRAIN_CONFIG_DIR = config_dir("train")
 
 HISTORY_COLUMNS = (
@@ -49,6 +51,9 @@ DEFAULTS: dict[str, Any] = {
     "seed": 0,
     "episodes": 1000,
     "n_envs": 2,
+    # how the n_envs environments run: "native" (one batched LimiterTuningVectorEnv in this process, its
+    # episodes in lockstep on the batched twin) or "subproc" (a SubprocVecEnv of single environments)
+    "vector": "native",
     "checkpoint_every": 200,
     "env": {
         "config": None,
@@ -127,6 +132,8 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     _int(cfg, "seed", 0)
     _int(cfg, "episodes", 1)
     _int(cfg, "n_envs", 1)
+    if cfg["vector"] not in VECTOR_MODES:
+        raise ConfigError(f"config: vector must be one of {list(VECTOR_MODES)}, got {cfg['vector']!r}")
     _int(cfg, "checkpoint_every", 1)
     env = cfg["env"]
     if env["context_set"] not in ("train", "heldout", "extrapolate"):
@@ -428,12 +435,16 @@ class EpisodeRunner:
     vector step runs every environment, padding included, and the padding is counted), so ``simulated``
     never exceeds ``budget``.
 
-    With ``n_envs`` 1 the environment runs in this process: its first reset is seeded with ``seed`` and later
-    ones continue its generator (pinned contexts do not consume draws). With more, a ``SubprocVecEnv`` like
-    the RL runs' (environment i seeded with ``seed + i``, auto-reset after each one-step episode), so a seed
-    fixes the sequence of contexts, and it is the same sequence PPO/SAC see with the same ``n_envs``. A batch
-    smaller than ``n_envs`` (only at an odd end of the budget) pads the step with copies whose episodes are
-    discarded.
+    ``vector: native`` (the config's key): one :class:`~admitgym.envs.vector.LimiterTuningVectorEnv` of
+    ``n_envs`` sub-environments in this process, each step's episodes in lockstep on the batched twin (one
+    Table 1 cache for all); its reset is seeded with ``seed`` (sub-environment i with ``seed + i``) and every
+    step auto-resets, pinned contexts are a per-sub-environment reset. ``vector: subproc``: with ``n_envs``
+    1 the environment runs in this process: its first reset is seeded with ``seed`` and later ones continue
+    its generator (pinned contexts do not consume draws); with more, a ``SubprocVecEnv`` like the RL runs'
+    (environment i seeded with ``seed + i``, auto-reset after each one-step episode). Either way a seed fixes
+    the sequence of contexts, and it is the same sequence PPO/SAC see with the same ``n_envs``, and the same
+    episodes give the same metrics. A batch smaller than ``n_envs`` (only at an odd end of the budget) pads
+    the step with copies whose episodes are discarded (on the last pinned context, if pinned).
     """
 
     def __init__(self, cfg: Mapping[str, Any], out: Path, seed: int, budget: int, progress: bool = True) -> None:
@@ -442,8 +453,13 @@ class EpisodeRunner:
         self.budget = int(budget)
         self.episode = 0
         self.simulated = 0
-        self.env = self.venv = None
-        if self.n_envs > 1:
+        self.env = self.venv = self.native = None
+        if cfg.get("vector", DEFAULTS["vector"]) == "native":
+            from admitgym.envs.vector import LimiterTuningVectorEnv
+
+            self.native = LimiterTuningVectorEnv(num_envs=self.n_envs, **env_kwargs(cfg))
+            self.native.reset(seed=self.seed)
+        elif self.n_envs > 1:
             import functools
 
             from stable_baselines3.common.vec_env import SubprocVecEnv
@@ -485,20 +501,23 @@ class EpisodeRunner:
         """
         actions = [np.asarray(a, dtype=np.float32) for a in actions]
         results: list[tuple[float, dict[str, Any]]] = []
+        single = self.env is not None
         for k in range(0, len(actions), self.n_envs):
             # each episode may need its Table 1 reference too; a vector step runs all n_envs environments
-            fit = self.left // 2 if self.venv is None else (self.n_envs if self.left >= 2 * self.n_envs else 0)
+            fit = self.left // 2 if single else (self.n_envs if self.left >= 2 * self.n_envs else 0)
             if fit < 1:
                 break
             chunk = actions[k : k + min(self.n_envs, fit)]
             ctxs = None if contexts is None else contexts[k : k + len(chunk)]
-            if self.venv is None:
+            if single:
                 if ctxs is not None:
                     self.env.reset(options={"context": ctxs[0]})
                 elif not self._fresh:
                     self.env.reset()
                 infos = [self.env.step(chunk[0])[4]]
                 self._fresh = False
+            elif self.native is not None:
+                infos = _native_step(self.native, chunk, ctxs)
             else:
                 if ctxs is not None:
                     for i, ctx in enumerate(ctxs):
@@ -519,15 +538,29 @@ class EpisodeRunner:
         return results
 
     def _env_count(self) -> int:
-        if self.venv is None:
+        if self.env is not None:
             return int(self.env.simulated_episodes)
+        if self.native is not None:
+            return int(self.native.simulated_episodes)
         return int(sum(self.venv.get_attr("simulated_episodes")))
 
     def close(self) -> None:
         self.history.close()
         if self._bar is not None:
             self._bar.close()
-        if self.env is not None:
-            self.env.close()
-        if self.venv is not None:
-            self.venv.close()
+        for env in (self.env, self.venv, self.native):
+            if env is not None:
+                env.close()
+
+
+def _native_step(venv, chunk: list[np.ndarray], contexts: list | None) -> list[dict[str, Any]]:
+    """The infos of one step of the native vector environment with ``chunk``'s actions (padded to its
+    ``num_envs`` with copies of the last), its sub-environments first pinned to ``contexts`` if given (the
+    padding to the last of them)."""
+    from admitgym.envs.vector import unbatch_info
+
+    pad = venv.num_envs - len(chunk)
+    if contexts is not None:
+        venv.reset(options=[{"context": c} for c in [*contexts, *[contexts[-1]] * pad]])
+    _, _, _, _, infos = venv.step(np.stack([*chunk, *[chunk[-1]] * pad]))
+    return [unbatch_info(infos["final_info"], i) for i in range(len(chunk))]

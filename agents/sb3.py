@@ -1,7 +1,10 @@
 """PPO (default) or SAC from stable-baselines3 on the tuning environment: a context -> profile policy.
 
-One simulated episode is one environment step, so ``total_timesteps = episodes``. Parallel environments are a
-``SubprocVecEnv`` (``DummyVecEnv`` when ``n_envs`` is 1), logged to TensorBoard in ``OUT/tb``, checkpointed
+One simulated episode is one environment step, so ``total_timesteps = episodes``. The ``n_envs`` parallel
+environments are, with ``vector: native``, one :class:`admitgym.envs.sb3.SB3VecEnv` in this process (every step's
+episodes in lockstep on the batched twin, one Table 1 cache for all), with ``vector: subproc`` a
+``SubprocVecEnv`` of single environments (``DummyVecEnv`` when ``n_envs`` is 1); either way environment i is
+seeded ``seed + i`` and gives the same episodes. Training is logged to TensorBoard in ``OUT/tb``, checkpointed
 every ``checkpoint_every`` episodes into ``OUT/checkpoints`` and saved as ``OUT/model.zip`` at the end.
 
 Resume (``resume=True``) loads the newest of the checkpoints and ``model.zip``, restores its ``num_timesteps``,
@@ -33,7 +36,9 @@ from typing import Any
 import numpy as np
 
 from agents.common import (
+    DEFAULTS,
     HistoryWriter,
+    env_kwargs,
     history_row,
     make_env,
     read_history,
@@ -56,6 +61,19 @@ def _env_fn(cfg: dict[str, Any]):
         # itself at a step boundary (see _StopOnSignal); a worker dying mid-message would hang the shutdown
         signal.signal(signal.SIGINT, signal.SIG_IGN)
     return make_env(cfg)
+
+
+def _make_venv(cfg: dict[str, Any], n_envs: int):
+    """The training's ``n_envs`` environments as an SB3 ``VecEnv``, by the config's ``vector`` mode (not
+    seeded: call ``seed``)."""
+    if cfg.get("vector", DEFAULTS["vector"]) == "native":
+        from admitgym.envs.sb3 import SB3VecEnv
+
+        return SB3VecEnv(num_envs=n_envs, **env_kwargs(cfg))
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    fns = [functools.partial(_env_fn, cfg) for _ in range(n_envs)]
+    return SubprocVecEnv(fns) if n_envs > 1 else DummyVecEnv(fns)
 
 
 class _StopOnSignal(SignalFlag):
@@ -138,7 +156,7 @@ def run(
     import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.utils import set_random_seed
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
+    from stable_baselines3.common.vec_env import VecMonitor
 
     torch.set_num_threads(1)  # the environments take the cores; a 64x64 MLP gains nothing from threads
     out = Path(out)
@@ -166,9 +184,7 @@ def run(
         from admitgym.errors import ConfigError
 
         raise ConfigError(f"{algo}: episodes = {episodes} leaves {limit} after the selection's {reserve(cfg)}")
-    fns = [functools.partial(_env_fn, cfg) for _ in range(n_envs)]
-    venv = SubprocVecEnv(fns) if n_envs > 1 else DummyVecEnv(fns)
-    venv = VecMonitor(venv)
+    venv = VecMonitor(_make_venv(cfg, n_envs))
     venv.seed(int(seed) + done_steps)
     set_random_seed(int(seed) + done_steps)
     try:

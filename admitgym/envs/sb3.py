@@ -15,24 +15,9 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 
-from admitgym.envs.vector import LimiterTuningVectorEnv
+from admitgym.envs.vector import LimiterTuningVectorEnv, unbatch_info
 
-
-def unbatch_info(infos: dict[str, Any], i: int) -> dict[str, Any]:
-    """Sub-environment i's entries of a Gymnasium vector info dict (the ``_key`` masks dropped)."""
-    out = {}
-    for k, v in infos.items():
-        if k.startswith("_"):
-            continue
-        mask = infos.get(f"_{k}")
-        if mask is not None and not mask[i]:
-            continue
-        if isinstance(v, dict):
-            out[k] = unbatch_info(v, i)
-        else:
-            x = v[i]
-            out[k] = x.item() if isinstance(x, np.generic) else x
-    return out
+__all__ = ["SB3VecEnv", "unbatch_info"]
 
 
 class SB3VecEnv(VecEnv):
@@ -45,10 +30,8 @@ class SB3VecEnv(VecEnv):
 
     def reset(self) -> np.ndarray:
         seeds = self._seeds if any(s is not None for s in self._seeds) else None
-        options = [o or None for o in self._options]
-        if any(o != options[0] for o in options):
-            raise NotImplementedError("SB3VecEnv: different reset options per sub-environment")
-        obs, infos = self.venv.reset(seed=seeds, options=options[0])
+        options = [o or None for o in self._options]  # set_options: one dict per sub-environment
+        obs, infos = self.venv.reset(seed=seeds, options=None if all(o is None for o in options) else options)
         self.reset_infos = [unbatch_info(infos, i) for i in range(self.num_envs)]
         self._reset_seeds()
         self._reset_options()

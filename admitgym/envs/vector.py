@@ -53,6 +53,23 @@ def batch_metrics(
     return [rollout_figures(ctx, r) for (ctx, *_), r in zip(jobs, rollouts)]
 
 
+def unbatch_info(infos: dict[str, Any], i: int) -> dict[str, Any]:
+    """Sub-environment i's entries of a Gymnasium vector info dict (the ``_key`` masks dropped)."""
+    out = {}
+    for k, v in infos.items():
+        if k.startswith("_"):
+            continue
+        mask = infos.get(f"_{k}")
+        if mask is not None and not mask[i]:
+            continue
+        if isinstance(v, dict):
+            out[k] = unbatch_info(v, i)
+        else:
+            x = v[i]
+            out[k] = x.item() if isinstance(x, np.generic) else x
+    return out
+
+
 class _TwinPool:
     """Scenarios and twins kept across steps, per (scenario, overrides): a context seen again (training draws
     from a finite grid) skips the YAML, the model's set-up and the gains. A twin is lent to one robot of a batch
@@ -120,7 +137,28 @@ class LimiterTuningVectorEnv(VectorEnv):
         self._pool = _TwinPool()
         self._obs = np.zeros(self.observation_space.shape, dtype=self.observation_space.dtype)
 
-    def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
+    @property
+    def simulated_episodes(self) -> int:
+        """Scenario rollouts run so far, the episodes and the Table 1 references, over all sub-environments
+        (each sub-environment's ``simulated_episodes`` counts its episodes and the references its contexts
+        were first to need, so the sub-environments' counters sum to this)."""
+        return sum(env.simulated_episodes for env in self.envs)
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | Sequence[dict[str, Any] | None] | None = None,
+    ):
+        """Reset every sub-environment: ``seed`` one int (sub-environment i gets ``seed + i``) or one per
+        sub-environment; ``options`` one dict for all, or one dict (or None) per sub-environment, e.g.
+        ``[{"context": c0}, {"context": c1}]`` pins each one's context (a pinned context draws nothing)."""
+        if options is None or isinstance(options, dict):
+            per_env: list[dict[str, Any] | None] = [options] * self.num_envs
+        else:
+            per_env = list(options)
+            if len(per_env) != self.num_envs:
+                raise ValueError(f"options: {len(per_env)} option dicts for num_envs={self.num_envs}")
         if seed is None:
             seeds: list[int | None] = [None] * self.num_envs
         elif isinstance(seed, (int, np.integer)):
@@ -130,8 +168,8 @@ class LimiterTuningVectorEnv(VectorEnv):
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed: {len(seeds)} seeds for num_envs={self.num_envs}")
         infos: dict[str, Any] = {}
-        for i, (env, s) in enumerate(zip(self.envs, seeds)):
-            obs, info = env.reset(seed=s, options=options)
+        for i, (env, s, o) in enumerate(zip(self.envs, seeds, per_env)):
+            obs, info = env.reset(seed=s, options=o)
             self._obs[i] = obs
             infos = self._add_info(infos, info, i)
         return self._obs.copy(), infos
@@ -159,6 +197,9 @@ class LimiterTuningVectorEnv(VectorEnv):
         metrics = self._run(jobs, keys + list(missing))
         for k, m in zip(missing, metrics[self.num_envs :]):
             self.references[k] = m
+        first = [keys.index(k) for k in missing]
+        for i, env in enumerate(self.envs):  # its episode, and the references its context was first to need
+            env.simulated_episodes += 1 + first.count(i)
         rewards = np.zeros(self.num_envs)
         infos: dict[str, Any] = {}
         for i, env in enumerate(self.envs):
