@@ -76,10 +76,11 @@ def study_contexts(cfg: Mapping[str, Any], n: int, seed: int) -> list:
 
 def study_name(cfg: Mapping[str, Any]) -> str:
     """The default study name: a hash of the config without ``episodes``, so a study resumed with a larger
-    budget continues the same study."""
+    budget continues the same study, and without ``vector`` (how the environments step: the same episodes
+    either way), so a study started before that key existed keeps its name."""
     from agents.common import config_hash
 
-    return f"admitgym-{config_hash({k: v for k, v in cfg.items() if k != 'episodes'})[:12]}"
+    return f"admitgym-{config_hash({k: v for k, v in cfg.items() if k not in ('episodes', 'vector')})[:12]}"
 
 
 def _jsonable_metrics(m: Mapping[str, Any]) -> dict[str, Any]:

@@ -55,6 +55,7 @@ def test_defaults_are_filled_and_the_shipped_configs_validate():
         ({"episodes": 0}, "episodes"),
         ({"algo": "dqn"}, "algo"),
         ({"cmaes": {"popsize": 1}}, "cmaes.popsize"),
+        ({"vector": "ray"}, "vector"),
     ],
 )
 def test_bad_config_names_the_key(data, key):

@@ -6,6 +6,7 @@ import csv
 import json
 
 import numpy as np
+import pytest
 
 import agents
 from admitgym.envs.context import Context
@@ -29,8 +30,10 @@ def _episodes(path):
         return [int(r["episode"]) for r in reader]
 
 
-def test_ppo_trains_and_resumes_after_an_interruption(tmp_path):
-    best = agents.tune("ppo", CFG, tmp_path, seed=1, progress=False)
+@pytest.mark.parametrize("vector", ["native", "subproc"])
+def test_ppo_trains_and_resumes_after_an_interruption(tmp_path, vector):
+    cfg = {**CFG, "vector": vector}
+    best = agents.tune("ppo", cfg, tmp_path, seed=1, progress=False)
     n = best["num_timesteps"]
     assert _episodes(tmp_path / "history.csv") == list(range(1, n + 1))
     assert best["budget"]["search"] == n and best["budget"]["total"] <= 80  # references counted too
@@ -54,7 +57,7 @@ def test_ppo_trains_and_resumes_after_an_interruption(tmp_path):
     (tmp_path / "model.json").unlink()
     for k in ckpts[2:]:
         (tmp_path / "checkpoints" / f"model_{k}_steps.zip").unlink()
-    best2 = agents.tune("ppo", {**CFG, "episodes": 120}, tmp_path, seed=1, resume=True, progress=False)
+    best2 = agents.tune("ppo", {**cfg, "episodes": 120}, tmp_path, seed=1, resume=True, progress=False)
     m = best2["num_timesteps"]
     assert m > 32 and _episodes(tmp_path / "history.csv") == list(range(1, m + 1))  # no gap, no duplicate
     assert best2["budget"]["search"] >= m  # the episodes lost since the checkpoint were simulated too
@@ -62,7 +65,7 @@ def test_ppo_trains_and_resumes_after_an_interruption(tmp_path):
     assert json.loads((tmp_path / "model.json").read_text())["num_timesteps"] == m
 
     # resuming a finished run does nothing more
-    best3 = agents.tune("ppo", {**CFG, "episodes": 120}, tmp_path, seed=1, resume=True, progress=False)
+    best3 = agents.tune("ppo", {**cfg, "episodes": 120}, tmp_path, seed=1, resume=True, progress=False)
     assert best3["num_timesteps"] == m and _episodes(tmp_path / "history.csv") == list(range(1, m + 1))
 
 

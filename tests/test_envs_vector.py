@@ -122,3 +122,50 @@ def test_a_context_seen_again_reuses_twins_with_the_same_results():
         _, r, *_ = venv.step(a)
         assert [single.step(x)[1] for x in a] == r.tolist()
     assert sum(len(v) for v in venv._pool._free.values()) == 3
+
+
+def test_per_sub_environment_reset_options_pin_contexts_and_draw_nothing():
+    from admitgym.envs.context import Context
+
+    c0, c1 = Context(scenario="contact", dead_time=0.0045), Context(scenario="hand", dead_time=0.008)
+    venv = make(3)
+    venv.reset(seed=2)
+    obs, infos = venv.reset(options=[{"context": c0}, None, {"context": c1.to_dict()}])
+    assert np.array_equal(obs[0], c0.observation()) and np.array_equal(obs[2], c1.observation())
+    assert infos["context"]["scenario"].tolist() == ["contact", infos["context"]["scenario"][1], "hand"]
+    singles = [LimiterTuningEnv(**FAST) for _ in range(3)]
+    for i, env in enumerate(singles):
+        env.reset(seed=2 + i)
+    assert np.array_equal(obs[1], singles[1].reset()[0])  # sub-env 1 drew its next context, as a single env does
+    a = np.random.default_rng(4).uniform(-1, 1, (3, 4)).astype(np.float32)
+    next_obs, r, *_ = venv.step(a)
+    for i, (env, ctx) in enumerate(zip(singles, [c0, None, c1])):
+        if ctx is not None:
+            env.reset(options={"context": ctx})
+        assert env.step(a[i])[1] == r[i]
+        assert np.array_equal(env.reset()[0], next_obs[i])  # pinning consumed no draw
+    with pytest.raises(ValueError, match="options"):
+        venv.reset(options=[None, None])
+
+
+def test_simulated_episodes_count_every_rollout_with_one_reference_per_new_context():
+    from admitgym.envs.context import Context
+
+    ctx = Context(scenario="contact", dead_time=0.0055)
+    venv = make(3)
+    assert venv.simulated_episodes == 0
+    venv.reset(options=[{"context": ctx}, {"context": ctx}, {"context": Context(scenario="contact")}])
+    venv.step(np.zeros((3, 4), dtype=np.float32))
+    assert venv.simulated_episodes == 3 + 2  # three episodes, two new contexts' Table 1 references
+    assert [e.simulated_episodes for e in venv.envs] == [2, 1, 2]  # a reference counted where it was first needed
+    venv.reset(options={"context": ctx})
+    venv.step(np.zeros((3, 4), dtype=np.float32))
+    assert venv.simulated_episodes == 5 + 3  # the reference is cached now
+
+    from admitgym.envs.sb3 import SB3VecEnv
+
+    sb3 = SB3VecEnv(venv)
+    assert sum(sb3.get_attr("simulated_episodes")) == venv.simulated_episodes
+    sb3.set_options([{"context": ctx}, None, {"context": Context(scenario="hand")}])
+    obs = sb3.reset()
+    assert np.array_equal(obs[0], ctx.observation()) and np.array_equal(obs[2], Context(scenario="hand").observation())
