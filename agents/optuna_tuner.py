@@ -271,7 +271,7 @@ def _history(episode, ctx, params, m, ref, history_row) -> dict[str, Any]:
 
 def front_rows(study, seed: int = 0) -> list[dict[str, Any]]:
     """The feasible Pareto front of a study (``study.best_trials``), sorted by vibration, with intervals."""
-    from agents.evaluation import bootstrap_mean_ci
+    from admitgym.evaluation.episodes import bootstrap_mean_ci
 
     rows = []
     columns = _space_of(study).columns

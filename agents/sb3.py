@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from admitgym.workers import SignalFlag
 from agents.common import (
     HistoryWriter,
     history_row,
@@ -42,7 +43,6 @@ from agents.common import (
     write_best,
     write_json,
 )
-from agents.workers import SignalFlag
 
 _CKPT = re.compile(r"model_(\d+)_steps\.zip$")
 

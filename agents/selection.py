@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from admitgym.control.params import LimiterParams
-from agents.workers import WorkerPool
+from admitgym.workers import WorkerPool
 
 SELECTION_COLUMNS = (
     "candidate", "label", "context", "reward", "vibration_ratio", "responsiveness_ratio", "contact_losses",
@@ -106,8 +106,8 @@ def _episode_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, 
     (:func:`agents.evaluation.batch_rounds`: one twin per distinct context and overrides, reset for each of its
     jobs); the same metrics as :func:`_episode` per job, bit for bit."""
     from admitgym.envs.scoring import rollout_figures
+    from admitgym.evaluation.episodes import batch_rounds
     from admitgym.sim import load_scenario
-    from agents.evaluation import batch_rounds
 
     done = batch_rounds(
         chunk,
@@ -131,7 +131,7 @@ class EpisodePool(WorkerPool):
     """
 
     def map(self, jobs: Sequence[tuple]) -> list[dict[str, Any]]:  # type: ignore[override]
-        from agents.evaluation import _place, plan_chunks
+        from admitgym.evaluation.episodes import _place, plan_chunks
 
         jobs = list(jobs)
         if not jobs:

@@ -39,8 +39,8 @@ from admitgym.control.params import LimiterParams
 from admitgym.control.schedule import Schedule
 from admitgym.envs.space import UNIT_KEYS, params_from_unit, unit_from_params
 from admitgym.errors import ConfigError
+from admitgym.evaluation.verdict import NONINFERIORITY_MARGIN
 from agents.common import SCHEDULES
-from agents.verdict import NONINFERIORITY_MARGIN
 
 SET_COLUMNS = ("J", "Js", "Jy", "H")
 ON_RANGE = (0.05, 3.0)  # Nm, threshold_on

@@ -40,7 +40,7 @@ def main() -> None:
 
     from admitgym.control.params import LimiterParams
     from admitgym.envs.action import ActionMap
-    from agents.evaluation import plan_chunks, plan_episodes, run_jobs
+    from admitgym.evaluation.episodes import plan_chunks, plan_episodes, run_jobs
 
     paper = LimiterParams.paper()
     profile = ActionMap().to_params(np.zeros(4), paper, 1)  # a profile in the action box's middle

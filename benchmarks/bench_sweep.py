@@ -34,7 +34,7 @@ def sweep_config(trials: int, episodes: int) -> dict:
 
 def measure(workers: int, trials: int, episodes: int) -> tuple[float, float]:
     """(trials per minute, wall s) with ``workers`` single-CPU trials at a time."""
-    from agents.sweep import run_sweep
+    from admitgym.studies.sweep import run_sweep
 
     with tempfile.TemporaryDirectory() as tmp:
         summary = run_sweep(sweep_config(trials, episodes), Path(tmp) / "bench", num_cpus=workers, log=lambda s: None)

@@ -16,9 +16,9 @@ import numpy as np
 
 from admitgym import profile as prof
 from admitgym.envs.scoring import episode_metrics
+from admitgym.evaluation.episodes import plan_episodes
 from admitgym.sim.rollout import run_scenario
 from admitgym.sim.scenario import load_scenario
-from agents.evaluation import plan_episodes
 
 BEFORE = 50  # ticks (100 ms at 2 ms)
 

@@ -10,8 +10,8 @@ import pytest
 
 from admitgym.control.params import LimiterParams
 from admitgym.errors import ConfigError
+from admitgym.studies.pareto import pareto_indices
 from agents.optuna_tuner import UNIT_KEYS, params_from_unit, parse_target, unit_from_params
-from agents.pareto import pareto_indices
 
 
 def test_every_point_of_the_unit_space_is_a_valid_set_and_table1_is_inside():

@@ -134,7 +134,7 @@ def _export_args(run: Path, out: Path, *extra: str) -> argparse.Namespace:
 
 def _planned_servo(monkeypatch, args) -> list[tuple[float, float, float]]:
     """(dead time, PD frequency, A*) of the scenario each episode of export's evaluation ran."""
-    import agents.evaluation as evaluation
+    import admitgym.evaluation.episodes as evaluation
     from admitgym.cli import export
     from admitgym.sim.scenario import load_scenario
     from admitgym.sim.servo import pd_frequency

@@ -10,7 +10,7 @@ import yaml
 
 from admitgym.cli import main as cli
 from admitgym.errors import ConfigError
-from agents.compare import FIGURES, load_compare_config, verdict
+from admitgym.studies.compare import FIGURES, load_compare_config, verdict
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -98,7 +98,7 @@ def test_the_verdict_comes_from_the_intervals():
     assert verdict(apart, "v")["seeds_better_than_table1"] == {"a": 2, "b": 0}
     overlap = [row("a", 0, 0.7, 0.86), row("b", 0, 0.85, 1.0)]
     assert verdict(overlap, "v")["winner"] is None
-    from agents.compare import FIGURES, overall_sentence
+    from admitgym.studies.compare import FIGURES, overall_sentence
 
     assert "a is better" in overall_sentence([{"winner": "a"}] * len(FIGURES))
     mixed = [{"winner": "a"}, {"winner": None}, {"winner": "b"}, {"winner": None}]
@@ -119,7 +119,7 @@ def test_a_bad_compare_config_names_its_key():
 
 def test_a_policy_is_scored_with_its_own_action_per_heldout_context(tmp_path):
     from admitgym.control.params import LimiterParams
-    from agents.compare import EpisodeCache, _heldout_contexts, heldout_plan, score_policy
+    from admitgym.studies.compare import EpisodeCache, _heldout_contexts, heldout_plan, score_policy
 
     cfg = load_compare_config({"heldout": {"seeds": 1, "contexts": 2}})
     plan = heldout_plan(cfg)
@@ -151,7 +151,7 @@ def test_a_policy_is_scored_with_its_own_action_per_heldout_context(tmp_path):
 
 
 def test_paired_comparison_finds_a_winner_only_below_zero_against_every_other_tuner():
-    from agents.compare import paired_comparison
+    from admitgym.studies.compare import paired_comparison
 
     ctx = [f"c{i}" for i in range(12)]
     rng = np.random.default_rng(0)

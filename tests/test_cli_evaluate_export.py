@@ -79,7 +79,7 @@ def _two_mode(free: LimiterParams, on: float, off: float) -> object:
 def test_a_schedule_is_evaluated_as_a_whole_not_by_its_first_set():
     """Mechanism: a schedule whose levels are never reached is its set 0, bit for bit; one whose sets are both
     Table 1 is Table 1 (ratios exactly 1); and a schedule that does switch differs from its set 0 alone."""
-    from agents.evaluation import evaluate, plan_episodes
+    from admitgym.evaluation.episodes import evaluate, plan_episodes
 
     plan = plan_episodes(["contact"], 2, "train", 0, seeds=1)
     fast = LimiterParams.paper().replace(J=1000.0, Js=2000.0, Jy=100.0, H=200.0)

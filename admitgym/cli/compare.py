@@ -58,8 +58,8 @@ def _list(text: str, flag: str, cast=str) -> list:
 
 def run(args: argparse.Namespace) -> int:
     from admitgym.paths import resolve_config
+    from admitgym.studies.compare import load_compare_config, run_compare
     from admitgym.yamlfile import read_yaml
-    from agents.compare import load_compare_config, run_compare
 
     data = dict(read_yaml(resolve_config(args.config, "train"), "compare config") or {})
     if args.tuners:

@@ -81,7 +81,7 @@ def flat_overrides(items: list[str]) -> dict[str, str]:
 def profile_verdict(profile, results: dict) -> dict | None:
     """The verdict (agents/verdict.py) for the profile's declared use, from the scenarios its provenance says it
     was tuned on, when the evaluation covers that use; None otherwise (nothing to judge it on)."""
-    from agents.verdict import declared_use, use_scenarios, verdict
+    from admitgym.evaluation.verdict import declared_use, use_scenarios, verdict
 
     trained_on = (profile.provenance.get("scenario_set") or {}).get("scenarios") or []
     try:
@@ -134,8 +134,8 @@ def run(args: argparse.Namespace) -> int:
     from admitgym import profile as prof
     from admitgym._version import code_version
     from admitgym.errors import ConfigError
+    from admitgym.evaluation.episodes import evaluate, format_table, params_summary, plan_episodes
     from admitgym.sim.scenario import load_scenario
-    from agents.evaluation import evaluate, format_table, params_summary, plan_episodes
 
     profile = prof.load(args.profile)  # validated before any simulation
     limiter = profile.limiter

@@ -174,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
             "front_point": front_pick,
         },
     )
-    from agents.verdict import declared_use, resolve_use, use_scenarios
+    from admitgym.evaluation.verdict import declared_use, resolve_use, use_scenarios
 
     trained_on = list(profile.provenance["scenario_set"]["scenarios"] or ["contact", "hand"])
     try:
@@ -185,8 +185,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_evaluate:
         import time
 
-        from agents.evaluation import evaluate, format_table, plan_episodes
-        from agents.verdict import summary_lines, verdict
+        from admitgym.evaluation.episodes import evaluate, format_table, plan_episodes
+        from admitgym.evaluation.verdict import summary_lines, verdict
 
         if args.seeds < 1:
             raise AdmitgymError(f"--seeds must be >= 1, got {args.seeds}")

@@ -27,7 +27,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.report import write_report
+    from admitgym.studies.report import write_report
 
     path = write_report(args.sweep, args.out, cn=not args.no_cn)
     print(f"report: {path}")

@@ -35,7 +35,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.sweep import grid_points, load_sweep_config, run_sweep
+    from admitgym.studies.sweep import grid_points, load_sweep_config, run_sweep
 
     if args.list:
         sweep = load_sweep_config(args.config)

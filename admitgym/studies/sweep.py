@@ -237,7 +237,7 @@ def tune_and_evaluate(spec: Mapping[str, Any], tmp: Path) -> dict[str, Any]:
     import agents
     from admitgym import profile as prof
     from admitgym.control.params import LimiterParams
-    from agents.evaluation import evaluate, plan_episodes
+    from admitgym.evaluation.episodes import evaluate, plan_episodes
 
     cfg, ev = copy.deepcopy(spec["config"]), spec["evaluation"]
     if spec["env_config"]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from agents.report import SweepData, build_report, pick_profiles, stump, trends
+from admitgym.studies.report import SweepData, build_report, pick_profiles, stump, trends
 
 
 def _episodes(rng: np.random.Generator, n: int) -> dict[str, np.ndarray]:

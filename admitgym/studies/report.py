@@ -77,7 +77,7 @@ def load_sweep(sweep_dir: str | Path) -> SweepData:
     sweep_dir = Path(sweep_dir)
     if not (sweep_dir / "sweep.json").exists():
         raise AdmitgymError(f"--sweep {sweep_dir}: no sweep.json; is it a directory of `admitgym sweep`?")
-    from agents.sweep import load_results
+    from admitgym.studies.sweep import load_results
 
     cfg = json.loads((sweep_dir / "sweep.json").read_text())["config"]
     rows = load_results(sweep_dir)
@@ -99,7 +99,7 @@ def load_sweep(sweep_dir: str | Path) -> SweepData:
 
 def pick_profiles(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """The trials on the front of their tuning figures (vibration and responsiveness ratio, both minimised)."""
-    from agents.pareto import pareto_indices
+    from admitgym.studies.pareto import pareto_indices
 
     rows = [r for r in rows if r.get("train_vibration_ratio") is not None]
     pts = np.array([[r["train_responsiveness_ratio"], r["train_vibration_ratio"]] for r in rows], dtype=float)
@@ -272,7 +272,7 @@ def _save(fig, path: Path, title: str) -> None:
 def plot_fronts(ep, scen: str, cn: Mapping[tuple, tuple], path: Path) -> list[dict[str, Any]]:
     """One panel per (stiffness class, dead time): the episodes, the no-loss front, Table 1 and cN; returns the
     quietest no-loss episode within 1.1x Table 1's responsiveness error per panel."""
-    from agents.pareto import pareto_indices
+    from admitgym.studies.pareto import pareto_indices
 
     m0 = ep["scenario"] == scen
     classes = [c for c in ("soft", "medium", "stiff") if (ep["stiffness_class"][m0] == c).any()]

@@ -353,7 +353,7 @@ def run_jobs(
             if bar is not None:
                 bar.update(len(res) if batch else 1)
 
-    from agents.workers import WorkerPool
+    from admitgym.workers import WorkerPool
 
     with WorkerPool(workers) as pool:
         if batch:

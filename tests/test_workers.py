@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from agents.workers import WorkerPool, _Deferred
+from admitgym.workers import WorkerPool, _Deferred
 
 
 def test_results_match_in_process_in_order_and_unordered():
@@ -54,7 +54,7 @@ def test_a_deferred_signal_is_dropped_while_already_stopping():
 _SCRIPT = textwrap.dedent(
     """
     import sys, time
-    from agents.workers import WorkerPool
+    from admitgym.workers import WorkerPool
     pool = WorkerPool(2)
     try:
         with pool:
@@ -100,7 +100,7 @@ def _workers_of(pgid: int) -> list[str]:
 _STUCK = textwrap.dedent(
     """
     import math, time
-    import agents.workers as workers
+    import admitgym.workers as workers
     workers.TERMINATE_S = 1.0
     pool = workers.WorkerPool(2)
     assert pool.map(math.sqrt, [1.0, 4.0]) == [1.0, 2.0]

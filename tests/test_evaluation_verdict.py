@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from agents.verdict import (
+from admitgym.evaluation.verdict import (
     MIN_CONTEXTS,
     MIN_REPLICATES,
     NONINFERIORITY_MARGIN,

@@ -21,7 +21,7 @@ pytest.importorskip("ray.tune")
 
 from admitgym import profile as prof  # noqa: E402
 from admitgym.errors import AdmitgymError, ConfigError  # noqa: E402
-from agents import sweep as sw  # noqa: E402
+from admitgym.studies import sweep as sw  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "configs" / "sweep" / "tiny.yaml"
@@ -117,7 +117,7 @@ def test_tiny_sweep_table(tiny_sweep):
     with (out / "results.csv").open(newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert [(r["method"], r["seed"]) for r in rows] == [(m, s) for m in ("random", "cmaes") for s in ("0", "1")]
-    from agents.evaluation import DEFAULT_SEEDS
+    from admitgym.evaluation.episodes import DEFAULT_SEEDS
 
     for r in rows:
         assert r["status"] == "ok" and r["attempts"] == "1" and r["episodes"] == "4" and r["context_set"] == "train"
@@ -209,7 +209,7 @@ def test_optuna_search_proposes_from_the_space(local_ray, tmp_path):
 def test_evaluate_on_ray_matches_local(local_ray):
     from admitgym import distributed
     from admitgym.control.params import LimiterParams
-    from agents.evaluation import evaluate, plan_episodes
+    from admitgym.evaluation.episodes import evaluate, plan_episodes
 
     params = LimiterParams.paper().replace(J=400.0)
     plan = plan_episodes(["contact"], 2, "heldout", 3, {"duration": 1.5})
@@ -245,7 +245,7 @@ def test_unreachable_address_is_one_line_error(tmp_path, capsys):
 
 
 def test_report_from_the_tiny_sweep(tiny_sweep, tmp_path):
-    from agents.report import write_report
+    from admitgym.studies.report import write_report
 
     out, _, _ = tiny_sweep
     md = write_report(out, tmp_path / "report", cn=False, log=lambda s: None).read_text()

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from admitgym.errors import ConfigError
-from agents.workers import WorkerPool
+from admitgym.workers import WorkerPool
 
 TUNERS = ("ppo", "sac", "random", "cmaes", "optuna")
 POLICY_TUNERS = ("ppo", "sac")
@@ -125,7 +125,7 @@ def load_compare_config(source: str | Path | Mapping[str, Any] | None) -> dict[s
 # -- rollouts -------------------------------------------------------------------------------------------
 def _rollout(job: tuple) -> dict[str, Any]:
     """(episode, label, params, variant) -> the episode's metrics."""
-    from agents.evaluation import run_episode
+    from admitgym.evaluation.episodes import run_episode
 
     return run_episode(job[0], job[2], job[3])
 
@@ -200,7 +200,7 @@ class EpisodeCache:
 
 def heldout_plan(cfg: Mapping[str, Any]) -> list:
     """The held-out episodes every (tuner, seed) is scored on (contact and hand)."""
-    from agents.evaluation import plan_episodes
+    from admitgym.evaluation.episodes import plan_episodes
 
     ho = cfg["heldout"]
     return plan_episodes(
@@ -228,7 +228,7 @@ def context_log_ratios(
     metrics, with its floors: the per-context values :func:`agents.evaluation.paired_statistics` averages (the
     exponential of their mean is its ratio)."""
     from admitgym.envs.scoring import log_ratio, response_floor
-    from agents.evaluation import RATIO_METRICS
+    from admitgym.evaluation.episodes import RATIO_METRICS
 
     groups: dict[str, list[int]] = {}
     for i, ep in enumerate(episodes):
@@ -252,7 +252,7 @@ class _Recorder:
         self.jobs: list[tuple[tuple, dict[str, Any]]] = []
 
     def __call__(self, fn: Callable, tasks: Sequence[Any]) -> list[Any]:
-        from agents import evaluation
+        from admitgym.evaluation import episodes as evaluation
 
         tasks = list(tasks)
         chunked = fn is evaluation._run_chunk
@@ -295,7 +295,7 @@ def _scored(res: Mapping[str, Any], plan: list, rec: _Recorder) -> dict[str, Any
 
 def score_params(params, plan: list, cache: EpisodeCache) -> dict[str, Any]:
     """A parameter set on the plan against Table 1 and cN (:func:`agents.evaluation.evaluate`)."""
-    from agents.evaluation import evaluate
+    from admitgym.evaluation.episodes import evaluate
 
     rec = _Recorder(source=cache)
     res = evaluate(params, plan, progress=False, map_fn=rec)
@@ -307,7 +307,7 @@ def score_policy(policy: Callable[[Any], Any], plan: list, contexts: Mapping[str
     episodes; the rows and intervals by :func:`agents.evaluation.evaluate` itself (its ``profile`` jobs
     answered with the policy's rollouts), so they carry every key an evaluation carries."""
     from admitgym.control.params import LimiterParams
-    from agents.evaluation import evaluate
+    from admitgym.evaluation.episodes import evaluate
 
     paper = LimiterParams.paper()
     own: dict[str, Any] = {}
@@ -334,7 +334,7 @@ def score_policy(policy: Callable[[Any], Any], plan: list, contexts: Mapping[str
 def verdicts_of(heldout: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     """:func:`agents.verdict.verdict` of a held-out result for each use (contact, hand, mixed): ``tuned`` and
     its line (or ``error``, if the evaluation lacks a scenario the use needs)."""
-    from agents.verdict import verdict as rule
+    from admitgym.evaluation.verdict import verdict as rule
 
     results = {s: v["evaluation"] for s, v in heldout.items() if "evaluation" in v}
     out = {}
@@ -352,7 +352,7 @@ def verdicts_of(heldout: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
 def _evaluation_settings() -> dict[str, Any]:
     """What a held-out figure depends on besides the config: the code version and the evaluation's settings."""
     from admitgym._version import code_version
-    from agents.evaluation import BOOTSTRAP_RESAMPLES, COUNT_METRICS, RATIO_METRICS
+    from admitgym.evaluation.episodes import BOOTSTRAP_RESAMPLES, COUNT_METRICS, RATIO_METRICS
 
     return {"code_version": code_version(), "bootstrap_resamples": BOOTSTRAP_RESAMPLES,
             "ratio_metrics": dict(RATIO_METRICS), "count_metrics": list(COUNT_METRICS)}  # fmt: skip
@@ -550,7 +550,7 @@ def paired_comparison(results: Sequence[Mapping[str, Any]], tuners: Sequence[str
     per-context log ratio minus b's (:func:`pooled_log_ratios`; same episodes, so the Table 1 term cancels) with
     its 95 % bootstrap interval over contexts (:func:`agents.evaluation.bootstrap_mean_ci`); negative: a
     lower (better) than b. ``winner``: the tuner whose interval against every other tuner lies below 0."""
-    from agents.evaluation import bootstrap_mean_ci
+    from admitgym.evaluation.episodes import bootstrap_mean_ci
 
     out = []
     for key, scen, metric, _ in FIGURES:

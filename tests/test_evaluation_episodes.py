@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from admitgym.control.params import LimiterParams
-from agents.evaluation import (
+from admitgym.evaluation.episodes import (
     Episode,
     bootstrap_mean_ci,
     paired_statistics,
@@ -194,7 +194,7 @@ def test_chunks_hold_whole_episodes_of_one_scenario_and_every_job_once():
 def _fake_map(seen: list[tuple]):
     """A ``map_fn`` for evaluate that runs no rollout: metrics made from the job's parameters (lag grows with
     B, vibration with J), and every job recorded."""
-    from agents.evaluation import METRICS
+    from admitgym.evaluation.episodes import METRICS
 
     def run(fn, tasks):
         out = []
@@ -222,14 +222,14 @@ def _fake_map(seen: list[tuple]):
 
 
 def _evaluate(params: LimiterParams, seen: list[tuple] | None = None) -> dict:
-    from agents.evaluation import evaluate
+    from admitgym.evaluation.episodes import evaluate
 
     plan = [Episode("hand", (), s, group=f"c{s // 2}", context_set="heldout", full_grid=True) for s in range(6)]
     return evaluate(params, plan, progress=False, map_fn=_fake_map([] if seen is None else seen))
 
 
 def test_the_reference_is_table1s_limiter_on_the_profiles_own_admittance():
-    from agents.evaluation import reference_params
+    from admitgym.evaluation.episodes import reference_params
 
     stiff = PAPER.replace(B=2.0, K=16.0)  # M = B^2 / 4K still: a stiffer, more damped admittance
     seen: list[tuple] = []
@@ -249,7 +249,7 @@ def test_the_reference_is_table1s_limiter_on_the_profiles_own_admittance():
 
 
 def test_with_table1s_admittance_the_reference_is_table1_and_the_results_unchanged():
-    from agents.evaluation import reference_params
+    from admitgym.evaluation.episodes import reference_params
 
     limiter_only = PAPER.replace(J=400.0, Js=2000.0, Jy=100.0, H=5000.0, P=0.02)
     assert reference_params(PAPER) == PAPER and reference_params(limiter_only) == PAPER
@@ -260,7 +260,7 @@ def test_with_table1s_admittance_the_reference_is_table1_and_the_results_unchang
 
 def test_table1s_limiter_invalid_on_the_profiles_limits_is_a_config_error():
     from admitgym.errors import ConfigError
-    from agents.evaluation import reference_params
+    from admitgym.evaluation.episodes import reference_params
 
     fast = PAPER.replace(A=6.0, J=600.0, Js=900.0)  # valid itself; Table 1's P = 0.015 < 6 / 300 - T = 0.018
     with pytest.raises(ConfigError, match=r"Table 1's limiter is not valid with this profile's A = 6.0: eq. \(32\)"):
