@@ -15,7 +15,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from agents.common import METHODS, RunRecord, config_hash, load_config, seed_everything, validate_config
+from admitgym.configio import config_hash
+from agents.run_files import RunRecord
+from agents.seeding import seed_everything
+from agents.train_config import METHODS, load_config, validate_config
 
 __all__ = ["METHODS", "config_hash", "load_config", "tune", "validate_config"]
 

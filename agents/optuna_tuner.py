@@ -77,7 +77,7 @@ def study_contexts(cfg: Mapping[str, Any], n: int, seed: int) -> list:
 def study_name(cfg: Mapping[str, Any]) -> str:
     """The default study name: a hash of the config without ``episodes``, so a study resumed with a larger
     budget continues the same study."""
-    from agents.common import config_hash
+    from admitgym.configio import config_hash
 
     return f"admitgym-{config_hash({k: v for k, v in cfg.items() if k != 'episodes'})[:12]}"
 
@@ -138,8 +138,11 @@ def run(
 ) -> dict[str, Any]:
     import optuna
 
-    from agents.common import HistoryWriter, config_hash, history_row, make_env, write_json
-    from agents.common import _code_version as code_version_str
+    from admitgym._version import code_version as code_version_str
+    from admitgym.configio import config_hash
+    from admitgym.configio import write_json_atomic as write_json
+    from agents.env_factory import make_env
+    from agents.history import HistoryWriter, history_row
     from agents.selection import Candidate, EpisodePool, budget_record, reserve, select
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)

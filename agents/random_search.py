@@ -22,7 +22,9 @@ from typing import Any
 import numpy as np
 
 from agents.cmaes import wide_config
-from agents.common import EpisodeRunner, context_sampler, env_twins, table1_action, write_best
+from agents.env_factory import context_sampler, env_twins, table1_action
+from agents.episode_runner import EpisodeRunner
+from agents.run_files import write_best
 from agents.selection import Candidate, budget_record, reserve, select
 
 

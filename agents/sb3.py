@@ -32,17 +32,11 @@ from typing import Any
 
 import numpy as np
 
+from admitgym.configio import write_json_atomic as write_json
 from admitgym.workers import SignalFlag
-from agents.common import (
-    HistoryWriter,
-    history_row,
-    make_env,
-    read_history,
-    space_of,
-    truncate_history,
-    write_best,
-    write_json,
-)
+from agents.env_factory import make_env, space_of
+from agents.history import HistoryWriter, history_row, read_history, truncate_history
+from agents.run_files import write_best
 
 _CKPT = re.compile(r"model_(\d+)_steps\.zip$")
 

@@ -72,7 +72,7 @@ def reserve(cfg: Mapping[str, Any]) -> int:
 def pinned_contexts(cfg: Mapping[str, Any], n: int, stream: int, seed: int) -> list:
     """``n`` training contexts drawn once (``numpy.random.default_rng([seed, stream])``), alternating over
     the config's scenarios, each on one of the environment's drawn twins."""
-    from agents.common import context_sampler, make_env
+    from agents.env_factory import context_sampler, make_env
 
     cs = context_sampler(cfg)
     env = make_env(cfg)
@@ -147,7 +147,7 @@ def select(
     figures: ``{"candidate": Candidate, "reward", "vibration_ratio", "responsiveness_ratio", "episodes",
     "table1_reward", "scores": [...]}``."""
     from admitgym.envs.scoring import reward_terms
-    from agents.common import make_env
+    from agents.env_factory import make_env
 
     if not candidates:
         raise ValueError("select: no candidates")

@@ -40,7 +40,7 @@ from admitgym.control.schedule import Schedule
 from admitgym.envs.space import UNIT_KEYS, params_from_unit, unit_from_params
 from admitgym.errors import ConfigError
 from admitgym.evaluation.verdict import NONINFERIORITY_MARGIN
-from agents.common import SCHEDULES
+from agents.train_config import SCHEDULES
 
 SET_COLUMNS = ("J", "Js", "Jy", "H")
 ON_RANGE = (0.05, 3.0)  # Nm, threshold_on
@@ -167,7 +167,7 @@ def study_space(cfg: Mapping[str, Any], base: LimiterParams) -> OneSet:
         raise ConfigError(f"config: optuna.schedule must be one of {list(SCHEDULES)}, got {name!r}")
     if name == "none":
         return OneSet(base)
-    from agents.common import context_sampler
+    from agents.env_factory import context_sampler
 
     scen = set(context_sampler(cfg).scenarios)
     if not {"contact", "hand"} <= scen:

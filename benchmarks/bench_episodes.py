@@ -26,10 +26,11 @@ def main() -> None:
     import agents
     from admitgym.control.params import LimiterParams
     from admitgym.envs.space import params_from_unit
+    from agents.env_factory import make_env
     from agents.selection import EpisodePool, _episode, pinned_contexts
 
     cfg = agents.load_config("configs/train/two-mode.yaml")
-    env = agents.common.make_env(cfg)
+    env = make_env(cfg)
     ctxs = pinned_contexts(cfg, args.contexts, 1, 0)
     ovs = [env.overrides_for(c) for c in ctxs]
     env.close()

@@ -9,7 +9,7 @@ import numpy as np
 
 import agents
 from admitgym.envs.context import Context
-from agents.common import HISTORY_COLUMNS
+from agents.history import HISTORY_COLUMNS
 from agents.sb3 import policy_action
 
 CFG = {

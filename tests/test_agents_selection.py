@@ -10,6 +10,7 @@ import pytest
 
 import agents
 from admitgym.control.params import LimiterParams
+from agents.env_factory import make_env, table1_action
 from agents.selection import Candidate, reserve, select, selection_contexts
 
 FAST = {
@@ -104,7 +105,7 @@ def test_a_policy_candidate_acts_per_context(tmp_path):
 
 def test_cmaes_starts_exactly_at_table1_and_ranks_a_generation_on_common_contexts(tmp_path):
     best = agents.tune("cmaes", FAST, tmp_path, episodes=30, progress=False)
-    assert np.allclose(best["x0"], agents.common.table1_action("wide"))
+    assert np.allclose(best["x0"], table1_action("wide"))
     from admitgym.envs.space import WideMap
 
     p = WideMap().to_params(np.array(best["x0"]), LimiterParams.paper())
@@ -122,7 +123,7 @@ def test_the_episode_pool_on_the_batched_twin_equals_one_rollout_per_job():
     from agents.selection import EpisodePool, _episode, pinned_contexts
 
     cfg = agents.load_config(FAST)
-    env = agents.common.make_env(cfg)
+    env = make_env(cfg)
     ctxs = pinned_contexts(cfg, 3, 7, 0)
     ovs = [env.overrides_for(c) for c in ctxs]
     env.close()

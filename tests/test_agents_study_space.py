@@ -60,7 +60,7 @@ def test_two_mode_objectives_and_constraints_at_the_verdicts_margins():
 
 
 def test_the_space_comes_from_the_config():
-    from agents.common import load_config
+    from agents.train_config import load_config
 
     base = LimiterParams.paper()
 
@@ -80,7 +80,7 @@ def test_the_space_comes_from_the_config():
 
 
 def test_the_response_bound_sets_the_two_mode_constraints():
-    from agents.common import load_config
+    from agents.train_config import load_config
 
     c = load_config(
         {"env": {"scenarios": ["contact", "hand"]}, "optuna": {"schedule": "two_mode", "response_bound": 1.0}}

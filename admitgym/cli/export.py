@@ -217,7 +217,7 @@ def run(args: argparse.Namespace) -> int:
             "summary": {s: _compact(results[s]) for s in scen},
         }
         if args.evaluation_json:
-            from agents.common import write_json
+            from admitgym.configio import write_json_atomic as write_json
 
             Path(args.evaluation_json).parent.mkdir(parents=True, exist_ok=True)
             write_json(Path(args.evaluation_json), {**results, "settings": settings, "verdict": verdict_doc})

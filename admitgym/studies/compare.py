@@ -67,7 +67,7 @@ def load_compare_config(source: str | Path | Mapping[str, Any] | None) -> dict[s
     naming a bad key or value."""
     from admitgym.paths import resolve_config
     from admitgym.yamlfile import read_yaml
-    from agents.common import load_config
+    from agents.train_config import load_config
 
     where = "compare config"
     if source is None:
@@ -210,7 +210,7 @@ def heldout_plan(cfg: Mapping[str, Any]) -> list:
 
 def _heldout_contexts(cfg: Mapping[str, Any]) -> dict[str, Any]:
     """repr(context.key()) -> Context of the held-out grid (how a plan's episode names its context)."""
-    from agents.common import context_sampler
+    from agents.env_factory import context_sampler
 
     train = copy.deepcopy(dict(cfg["train"]))
     train["env"] = {**train["env"], "context_set": "heldout", "calibration": None}
@@ -361,7 +361,7 @@ def _evaluation_settings() -> dict[str, Any]:
 def pair_hash(cfg: Mapping[str, Any]) -> str:
     """The hash a finished (tuner, seed) is kept under: what its figures depend on (train, budget, heldout,
     the code version and the evaluation settings), so a result of older code is never reused."""
-    from agents.common import config_hash
+    from admitgym.configio import config_hash
 
     return config_hash({**{k: cfg[k] for k in ("train", "budget", "heldout")}, **_evaluation_settings()})
 
@@ -369,7 +369,7 @@ def pair_hash(cfg: Mapping[str, Any]) -> str:
 def cache_salt(cfg: Mapping[str, Any]) -> str:
     """The salt of the held-out rollout cache: the code version, the evaluation settings, the held-out settings
     and the environment config (a rollout of other code or settings is never reused)."""
-    from agents.common import config_hash
+    from admitgym.configio import config_hash
 
     return config_hash({"heldout": cfg["heldout"], "env": cfg["train"]["env"], **_evaluation_settings()})
 
@@ -390,8 +390,8 @@ def run_pair(cfg: Mapping[str, Any], tuner: str, seed: int, out: Path, cache: Ep
     import time
 
     import agents
+    from admitgym.configio import write_json_atomic as write_json
     from admitgym.control.params import LimiterParams
-    from agents.common import write_json
 
     d = Path(out) / "runs" / f"{tuner}-{seed}"
     d.mkdir(parents=True, exist_ok=True)
@@ -431,7 +431,9 @@ def run_pair(cfg: Mapping[str, Any], tuner: str, seed: int, out: Path, cache: Ep
 
 def run_compare(cfg: Mapping[str, Any], out: Path, progress: bool = True) -> dict[str, Any]:
     """Run every (tuner, seed) not finished yet, then write comparison.json, comparison.md, comparison.png."""
-    from agents.common import _code_version, config_hash, write_json
+    from admitgym._version import code_version as _code_version
+    from admitgym.configio import config_hash
+    from admitgym.configio import write_json_atomic as write_json
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -185,7 +185,7 @@ def _env_config_text(cfg: dict[str, Any], restrict: dict[str, Any]) -> str:
 
 def trial_spec(sweep: Mapping[str, Any], config: Mapping[str, Any]) -> dict[str, Any]:
     """What one trial runs, from Tune's trial config ``{"grid": {...}, "sample": {...}}``."""
-    from agents.common import METHODS, load_config, validate_config
+    from agents.train_config import METHODS, load_config, validate_config
 
     settings = {**config["grid"], **config["sample"]}
     method = settings.get("method", "random")
