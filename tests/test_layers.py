@@ -1,4 +1,5 @@
-"""The layers import one way: control <- sim <- envs <- agents <- cli, hardware on control and profile alone.
+"""The layers import one way: control <- sim <- envs <- evaluation <- agents <- studies <- cli, hardware on
+control and profile alone, the worker pool (workers) on nothing.
 
 Every module of ``admitgym`` and ``agents`` is parsed (ast), imports inside functions included, and each import
 of another admitgym/agents module is checked against :data:`ALLOWED`. An import that reaches up a layer is
@@ -38,9 +39,12 @@ ALLOWED: dict[str, set[str]] = {
     "profile": {"control"},
     "hardware": {"control", "profile"},
     "distributed": set(),
-    "agents": {"control", "sim", "envs", "profile", "distributed"},
-    "cli": {"control", "sim", "envs", "profile", "hardware", "distributed", "agents"},
+    "workers": set(),
+    "evaluation": {"control", "sim", "envs", "workers"},
+    "agents": {"control", "sim", "envs", "profile", "distributed", "workers", "evaluation"},
+    "studies": {"control", "sim", "envs", "profile", "distributed", "workers", "evaluation", "agents"},
 }
+ALLOWED["cli"] = set(ALLOWED) - {"bottom"}  # the command line, one module per verb, may use every layer
 
 #: Intentional imports against the layers: (importer, imported) -> why. Each must be inside a function.
 LAZY_ALLOWANCES: dict[tuple[str, str], str] = {
@@ -126,12 +130,16 @@ def imports(module: str) -> list[tuple[str, int, bool]]:
 
 
 def test_every_module_has_a_layer():
-    assert {"admitgym.control.admittance", "admitgym.hardware.runner", "agents.sweep"} <= set(MODULES)
+    some = {"admitgym.control.admittance", "admitgym.hardware.runner", "agents.selection", "admitgym.studies.sweep"}
+    assert some <= set(MODULES)
     for module in MODULES:
         layer(module)
+    assert layer("admitgym.evaluation.episodes") == "evaluation" and layer("admitgym.studies.compare") == "studies"
+    assert layer("admitgym.workers") == "workers" and layer("agents.train_config") == "agents"
 
 
-def test_no_import_against_the_layers():
+def violations() -> tuple[list[str], set[tuple[str, str]]]:
+    """Every import against the layers (``path:line: ...``), and the allowances that were used."""
     bad = []
     used_allowances = set()
     for module in MODULES:
@@ -147,8 +155,35 @@ def test_no_import_against_the_layers():
             where = f"{MODULES[module].relative_to(ROOT)}:{line}"
             why = " (allowed only inside a function)" if key in LAZY_ALLOWANCES else ""
             bad.append(f"{where}: {module} ({src}) imports {target} ({dst}){why}")
+    return bad, used_allowances
+
+
+def test_no_import_against_the_layers():
+    bad, used_allowances = violations()
     assert not bad, "imports against the layers:\n" + "\n".join(bad)
     assert used_allowances == set(LAZY_ALLOWANCES), f"stale allowances: {set(LAZY_ALLOWANCES) - used_allowances}"
+
+
+def test_an_import_up_the_layers_is_reported_lazy_or_not(tmp_path, monkeypatch):
+    """The evaluation may not use a tuner, nor a tuner a study (not even inside a function); a study may use both."""
+    files = {
+        "admitgym/evaluation/probe.py": "from agents import selection\n",
+        "agents/selection.py": "def f():\n    from admitgym.studies.compare import run_compare\n",
+        "admitgym/studies/compare.py": "import agents.selection\nfrom admitgym.evaluation import probe\n",
+    }
+    fake = {}
+    for rel, text in files.items():
+        path = tmp_path / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+        fake[rel.removesuffix(".py").replace("/", ".")] = path
+    monkeypatch.setattr(sys.modules[__name__], "MODULES", fake)
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    bad, _ = violations()
+    assert bad == [
+        "admitgym/evaluation/probe.py:1: admitgym.evaluation.probe (evaluation) imports agents.selection (agents)",
+        "agents/selection.py:2: agents.selection (agents) imports admitgym.studies.compare (studies)",
+    ]
 
 
 def _edges() -> dict[str, set[str]]:
