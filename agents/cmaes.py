@@ -9,7 +9,7 @@ Common random numbers: each generation draws ``cmaes.repeats`` (k, default 4) tr
 candidate of the generation is scored on those same k contexts (mean reward), so a generation is ranked on
 the same draws and the objective does not flip between contact and hand from one candidate to the next.
 
-Budget: ``episodes`` simulated episodes, every one counted (:class:`agents.common.EpisodeRunner`: candidates
+Budget: ``episodes`` simulated episodes, every one counted (:class:`agents.episode_runner.EpisodeRunner`: candidates
 and the Table 1 references of new contexts); :func:`agents.selection.reserve` of them are kept for the
 selection. A generation that would not fit whole is not started (a budget too small for
 one scores only the start point).

@@ -7,7 +7,7 @@ would drop the scenario it may lose on): :func:`resolve_use`. It is called **tun
 scenario of its declared use:
 
 0. evidence: the evaluation ran on the whole grid of the ``heldout`` context set
-   (:func:`agents.evaluation.evaluate`: the grid x seeds on the held-out twins, common random numbers,
+   (:func:`admitgym.evaluation.episodes.evaluate`: the grid x seeds on the held-out twins, common random numbers,
    geometric-mean ratios with 95 % bootstrap intervals over contexts; ``full_grid`` true, not a draw of its
    contexts), over at least :data:`MIN_CONTEXTS` contexts with at least :data:`MIN_REPLICATES` replicates each;
    fewer, a subset, or other contexts, and the intervals cannot carry the claim;
@@ -25,7 +25,7 @@ scenario of its declared use:
    dead zone it is deployed with: each scenario's F (the paper's: contact 6 Nm, hand 28 Nm) must equal the
    profile's own (``dead_zone``, when given); otherwise the levels were judged on another |f|.
 
-The ratios are to the reference of :func:`agents.evaluation.reference_params` (Table 1's limiter on the
+The ratios are to the reference of :func:`admitgym.evaluation.episodes.reference_params` (Table 1's limiter on the
 profile's own admittance), so they judge the limiter alone. :func:`summary_lines` shows every scenario of the
 results, the declared use's and the others.
 
@@ -101,8 +101,8 @@ def _evidence(s: str, row: Mapping[str, Any]) -> list[dict[str, Any]]:
 
 
 def verdict(results: Mapping[str, Any], use: str, dead_zone: Iterable[float] | None = None) -> dict[str, Any]:
-    """The rule of the module on an evaluation ``results`` (of :func:`agents.evaluation.evaluate`); ``dead_zone``
-    (Nm, per controlled joint) is the profile's own, for rule 5."""
+    """The rule of the module on an evaluation ``results`` (of :func:`admitgym.evaluation.episodes.evaluate`);
+    ``dead_zone`` (Nm, per controlled joint) is the profile's own, for rule 5."""
     checks = []
     bound = 1.0 + NONINFERIORITY_MARGIN
     for s in use_scenarios(use):
