@@ -83,7 +83,8 @@ def _apply(fn: Callable[[Any], Any], job: Any) -> Any:
 
 @contextlib.contextmanager
 def ray_map(address: str | None = None, num_cpus: int | None = None) -> Iterator[Callable]:
-    """A ``map_fn(fn, jobs) -> list`` for :func:`agents.evaluation.evaluate` that runs each job as a Ray task.
+    """A ``map_fn(fn, jobs) -> list`` for :func:`admitgym.evaluation.episodes.evaluate` that runs each job as a
+    Ray task.
 
     ``fn`` and the jobs are pickled with Ray's cloudpickle; results come back in the jobs' order, so the
     averages are exactly those of the local run.

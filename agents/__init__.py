@@ -3,7 +3,9 @@
 All methods use the same environment, reward, search space (:mod:`admitgym.envs.space`) and budget of
 simulated episodes, every one counted (their own episodes, Table 1's reference rollouts and the selection's;
 best.json's ``budget``), one selection rule (:mod:`agents.selection`), and write the same run directory
-(see :mod:`agents.common`). Comparing them: :mod:`agents.compare` (``admitgym compare``).
+(:mod:`agents.run_files`, :mod:`agents.history`) from the same training config (:mod:`agents.train_config`).
+Evaluating what they found: :mod:`admitgym.evaluation`; comparing them: :mod:`admitgym.studies.compare`
+(``admitgym compare``).
 
     >>> import agents
     >>> best = agents.tune("cmaes", agents.load_config("configs/train/quick.yaml"), Path("runs/cma"))

@@ -1,7 +1,7 @@
 """A constrained multi-objective tuner on Optuna: the Pareto front of vibration against responsiveness.
 
 Objectives (both minimised, ratios to Table 1 by the project's one aggregation rule: the geometric mean over
-the study's contexts of the per-episode ratios, :mod:`agents.evaluation`): ``vibration`` (15 Hz high-pass std
+the study's contexts of the per-episode ratios, :mod:`admitgym.evaluation.episodes`): ``vibration`` (15 Hz high-pass std
 of the true motor torque) and ``response`` (contact: the force IAE after first contact over the contact
 step, ``force_iae_s``; hand: lag error of the low-passed velocity against eq. (5)). Constraints (feasible
 when <= 0): contact losses minus Table 1's on the same episodes, torque-cap violation ticks minus Table 1's,

@@ -7,7 +7,7 @@ With ``random.common: true`` every candidate is scored on the same ``repeats`` c
 random numbers). The first candidate is Table 1 itself (exact: it is interior to the space).
 
 Budget: ``episodes`` simulated episodes, every one counted (candidates and the Table 1 references of new
-contexts, :class:`agents.common.EpisodeRunner`), less :func:`agents.selection.reserve` kept for the selection.
+contexts, :class:`agents.episode_runner.EpisodeRunner`), less :func:`agents.selection.reserve` kept for the selection.
 
 Result (:mod:`agents.selection`): not the best of a few noisy episodes. Each candidate's estimate is its
 mean reward over its episodes; the top ones are re-scored on the common selection contexts, and the best

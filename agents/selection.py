@@ -103,8 +103,8 @@ def _unit_key(job: tuple) -> tuple:
 
 def _episode_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, Any]]]:
     """Metrics of (index, (context, overrides, params)) jobs of one scenario kind on the batched twin
-    (:func:`agents.evaluation.batch_rounds`: one twin per distinct context and overrides, reset for each of its
-    jobs); the same metrics as :func:`_episode` per job, bit for bit."""
+    (:func:`admitgym.evaluation.episodes.batch_rounds`: one twin per distinct context and overrides, reset for
+    each of its jobs); the same metrics as :func:`_episode` per job, bit for bit."""
     from admitgym.envs.scoring import rollout_figures
     from admitgym.evaluation.episodes import batch_rounds
     from admitgym.sim import load_scenario
@@ -123,7 +123,7 @@ def _episode_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, 
 class EpisodePool(WorkerPool):
     """Runs (context, overrides, params) rollouts (Table 1's limiter variant cP) in ``workers`` spawned
     processes (in this one with 1), on the batched twin: jobs of the same context share one twin, and each task
-    is a chunk of one scenario kind (:func:`agents.evaluation.plan_chunks`); the metrics equal one
+    is a chunk of one scenario kind (:func:`admitgym.evaluation.episodes.plan_chunks`); the metrics equal one
     :func:`admitgym.envs.scoring.rollout_metrics` per job, bit for bit.
 
     ``close()`` after a normal end; ``terminate()`` on an error or Ctrl-C, so nothing waits on queued work.

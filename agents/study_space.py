@@ -20,13 +20,13 @@ The sets must share P (the region (8), :data:`admitgym.control.schedule.SHARED`)
 space's (Table 1's, raised where J is below its floor), and the schedule takes the larger for both, which keeps
 eq. (32) for both (P >= A/J - T and H >= 1/P only get easier as P grows).
 
-Its objectives are the two figures the schedule exists for, each a ratio to Table 1 on the same episodes:
-the contact vibration and the hand-guiding lag. The other figures of the verdict (:mod:`agents.verdict`) are
-constraints on the study's training contexts: contact response (force IAE) and contact impact at most
+Its objectives are the two figures the schedule exists for, each a ratio to Table 1 on the same episodes: the
+contact vibration and the hand-guiding lag. The other figures of the verdict (:mod:`admitgym.evaluation.verdict`)
+are constraints on the study's training contexts: contact response (force IAE) and contact impact at most
 ``optuna.response_bound`` (default 1.10, the verdict's margin), hand vibration at most 1, plus those of
-:class:`OneSet`. A study drives its front onto its constraints' boundaries, where the estimates on a few
-training contexts are most often optimistic (the winner's curse), so a bound below the verdict's margin leaves
-room for the held-out shift. The study needs contact and hand contexts both (``env.scenarios``).
+:class:`OneSet`. A study drives its front onto its constraints' boundaries, where the estimates on a few training
+contexts are most often optimistic (the winner's curse), so a bound below the verdict's margin leaves room for the
+held-out shift. The study needs contact and hand contexts both (``env.scenarios``).
 """
 
 from __future__ import annotations

@@ -1,18 +1,19 @@
 """The evaluation's two paths side by side: one rollout per job against chunks on the batched twin.
 
-The plan is ``agents.evaluation``'s own: a slice of the ``heldout`` grid of ``configs/envs/limiter_tuning.yaml``
-(every context of each scenario with ``--fraction 1``; else that fraction of them, drawn by ``plan_episodes``),
-``--seeds`` replicates per context (each on its drawn twin, with its own noise seed), and the 3 controllers of
-``evaluate`` (a profile in the middle of the action box, Table 1, cN): ``grid x seeds x 3`` rollouts with their
-metrics. Both paths run the same jobs through :func:`agents.evaluation.run_jobs` over ``--workers`` spawned
-processes (the pool's start-up included, as in ``evaluate``): ``batch=False``, one ``run_episode`` per job, and
-``batch=True``, chunks of episodes of one scenario on ``run_batch`` with each episode's twin built once. The
-runs alternate (per-job first, then batched first, ...), ``--repeats`` of each; the best of each is reported,
-as rollouts per second, with their ratio, and the wall time of the full held-out evaluation of the same
-scenarios projected from each (linear in the number of rollouts; the slice keeps the scenarios' proportions).
-The two paths' metrics are checked equal. The machine is shared: the load average is printed with each run, and
-the CPU time of the workers (``RUSAGE_CHILDREN``: the pool's processes, reaped at its end; with ``--workers 1``
-this process's own), which the other programs on the machine disturb less than the wall time.
+The plan is ``admitgym.evaluation.episodes``'s own: a slice of the ``heldout`` grid of
+``configs/envs/limiter_tuning.yaml`` (every context of each scenario with ``--fraction 1``; else that fraction of
+them, drawn by ``plan_episodes``), ``--seeds`` replicates per context (each on its drawn twin, with its own noise
+seed), and the 3 controllers of ``evaluate`` (a profile in the middle of the action box, Table 1, cN):
+``grid x seeds x 3`` rollouts with their metrics. Both paths run the same jobs through
+:func:`admitgym.evaluation.episodes.run_jobs` over ``--workers`` spawned processes (the pool's start-up included, as
+in ``evaluate``): ``batch=False``, one ``run_episode`` per job, and ``batch=True``, chunks of episodes of one
+scenario on ``run_batch`` with each episode's twin built once. The runs alternate (per-job first, then batched
+first, ...), ``--repeats`` of each; the best of each is reported, as rollouts per second, with their ratio, and the
+wall time of the full held-out evaluation of the same scenarios projected from each (linear in the number of
+rollouts; the slice keeps the scenarios' proportions). The two paths' metrics are checked equal. The machine is
+shared: the load average is printed with each run, and the CPU time of the workers (``RUSAGE_CHILDREN``: the pool's
+processes, reaped at its end; with ``--workers 1`` this process's own), which the other programs on the machine
+disturb less than the wall time.
 
     python benchmarks/bench_eval.py [--fraction 0.125] [--seeds 5] [--workers 2] [--repeats 3]
                                     [--scenarios contact hand]

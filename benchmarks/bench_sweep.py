@@ -2,7 +2,7 @@
 
 Each trial is a real one (random search on the contact scenario, then a held-out evaluation and a profile
 export), as in configs/sweep/tiny.yaml but with a few more episodes, 1 CPU each. Ray's start is not timed
-(:func:`agents.sweep.run_sweep` times the trials); the workers' first imports are. Goal: >= 1.8x with 2 CPUs
+(:func:`admitgym.studies.sweep.run_sweep` times the trials); the workers' first imports are. Goal: >= 1.8x with 2 CPUs
 (the trials are independent).
 
     .venv/bin/python benchmarks/bench_sweep.py [--trials 8] [--episodes 40] [--repeat 2]

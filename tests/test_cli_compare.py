@@ -144,7 +144,7 @@ def test_a_policy_is_scored_with_its_own_action_per_heldout_context(tmp_path):
     assert score_policy(policy, plan, contexts, again) == res and again.runs == 0  # from the file: no rollout
     other = EpisodeCache(1, tmp_path / "cache.pkl", salt="other code version")
     assert other.store == {}  # a cache of other code or settings is not read
-    for s in ("contact", "hand"):  # the evaluation's own rows, evidence included, for agents.verdict
+    for s in ("contact", "hand"):  # the evaluation's own rows, evidence included, for admitgym.evaluation.verdict
         ev = res[s]["evaluation"]["profile"]
         assert ev["contexts"] == 2 and ev["replicates"] == 1 and ev["contexts_set"] == "heldout"
         assert set(res[s]["log_ratios"]["vibration"].values()) == {0.0}

@@ -1,4 +1,4 @@
-"""The tuned-or-not rule (agents/verdict.py) on hand-made evaluation results."""
+"""The tuned-or-not rule (admitgym/evaluation/verdict.py) on hand-made evaluation results."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Sweeps on Ray Tune: the search space, a tiny sweep, a killed trial retried, resume, evaluate --ray.
 
-Failures are injected by the tests' own trainables (wrappers of :func:`agents.sweep.run_trial`), never by the
+Failures are injected by the tests' own trainables (wrappers of :func:`admitgym.studies.sweep.run_trial`), never by the
 production code. Ray runs as one local instance for the module and is shut down after it.
 """
 

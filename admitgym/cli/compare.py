@@ -16,7 +16,7 @@ replicates) against Table 1 and cN on the same episodes, with 95 % bootstrap int
 context-conditioned policies, are scored with their own action on each held-out context.
 
 Writes OUT/comparison.json (config, code version, every figure with its interval, each run's budget split
-search/references/selection, agents.verdict's TUNED / NOT TUNED per result for the contact, hand and mixed
+search/references/selection, admitgym.evaluation.verdict's TUNED / NOT TUNED per result for the contact, hand and mixed
 uses, the per-context log ratios and the paired differences), OUT/comparison.md (the table with the budget
 split and the mixed verdict per run, the rows over seeds with the search share and the TUNED seeds per use,
 the paired per-context differences between tuners with 95 % bootstrap intervals over contexts, and the

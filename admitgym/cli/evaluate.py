@@ -22,9 +22,9 @@ floor, the scenario's response (contact: force IAE after first contact over the 
 lag error of the low-passed velocity against the ideal admittance eq. (5), rad/s), the impact ratio (contact
 part of the torque over the contact step), contact losses and torque-cap violations; against Table 1
 the geometric mean of the per-context ratios with a 95 % bootstrap interval over contexts, and the paired
-excess of losses and violations (see agents/evaluation.py). When the evaluated scenarios cover the profile's
+excess of losses and violations (see admitgym/evaluation/episodes.py). When the evaluated scenarios cover the profile's
 declared use (the scenarios its provenance says it was tuned on), one more line gives the verdict of
-agents/verdict.py: TUNED or NOT TUNED, and why. The JSON carries every figure and interval:
+admitgym/evaluation/verdict.py: TUNED or NOT TUNED, and why. The JSON carries every figure and interval:
   {scenario: {"profile"|"paper"|"cN": {"vibration", "response", ..., "intervals": {metric: {...}}}},
    "settings": {...}, "wall_s": ..., "verdict": {"use", "tuned", "checks", "line"} or null}
 
@@ -79,8 +79,8 @@ def flat_overrides(items: list[str]) -> dict[str, str]:
 
 
 def profile_verdict(profile, results: dict) -> dict | None:
-    """The verdict (agents/verdict.py) for the profile's declared use, from the scenarios its provenance says it
-    was tuned on, when the evaluation covers that use; None otherwise (nothing to judge it on)."""
+    """The verdict (admitgym/evaluation/verdict.py) for the profile's declared use, from the scenarios its
+    provenance says it was tuned on, when the evaluation covers that use; None otherwise (nothing to judge it on)."""
     from admitgym.evaluation.verdict import declared_use, use_scenarios, verdict
 
     trained_on = (profile.provenance.get("scenario_set") or {}).get("scenarios") or []

@@ -19,7 +19,7 @@ M B K V A J P H Js Jy, dead zone F, torque constants, A*, provenance, declared u
 The profile's declared use (contact, hand or mixed) comes from the scenarios it was tuned on; --use may widen
 it (contact -> mixed) but never narrow it (mixed -> contact is refused). Export prints its held-out result
 against Table 1 with 95 % intervals and one plain line: the profile is called tuned only if it is better than
-Table 1 on its declared use (agents/verdict.py: evaluated on held-out contexts, at least 20 contexts x 3
+Table 1 on its declared use (admitgym/evaluation/verdict.py: evaluated on held-out contexts, at least 20 contexts x 3
 replicates; upper CI bound of the vibration ratio below 1, upper CI bound of the response ratio at most 1.10
 (non-inferiority), no extra contact losses or torque-cap violations); otherwise the line says NOT TUNED and to
 deploy Table 1. The file is written

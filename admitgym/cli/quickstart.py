@@ -19,7 +19,7 @@ The main job on built-in defaults, in a few minutes on a 2-core laptop:
   5. plot the describing function of eq. (34) (OUT/describing_function_cP.png).
 Results go to --out (default runs/quickstart). The held-out evaluation runs the whole held-out grid of each
 scenario (as `admitgym evaluate`); --contexts N draws N of them instead (a quicker look), but the verdict is
-given on the whole grid only, with at least 3 --seeds (agents/verdict.py), so a draw is always NOT TUNED.
+given on the whole grid only, with at least 3 --seeds (admitgym/evaluation/verdict.py), so a draw is always NOT TUNED.
 """
 
 

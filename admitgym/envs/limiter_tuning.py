@@ -65,7 +65,7 @@ class LimiterTuningEnv(gym.Env):
     - w_c losses - w_x violations / 50``, where ``_paper`` is the Table 1 profile (cP) on the same context, twin
     and noise seed (common random numbers), so Table 1 scores 0 less its own penalties, and the log terms'
     mean over contexts is minus the log of the geometric-mean ratio, the one aggregation rule of the evaluation
-    (:mod:`agents.evaluation`). ``vib`` is ``vibration`` and ``resp`` the scenario's ``response`` below. The
+    (:mod:`admitgym.evaluation.episodes`). ``vib`` is ``vibration`` and ``resp`` the scenario's ``response`` below. The
     hinge (w_h = 10, margin m = 0.10: :class:`~admitgym.envs.scoring.RewardWeights` ``response_hinge``,
     ``response_margin``) makes responsiveness a constraint-like term, matching the verdict's non-inferiority
     margin: up to 10 % slower than Table 1 costs only the log term, beyond it the lag is steeply penalised, so

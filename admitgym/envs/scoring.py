@@ -13,12 +13,12 @@ where the ``_paper`` values are those of the Table 1 profile (cP) on the same co
 seed (floored at 1e-3 Nm, :data:`RESPONSE_FLOORS` so that a near-zero reference cannot blow up the ratio). So
 Table 1 scores 0 on every context less its own contact-loss and violation penalties, and a profile that
 halves the vibration at equal responsiveness scores w_v ln 2. The hinge (w_h = 10, margin m = 10 %) makes
-responsiveness constraint-like, as the verdict's non-inferiority margin (:mod:`agents.verdict`): within 10 %
-of Table 1 only the log term acts; beyond it every further 1 % of lag costs about (w_r + w_h) 0.01, so a
+responsiveness constraint-like, as the verdict's non-inferiority margin (:mod:`admitgym.evaluation.verdict`):
+within 10 % of Table 1 only the log term acts; beyond it every further 1 % of lag costs about (w_r + w_h) 0.01, so a
 profile cannot buy vibration with a sluggish response (with the log terms alone, w_v = w_r, a 6x slower
 hand with 6x less vibration scored 0).
 
-The log-ratio is the project's one aggregation rule (:mod:`agents.evaluation`): a set of episodes is summed
+The log-ratio is the project's one aggregation rule (:mod:`admitgym.evaluation.episodes`): a set of episodes is summed
 up by the mean of its per-episode log-ratios against Table 1 (the geometric mean of the ratios), so the mean
 reward of a profile over a set of contexts is the same statistic the evaluation reports.
 

@@ -3,19 +3,19 @@
 For each tuner of the config and each seed: run the tuner (:func:`agents.tune`) on the config's ``train``
 section with ``budget`` simulated episodes (every episode counted, references and selection included; see
 :mod:`agents.selection` for the one selection rule), then score its result on the held-out grid
-(:func:`agents.evaluation.plan_episodes` with ``contexts="heldout"``, ``heldout.seeds`` replicates, or
+(:func:`admitgym.evaluation.episodes.plan_episodes` with ``contexts="heldout"``, ``heldout.seeds`` replicates, or
 ``heldout.contexts`` drawn contexts per scenario) against Table 1 and cN on the same episodes:
 
-- a parameter set (random search, CMA-ES, Optuna): :func:`agents.evaluation.evaluate`;
+- a parameter set (random search, CMA-ES, Optuna): :func:`admitgym.evaluation.episodes.evaluate`;
 - a context-conditioned policy (PPO, SAC): each held-out context with the policy's own action there (what a
   user at that context would export), Table 1 on the same episodes, by the same aggregation rule
-  (:func:`agents.evaluation.paired_statistics`).
+  (:func:`admitgym.evaluation.episodes.paired_statistics`).
 
 Rollouts go through :class:`EpisodeCache`: worker processes, and each distinct rollout run once, so Table 1's
 and cN's held-out episodes are shared by every tuner and seed. A finished (tuner, seed) is kept in
 ``OUT/results/`` and not run again.
 
-Each result keeps the evaluation's own rows (what :func:`agents.verdict.verdict` judges: TUNED / NOT TUNED
+Each result keeps the evaluation's own rows (what :func:`admitgym.evaluation.verdict.verdict` judges: TUNED / NOT TUNED
 per use) and its per-context log ratios to Table 1, from which :func:`paired_comparison` compares tuners
 context by context. Results and cached rollouts are keyed by the code version and the evaluation settings.
 
@@ -57,7 +57,7 @@ FIGURES = (
     ("hand_lag", "hand", "response", "hand lag x T1"),
 )
 SCENARIOS = ("contact", "hand")
-#: the uses each result is judged on by agents.verdict; the table shows the mixed one
+#: the uses each result is judged on by admitgym.evaluation.verdict; the table shows the mixed one
 VERDICT_USES = ("contact", "hand", "mixed")
 
 
@@ -131,7 +131,7 @@ def _rollout(job: tuple) -> dict[str, Any]:
 
 
 class EpisodeCache:
-    """A ``map_fn`` for :func:`agents.evaluation.evaluate` that runs each distinct job once, in ``workers``
+    """A ``map_fn`` for :func:`admitgym.evaluation.episodes.evaluate` that runs each distinct job once, in ``workers``
     spawned processes, and keeps the results (in ``path`` too, so an interrupted comparison keeps them).
 
     A job's key is the sha256 of ``repr((salt, function, job))``: equal episodes, parameter sets and variants
@@ -225,8 +225,8 @@ def context_log_ratios(
     episodes: Sequence[Any], mine: Sequence[Mapping[str, Any]], ref: Sequence[Mapping[str, Any]]
 ) -> dict[str, dict[str, float]]:
     """``{metric: {context key: mean over its replicates of ln(mine / Table 1)}}`` for the evaluation's ratio
-    metrics, with its floors: the per-context values :func:`agents.evaluation.paired_statistics` averages (the
-    exponential of their mean is its ratio)."""
+    metrics, with its floors: the per-context values :func:`admitgym.evaluation.episodes.paired_statistics`
+    averages (the exponential of their mean is its ratio)."""
     from admitgym.envs.scoring import log_ratio, response_floor
     from admitgym.evaluation.episodes import RATIO_METRICS
 
@@ -244,7 +244,7 @@ def context_log_ratios(
 
 
 class _Recorder:
-    """A ``map_fn`` for :func:`agents.evaluation.evaluate` that keeps each job's metrics: from ``source`` (a
+    """A ``map_fn`` for :func:`admitgym.evaluation.episodes.evaluate` that keeps each job's metrics: from ``source`` (a
     ``map_fn``, e.g. an :class:`EpisodeCache`) or, with ``answer``, from ``answer(job)`` (no rollout)."""
 
     def __init__(self, source: Callable | None = None, answer: Callable[[tuple], dict] | None = None) -> None:
@@ -275,8 +275,9 @@ class _Recorder:
 
 def _scored(res: Mapping[str, Any], plan: list, rec: _Recorder) -> dict[str, Any]:
     """Per scenario: the profile's intervals, cN's (if evaluated), the evidence, the evaluation's rows as
-    :func:`agents.evaluation.evaluate` returned them (``evaluation``, what :func:`agents.verdict.verdict` reads)
-    and the per-context log ratios (``log_ratios``, for the paired comparison of tuners)."""
+    :func:`admitgym.evaluation.episodes.evaluate` returned them (``evaluation``, what
+    :func:`admitgym.evaluation.verdict.verdict` reads) and the per-context log ratios (``log_ratios``, for the
+    paired comparison of tuners)."""
     mine, ref = rec.per_episode("profile"), rec.per_episode("paper")
     out = {}
     for s in SCENARIOS:
@@ -294,7 +295,7 @@ def _scored(res: Mapping[str, Any], plan: list, rec: _Recorder) -> dict[str, Any
 
 
 def score_params(params, plan: list, cache: EpisodeCache) -> dict[str, Any]:
-    """A parameter set on the plan against Table 1 and cN (:func:`agents.evaluation.evaluate`)."""
+    """A parameter set on the plan against Table 1 and cN (:func:`admitgym.evaluation.episodes.evaluate`)."""
     from admitgym.evaluation.episodes import evaluate
 
     rec = _Recorder(source=cache)
@@ -304,7 +305,7 @@ def score_params(params, plan: list, cache: EpisodeCache) -> dict[str, Any]:
 
 def score_policy(policy: Callable[[Any], Any], plan: list, contexts: Mapping[str, Any], cache: EpisodeCache) -> dict:
     """A policy on the plan: each episode with the policy's parameters for its context, Table 1 on the same
-    episodes; the rows and intervals by :func:`agents.evaluation.evaluate` itself (its ``profile`` jobs
+    episodes; the rows and intervals by :func:`admitgym.evaluation.episodes.evaluate` itself (its ``profile`` jobs
     answered with the policy's rollouts), so they carry every key an evaluation carries."""
     from admitgym.control.params import LimiterParams
     from admitgym.evaluation.episodes import evaluate
@@ -332,8 +333,8 @@ def score_policy(policy: Callable[[Any], Any], plan: list, contexts: Mapping[str
 
 
 def verdicts_of(heldout: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """:func:`agents.verdict.verdict` of a held-out result for each use (contact, hand, mixed): ``tuned`` and
-    its line (or ``error``, if the evaluation lacks a scenario the use needs)."""
+    """:func:`admitgym.evaluation.verdict.verdict` of a held-out result for each use (contact, hand, mixed):
+    ``tuned`` and its line (or ``error``, if the evaluation lacks a scenario the use needs)."""
     from admitgym.evaluation.verdict import verdict as rule
 
     results = {s: v["evaluation"] for s, v in heldout.items() if "evaluation" in v}
@@ -550,7 +551,7 @@ def pooled_log_ratios(results: Sequence[Mapping[str, Any]], scenario: str, metri
 def paired_comparison(results: Sequence[Mapping[str, Any]], tuners: Sequence[str]) -> list[dict[str, Any]]:
     """Per figure, every ordered pair of tuners (a, b): the mean over the held-out contexts of a's pooled
     per-context log ratio minus b's (:func:`pooled_log_ratios`; same episodes, so the Table 1 term cancels) with
-    its 95 % bootstrap interval over contexts (:func:`agents.evaluation.bootstrap_mean_ci`); negative: a
+    its 95 % bootstrap interval over contexts (:func:`admitgym.evaluation.episodes.bootstrap_mean_ci`); negative: a
     lower (better) than b. ``winner``: the tuner whose interval against every other tuner lies below 0."""
     from admitgym.evaluation.episodes import bootstrap_mean_ci
 
@@ -655,7 +656,7 @@ def format_markdown(doc: Mapping[str, Any]) -> str:
         f"{doc.get('code_version', '?')}.",
         "",
         "Budget: simulated episodes used of the limit, split search (candidates) / Table 1 references / "
-        "selection. Verdict: agents.verdict on the held-out result for the mixed use (contact and hand).",
+        "selection. Verdict: admitgym.evaluation.verdict on the held-out result for the mixed use (contact and hand).",
         "",
         "| tuner | seed | budget used | search/ref/sel | "
         + " | ".join(f"{h} [CI]" for h in heads)
@@ -671,7 +672,7 @@ def format_markdown(doc: Mapping[str, Any]) -> str:
     lines += [
         "",
         "Over the seeds (geometric mean of the seeds' ratios [lowest, highest seed]; budget, losses and violations: "
-        "mean; TUNED seeds by agents.verdict for the contact, hand and mixed uses):",
+        "mean; TUNED seeds by admitgym.evaluation.verdict for the contact, hand and mixed uses):",
         "",
         "| tuner | seeds | budget used | search/ref/sel | search share | "
         + " | ".join(heads)

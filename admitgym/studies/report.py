@@ -42,7 +42,7 @@ class SweepData:
     """What a report is computed from: the trials' rows, their tuning episodes, how they were evaluated."""
 
     name: str
-    rows: list[dict[str, Any]]  # ok trials (agents.sweep.load_results)
+    rows: list[dict[str, Any]]  # ok trials (admitgym.studies.sweep.load_results)
     failed: list[dict[str, Any]]
     episodes: dict[str, np.ndarray]  # every tuning episode, as columns
     scenarios: list[str]  # evaluated scenarios
@@ -71,7 +71,7 @@ def load_episodes(sweep_dir: Path, rows: Iterable[Mapping[str, Any]]) -> dict[st
 
 
 def load_sweep(sweep_dir: str | Path) -> SweepData:
-    """Read a sweep directory (Tune's experiment, :func:`agents.sweep.load_results`)."""
+    """Read a sweep directory (Tune's experiment, :func:`admitgym.studies.sweep.load_results`)."""
     from admitgym.errors import AdmitgymError
 
     sweep_dir = Path(sweep_dir)
