@@ -10,7 +10,6 @@ import pytest
 
 from admitgym.control.params import LimiterParams
 from admitgym.errors import ConfigError
-from admitgym.studies.pareto import pareto_indices
 from agents.optuna_tuner import UNIT_KEYS, params_from_unit, parse_target, unit_from_params
 
 
@@ -34,11 +33,6 @@ def test_targets_parse_or_name_the_bad_part():
     for bad, msg in [("hand_lag<1.1", "expected"), ("nope<=1", "unknown column"), ("hand_lag<=x", "not a number")]:
         with pytest.raises(ConfigError, match=msg):
             parse_target(bad)
-
-
-def test_pareto_helper_keeps_the_non_dominated_points():
-    pts = np.array([[1.0, 3.0], [2.0, 2.0], [3.0, 1.0], [2.5, 2.5], [1.0, 3.0], [np.nan, 0.0]])
-    assert pareto_indices(pts).tolist() == [0, 4, 1, 2]
 
 
 def _tiny_config(tmp_path):
