@@ -1,7 +1,7 @@
 """A constrained multi-objective tuner on Optuna: the Pareto front of vibration against responsiveness.
 
 Objectives (both minimised, ratios to Table 1 by the project's one aggregation rule: the geometric mean over
-the study's contexts of the per-episode ratios, :mod:`agents.evaluation`): ``vibration`` (15 Hz high-pass std
+the study's contexts of the per-episode ratios, :mod:`admitgym.evaluation.episodes`): ``vibration`` (15 Hz high-pass std
 of the true motor torque) and ``response`` (contact: the force IAE after first contact over the contact
 step, ``force_iae_s``; hand: lag error of the low-passed velocity against eq. (5)). Constraints (feasible
 when <= 0): contact losses minus Table 1's on the same episodes, torque-cap violation ticks minus Table 1's,
@@ -78,7 +78,7 @@ def study_name(cfg: Mapping[str, Any]) -> str:
     """The default study name: a hash of the config without ``episodes``, so a study resumed with a larger
     budget continues the same study, and without ``vector`` (how the environments step: the same episodes
     either way), so a study started before that key existed keeps its name."""
-    from agents.common import config_hash
+    from admitgym.configio import config_hash
 
     return f"admitgym-{config_hash({k: v for k, v in cfg.items() if k not in ('episodes', 'vector')})[:12]}"
 
@@ -139,8 +139,11 @@ def run(
 ) -> dict[str, Any]:
     import optuna
 
-    from agents.common import HistoryWriter, config_hash, history_row, make_env, write_json
-    from agents.common import _code_version as code_version_str
+    from admitgym._version import code_version as code_version_str
+    from admitgym.configio import config_hash
+    from admitgym.configio import write_json_atomic as write_json
+    from agents.env_factory import make_env
+    from agents.history import HistoryWriter, history_row
     from agents.selection import Candidate, EpisodePool, budget_record, reserve, select
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -272,7 +275,7 @@ def _history(episode, ctx, params, m, ref, history_row) -> dict[str, Any]:
 
 def front_rows(study, seed: int = 0) -> list[dict[str, Any]]:
     """The feasible Pareto front of a study (``study.best_trials``), sorted by vibration, with intervals."""
-    from agents.evaluation import bootstrap_mean_ci
+    from admitgym.evaluation.episodes import bootstrap_mean_ci
 
     rows = []
     columns = _space_of(study).columns

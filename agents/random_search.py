@@ -7,7 +7,7 @@ With ``random.common: true`` every candidate is scored on the same ``repeats`` c
 random numbers). The first candidate is Table 1 itself (exact: it is interior to the space).
 
 Budget: ``episodes`` simulated episodes, every one counted (candidates and the Table 1 references of new
-contexts, :class:`agents.common.EpisodeRunner`), less :func:`agents.selection.reserve` kept for the selection.
+contexts, :class:`agents.episode_runner.EpisodeRunner`), less :func:`agents.selection.reserve` kept for the selection.
 
 Result (:mod:`agents.selection`): not the best of a few noisy episodes. Each candidate's estimate is its
 mean reward over its episodes; the top ones are re-scored on the common selection contexts, and the best
@@ -22,7 +22,9 @@ from typing import Any
 import numpy as np
 
 from agents.cmaes import wide_config
-from agents.common import EpisodeRunner, context_sampler, env_twins, table1_action, write_best
+from agents.env_factory import context_sampler, env_twins, table1_action
+from agents.episode_runner import EpisodeRunner
+from agents.run_files import write_best
 from agents.selection import Candidate, budget_record, reserve, select
 
 

@@ -35,19 +35,12 @@ from typing import Any
 
 import numpy as np
 
-from agents.common import (
-    DEFAULTS,
-    HistoryWriter,
-    env_kwargs,
-    history_row,
-    make_env,
-    read_history,
-    space_of,
-    truncate_history,
-    write_best,
-    write_json,
-)
-from agents.workers import SignalFlag
+from admitgym.configio import write_json_atomic as write_json
+from admitgym.workers import SignalFlag
+from agents.env_factory import env_kwargs, make_env, space_of
+from agents.history import HistoryWriter, history_row, read_history, truncate_history
+from agents.run_files import write_best
+from agents.train_config import DEFAULTS
 
 _CKPT = re.compile(r"model_(\d+)_steps\.zip$")
 

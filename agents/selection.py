@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from admitgym.control.params import LimiterParams
-from agents.workers import WorkerPool
+from admitgym.workers import WorkerPool
 
 SELECTION_COLUMNS = (
     "candidate", "label", "context", "reward", "vibration_ratio", "responsiveness_ratio", "contact_losses",
@@ -72,7 +72,7 @@ def reserve(cfg: Mapping[str, Any]) -> int:
 def pinned_contexts(cfg: Mapping[str, Any], n: int, stream: int, seed: int) -> list:
     """``n`` training contexts drawn once (``numpy.random.default_rng([seed, stream])``), alternating over
     the config's scenarios, each on one of the environment's drawn twins."""
-    from agents.common import context_sampler, make_env
+    from agents.env_factory import context_sampler, make_env
 
     cs = context_sampler(cfg)
     env = make_env(cfg)
@@ -103,11 +103,11 @@ def _unit_key(job: tuple) -> tuple:
 
 def _episode_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, Any]]]:
     """Metrics of (index, (context, overrides, params)) jobs of one scenario kind on the batched twin
-    (:func:`agents.evaluation.batch_rounds`: one twin per distinct context and overrides, reset for each of its
-    jobs); the same metrics as :func:`_episode` per job, bit for bit."""
+    (:func:`admitgym.evaluation.episodes.batch_rounds`: one twin per distinct context and overrides, reset for
+    each of its jobs); the same metrics as :func:`_episode` per job, bit for bit."""
     from admitgym.envs.scoring import rollout_figures
+    from admitgym.evaluation.episodes import batch_rounds
     from admitgym.sim import load_scenario
-    from agents.evaluation import batch_rounds
 
     done = batch_rounds(
         chunk,
@@ -123,7 +123,7 @@ def _episode_chunk(chunk: list[tuple[int, tuple]]) -> list[tuple[int, dict[str, 
 class EpisodePool(WorkerPool):
     """Runs (context, overrides, params) rollouts (Table 1's limiter variant cP) in ``workers`` spawned
     processes (in this one with 1), on the batched twin: jobs of the same context share one twin, and each task
-    is a chunk of one scenario kind (:func:`agents.evaluation.plan_chunks`); the metrics equal one
+    is a chunk of one scenario kind (:func:`admitgym.evaluation.episodes.plan_chunks`); the metrics equal one
     :func:`admitgym.envs.scoring.rollout_metrics` per job, bit for bit.
 
     ``close()`` after a normal end; ``terminate()`` on an error or Ctrl-C, so nothing waits on queued work.
@@ -131,7 +131,7 @@ class EpisodePool(WorkerPool):
     """
 
     def map(self, jobs: Sequence[tuple]) -> list[dict[str, Any]]:  # type: ignore[override]
-        from agents.evaluation import _place, plan_chunks
+        from admitgym.evaluation.episodes import _place, plan_chunks
 
         jobs = list(jobs)
         if not jobs:
@@ -147,7 +147,7 @@ def select(
     figures: ``{"candidate": Candidate, "reward", "vibration_ratio", "responsiveness_ratio", "episodes",
     "table1_reward", "scores": [...]}``."""
     from admitgym.envs.scoring import reward_terms
-    from agents.common import make_env
+    from agents.env_factory import make_env
 
     if not candidates:
         raise ValueError("select: no candidates")

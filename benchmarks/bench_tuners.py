@@ -1,4 +1,4 @@
-"""The black-box tuners' episodes per CPU-second: ``agents.common.EpisodeRunner.run_many`` (random search's and
+"""The black-box tuners' episodes per CPU-second: ``agents.episode_runner.EpisodeRunner.run_many`` (random search's and
 CMA-ES's loop) with ``vector: subproc`` against ``vector: native`` at ``n_envs`` 1 and 8, side by side.
 
 Every variant is a fresh runner on the default training config's environment (contact and hand, train
@@ -37,7 +37,7 @@ def _worker_cpu_s(runner) -> float:
 
 def measure(cfg: dict, actions: np.ndarray, seed: int) -> tuple[float, float, int]:
     """(CPU s, wall s, rollouts) of ``len(actions)`` episodes of a fresh EpisodeRunner on ``cfg``."""
-    from agents.common import EpisodeRunner
+    from agents.episode_runner import EpisodeRunner
 
     with tempfile.TemporaryDirectory() as out:
         runner = EpisodeRunner(cfg, Path(out), seed, budget=10**9, progress=False)
@@ -60,7 +60,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     from agents.cmaes import wide_config
-    from agents.common import validate_config
+    from agents.train_config import validate_config
 
     actions = np.random.default_rng(args.seed).uniform(-1, 1, (args.episodes, 4))
     variants = [(mode, n) for n in args.sizes for mode in ("subproc", "native")]

@@ -11,6 +11,7 @@ import pytest
 
 import agents
 from agents import cmaes
+from agents.env_factory import table1_action
 
 
 class _FakeRunner:
@@ -111,7 +112,7 @@ def test_per_joint_cmaes_searches_24_numbers_from_table1_on_every_joint(tmp_path
          "selection": {"top": 1, "contexts": 1}}
     )  # fmt: skip
     best = cmaes.run(cfg, tmp_path, episodes=2400, seed=0, progress=False)
-    assert best["x0"] == pytest.approx(np.tile(agents.common.table1_action("wide"), 6).tolist())
+    assert best["x0"] == pytest.approx(np.tile(table1_action("wide"), 6).tolist())
     assert len(best["action"]) == 24 and best["per_joint"] is True
     assert all(len(best["params"][s]) == 6 for s in ("J", "Js", "Jy", "H", "P"))
     assert np.abs(np.asarray(best["action"]) - target).max() < 0.15

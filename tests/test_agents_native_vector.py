@@ -13,7 +13,8 @@ import pytest
 import agents
 from admitgym.envs.context import Context
 from admitgym.envs.vector import LimiterTuningVectorEnv
-from agents.common import EpisodeRunner, validate_config
+from agents.episode_runner import EpisodeRunner
+from agents.train_config import validate_config
 
 FAST = {
     "scenarios": ["contact", "hand"],

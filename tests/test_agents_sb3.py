@@ -10,7 +10,7 @@ import pytest
 
 import agents
 from admitgym.envs.context import Context
-from agents.common import HISTORY_COLUMNS
+from agents.history import HISTORY_COLUMNS
 from agents.sb3 import policy_action
 
 CFG = {

@@ -19,7 +19,7 @@ M B K V A J P H Js Jy, dead zone F, torque constants, A*, provenance, declared u
 The profile's declared use (contact, hand or mixed) comes from the scenarios it was tuned on; --use may widen
 it (contact -> mixed) but never narrow it (mixed -> contact is refused). Export prints its held-out result
 against Table 1 with 95 % intervals and one plain line: the profile is called tuned only if it is better than
-Table 1 on its declared use (agents/verdict.py: evaluated on held-out contexts, at least 20 contexts x 3
+Table 1 on its declared use (admitgym/evaluation/verdict.py: evaluated on held-out contexts, at least 20 contexts x 3
 replicates; upper CI bound of the vibration ratio below 1, upper CI bound of the response ratio at most 1.10
 (non-inferiority), no extra contact losses or torque-cap violations); otherwise the line says NOT TUNED and to
 deploy Table 1. The file is written
@@ -187,7 +187,7 @@ def run(args: argparse.Namespace) -> int:
             "front_point": front_pick,
         },
     )
-    from agents.verdict import declared_use, resolve_use, use_scenarios
+    from admitgym.evaluation.verdict import declared_use, resolve_use, use_scenarios
 
     trained_on = list(profile.provenance["scenario_set"]["scenarios"] or ["contact", "hand"])
     try:
@@ -198,8 +198,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_evaluate:
         import time
 
-        from agents.evaluation import evaluate, format_table, plan_episodes
-        from agents.verdict import summary_lines, verdict
+        from admitgym.evaluation.episodes import evaluate, format_table, plan_episodes
+        from admitgym.evaluation.verdict import summary_lines, verdict
 
         if args.seeds < 1:
             raise AdmitgymError(f"--seeds must be >= 1, got {args.seeds}")
@@ -230,7 +230,7 @@ def run(args: argparse.Namespace) -> int:
             "summary": {s: _compact(results[s]) for s in scen},
         }
         if args.evaluation_json:
-            from agents.common import write_json
+            from admitgym.configio import write_json_atomic as write_json
 
             Path(args.evaluation_json).parent.mkdir(parents=True, exist_ok=True)
             write_json(Path(args.evaluation_json), {**results, "settings": settings, "verdict": verdict_doc})

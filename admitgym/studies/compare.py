@@ -3,19 +3,19 @@
 For each tuner of the config and each seed: run the tuner (:func:`agents.tune`) on the config's ``train``
 section with ``budget`` simulated episodes (every episode counted, references and selection included; see
 :mod:`agents.selection` for the one selection rule), then score its result on the held-out grid
-(:func:`agents.evaluation.plan_episodes` with ``contexts="heldout"``, ``heldout.seeds`` replicates, or
+(:func:`admitgym.evaluation.episodes.plan_episodes` with ``contexts="heldout"``, ``heldout.seeds`` replicates, or
 ``heldout.contexts`` drawn contexts per scenario) against Table 1 and cN on the same episodes:
 
-- a parameter set (random search, CMA-ES, Optuna): :func:`agents.evaluation.evaluate`;
+- a parameter set (random search, CMA-ES, Optuna): :func:`admitgym.evaluation.episodes.evaluate`;
 - a context-conditioned policy (PPO, SAC): each held-out context with the policy's own action there (what a
   user at that context would export), Table 1 on the same episodes, by the same aggregation rule
-  (:func:`agents.evaluation.paired_statistics`).
+  (:func:`admitgym.evaluation.episodes.paired_statistics`).
 
 Rollouts go through :class:`EpisodeCache`: worker processes, and each distinct rollout run once, so Table 1's
 and cN's held-out episodes are shared by every tuner and seed. A finished (tuner, seed) is kept in
 ``OUT/results/`` and not run again.
 
-Each result keeps the evaluation's own rows (what :func:`agents.verdict.verdict` judges: TUNED / NOT TUNED
+Each result keeps the evaluation's own rows (what :func:`admitgym.evaluation.verdict.verdict` judges: TUNED / NOT TUNED
 per use) and its per-context log ratios to Table 1, from which :func:`paired_comparison` compares tuners
 context by context. Results and cached rollouts are keyed by the code version and the evaluation settings.
 
@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from admitgym.errors import ConfigError
-from agents.workers import WorkerPool
+from admitgym.workers import WorkerPool
 
 TUNERS = ("ppo", "sac", "random", "cmaes", "optuna")
 POLICY_TUNERS = ("ppo", "sac")
@@ -57,7 +57,7 @@ FIGURES = (
     ("hand_lag", "hand", "response", "hand lag x T1"),
 )
 SCENARIOS = ("contact", "hand")
-#: the uses each result is judged on by agents.verdict; the table shows the mixed one
+#: the uses each result is judged on by admitgym.evaluation.verdict; the table shows the mixed one
 VERDICT_USES = ("contact", "hand", "mixed")
 
 
@@ -67,7 +67,7 @@ def load_compare_config(source: str | Path | Mapping[str, Any] | None) -> dict[s
     naming a bad key or value."""
     from admitgym.paths import resolve_config
     from admitgym.yamlfile import read_yaml
-    from agents.common import load_config
+    from agents.train_config import load_config
 
     where = "compare config"
     if source is None:
@@ -125,13 +125,13 @@ def load_compare_config(source: str | Path | Mapping[str, Any] | None) -> dict[s
 # -- rollouts -------------------------------------------------------------------------------------------
 def _rollout(job: tuple) -> dict[str, Any]:
     """(episode, label, params, variant) -> the episode's metrics."""
-    from agents.evaluation import run_episode
+    from admitgym.evaluation.episodes import run_episode
 
     return run_episode(job[0], job[2], job[3])
 
 
 class EpisodeCache:
-    """A ``map_fn`` for :func:`agents.evaluation.evaluate` that runs each distinct job once, in ``workers``
+    """A ``map_fn`` for :func:`admitgym.evaluation.episodes.evaluate` that runs each distinct job once, in ``workers``
     spawned processes, and keeps the results (in ``path`` too, so an interrupted comparison keeps them).
 
     A job's key is the sha256 of ``repr((salt, function, job))``: equal episodes, parameter sets and variants
@@ -200,7 +200,7 @@ class EpisodeCache:
 
 def heldout_plan(cfg: Mapping[str, Any]) -> list:
     """The held-out episodes every (tuner, seed) is scored on (contact and hand)."""
-    from agents.evaluation import plan_episodes
+    from admitgym.evaluation.episodes import plan_episodes
 
     ho = cfg["heldout"]
     return plan_episodes(
@@ -210,7 +210,7 @@ def heldout_plan(cfg: Mapping[str, Any]) -> list:
 
 def _heldout_contexts(cfg: Mapping[str, Any]) -> dict[str, Any]:
     """repr(context.key()) -> Context of the held-out grid (how a plan's episode names its context)."""
-    from agents.common import context_sampler
+    from agents.env_factory import context_sampler
 
     train = copy.deepcopy(dict(cfg["train"]))
     train["env"] = {**train["env"], "context_set": "heldout", "calibration": None}
@@ -225,10 +225,10 @@ def context_log_ratios(
     episodes: Sequence[Any], mine: Sequence[Mapping[str, Any]], ref: Sequence[Mapping[str, Any]]
 ) -> dict[str, dict[str, float]]:
     """``{metric: {context key: mean over its replicates of ln(mine / Table 1)}}`` for the evaluation's ratio
-    metrics, with its floors: the per-context values :func:`agents.evaluation.paired_statistics` averages (the
-    exponential of their mean is its ratio)."""
+    metrics, with its floors: the per-context values :func:`admitgym.evaluation.episodes.paired_statistics`
+    averages (the exponential of their mean is its ratio)."""
     from admitgym.envs.scoring import log_ratio, response_floor
-    from agents.evaluation import RATIO_METRICS
+    from admitgym.evaluation.episodes import RATIO_METRICS
 
     groups: dict[str, list[int]] = {}
     for i, ep in enumerate(episodes):
@@ -244,7 +244,7 @@ def context_log_ratios(
 
 
 class _Recorder:
-    """A ``map_fn`` for :func:`agents.evaluation.evaluate` that keeps each job's metrics: from ``source`` (a
+    """A ``map_fn`` for :func:`admitgym.evaluation.episodes.evaluate` that keeps each job's metrics: from ``source`` (a
     ``map_fn``, e.g. an :class:`EpisodeCache`) or, with ``answer``, from ``answer(job)`` (no rollout)."""
 
     def __init__(self, source: Callable | None = None, answer: Callable[[tuple], dict] | None = None) -> None:
@@ -252,7 +252,7 @@ class _Recorder:
         self.jobs: list[tuple[tuple, dict[str, Any]]] = []
 
     def __call__(self, fn: Callable, tasks: Sequence[Any]) -> list[Any]:
-        from agents import evaluation
+        from admitgym.evaluation import episodes as evaluation
 
         tasks = list(tasks)
         chunked = fn is evaluation._run_chunk
@@ -275,8 +275,9 @@ class _Recorder:
 
 def _scored(res: Mapping[str, Any], plan: list, rec: _Recorder) -> dict[str, Any]:
     """Per scenario: the profile's intervals, cN's (if evaluated), the evidence, the evaluation's rows as
-    :func:`agents.evaluation.evaluate` returned them (``evaluation``, what :func:`agents.verdict.verdict` reads)
-    and the per-context log ratios (``log_ratios``, for the paired comparison of tuners)."""
+    :func:`admitgym.evaluation.episodes.evaluate` returned them (``evaluation``, what
+    :func:`admitgym.evaluation.verdict.verdict` reads) and the per-context log ratios (``log_ratios``, for the
+    paired comparison of tuners)."""
     mine, ref = rec.per_episode("profile"), rec.per_episode("paper")
     out = {}
     for s in SCENARIOS:
@@ -294,8 +295,8 @@ def _scored(res: Mapping[str, Any], plan: list, rec: _Recorder) -> dict[str, Any
 
 
 def score_params(params, plan: list, cache: EpisodeCache) -> dict[str, Any]:
-    """A parameter set on the plan against Table 1 and cN (:func:`agents.evaluation.evaluate`)."""
-    from agents.evaluation import evaluate
+    """A parameter set on the plan against Table 1 and cN (:func:`admitgym.evaluation.episodes.evaluate`)."""
+    from admitgym.evaluation.episodes import evaluate
 
     rec = _Recorder(source=cache)
     res = evaluate(params, plan, progress=False, map_fn=rec)
@@ -304,10 +305,10 @@ def score_params(params, plan: list, cache: EpisodeCache) -> dict[str, Any]:
 
 def score_policy(policy: Callable[[Any], Any], plan: list, contexts: Mapping[str, Any], cache: EpisodeCache) -> dict:
     """A policy on the plan: each episode with the policy's parameters for its context, Table 1 on the same
-    episodes; the rows and intervals by :func:`agents.evaluation.evaluate` itself (its ``profile`` jobs
+    episodes; the rows and intervals by :func:`admitgym.evaluation.episodes.evaluate` itself (its ``profile`` jobs
     answered with the policy's rollouts), so they carry every key an evaluation carries."""
     from admitgym.control.params import LimiterParams
-    from agents.evaluation import evaluate
+    from admitgym.evaluation.episodes import evaluate
 
     paper = LimiterParams.paper()
     own: dict[str, Any] = {}
@@ -332,9 +333,9 @@ def score_policy(policy: Callable[[Any], Any], plan: list, contexts: Mapping[str
 
 
 def verdicts_of(heldout: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """:func:`agents.verdict.verdict` of a held-out result for each use (contact, hand, mixed): ``tuned`` and
-    its line (or ``error``, if the evaluation lacks a scenario the use needs)."""
-    from agents.verdict import verdict as rule
+    """:func:`admitgym.evaluation.verdict.verdict` of a held-out result for each use (contact, hand, mixed):
+    ``tuned`` and its line (or ``error``, if the evaluation lacks a scenario the use needs)."""
+    from admitgym.evaluation.verdict import verdict as rule
 
     results = {s: v["evaluation"] for s, v in heldout.items() if "evaluation" in v}
     out = {}
@@ -352,7 +353,7 @@ def verdicts_of(heldout: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
 def _evaluation_settings() -> dict[str, Any]:
     """What a held-out figure depends on besides the config: the code version and the evaluation's settings."""
     from admitgym._version import code_version
-    from agents.evaluation import BOOTSTRAP_RESAMPLES, COUNT_METRICS, RATIO_METRICS
+    from admitgym.evaluation.episodes import BOOTSTRAP_RESAMPLES, COUNT_METRICS, RATIO_METRICS
 
     return {"code_version": code_version(), "bootstrap_resamples": BOOTSTRAP_RESAMPLES,
             "ratio_metrics": dict(RATIO_METRICS), "count_metrics": list(COUNT_METRICS)}  # fmt: skip
@@ -361,7 +362,7 @@ def _evaluation_settings() -> dict[str, Any]:
 def pair_hash(cfg: Mapping[str, Any]) -> str:
     """The hash a finished (tuner, seed) is kept under: what its figures depend on (train, budget, heldout,
     the code version and the evaluation settings), so a result of older code is never reused."""
-    from agents.common import config_hash
+    from admitgym.configio import config_hash
 
     return config_hash({**{k: cfg[k] for k in ("train", "budget", "heldout")}, **_evaluation_settings()})
 
@@ -369,7 +370,7 @@ def pair_hash(cfg: Mapping[str, Any]) -> str:
 def cache_salt(cfg: Mapping[str, Any]) -> str:
     """The salt of the held-out rollout cache: the code version, the evaluation settings, the held-out settings
     and the environment config (a rollout of other code or settings is never reused)."""
-    from agents.common import config_hash
+    from admitgym.configio import config_hash
 
     return config_hash({"heldout": cfg["heldout"], "env": cfg["train"]["env"], **_evaluation_settings()})
 
@@ -390,8 +391,8 @@ def run_pair(cfg: Mapping[str, Any], tuner: str, seed: int, out: Path, cache: Ep
     import time
 
     import agents
+    from admitgym.configio import write_json_atomic as write_json
     from admitgym.control.params import LimiterParams
-    from agents.common import write_json
 
     d = Path(out) / "runs" / f"{tuner}-{seed}"
     d.mkdir(parents=True, exist_ok=True)
@@ -431,7 +432,9 @@ def run_pair(cfg: Mapping[str, Any], tuner: str, seed: int, out: Path, cache: Ep
 
 def run_compare(cfg: Mapping[str, Any], out: Path, progress: bool = True) -> dict[str, Any]:
     """Run every (tuner, seed) not finished yet, then write comparison.json, comparison.md, comparison.png."""
-    from agents.common import _code_version, config_hash, write_json
+    from admitgym._version import code_version as _code_version
+    from admitgym.configio import config_hash
+    from admitgym.configio import write_json_atomic as write_json
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -548,9 +551,9 @@ def pooled_log_ratios(results: Sequence[Mapping[str, Any]], scenario: str, metri
 def paired_comparison(results: Sequence[Mapping[str, Any]], tuners: Sequence[str]) -> list[dict[str, Any]]:
     """Per figure, every ordered pair of tuners (a, b): the mean over the held-out contexts of a's pooled
     per-context log ratio minus b's (:func:`pooled_log_ratios`; same episodes, so the Table 1 term cancels) with
-    its 95 % bootstrap interval over contexts (:func:`agents.evaluation.bootstrap_mean_ci`); negative: a
+    its 95 % bootstrap interval over contexts (:func:`admitgym.evaluation.episodes.bootstrap_mean_ci`); negative: a
     lower (better) than b. ``winner``: the tuner whose interval against every other tuner lies below 0."""
-    from agents.evaluation import bootstrap_mean_ci
+    from admitgym.evaluation.episodes import bootstrap_mean_ci
 
     out = []
     for key, scen, metric, _ in FIGURES:
@@ -653,7 +656,7 @@ def format_markdown(doc: Mapping[str, Any]) -> str:
         f"{doc.get('code_version', '?')}.",
         "",
         "Budget: simulated episodes used of the limit, split search (candidates) / Table 1 references / "
-        "selection. Verdict: agents.verdict on the held-out result for the mixed use (contact and hand).",
+        "selection. Verdict: admitgym.evaluation.verdict on the held-out result for the mixed use (contact and hand).",
         "",
         "| tuner | seed | budget used | search/ref/sel | "
         + " | ".join(f"{h} [CI]" for h in heads)
@@ -669,7 +672,7 @@ def format_markdown(doc: Mapping[str, Any]) -> str:
     lines += [
         "",
         "Over the seeds (geometric mean of the seeds' ratios [lowest, highest seed]; budget, losses and violations: "
-        "mean; TUNED seeds by agents.verdict for the contact, hand and mixed uses):",
+        "mean; TUNED seeds by admitgym.evaluation.verdict for the contact, hand and mixed uses):",
         "",
         "| tuner | seeds | budget used | search/ref/sel | search share | "
         + " | ".join(heads)

@@ -1,10 +1,10 @@
-"""The tuned-or-not rule (agents/verdict.py) on hand-made evaluation results."""
+"""The tuned-or-not rule (admitgym/evaluation/verdict.py) on hand-made evaluation results."""
 
 from __future__ import annotations
 
 import pytest
 
-from agents.verdict import (
+from admitgym.evaluation.verdict import (
     MIN_CONTEXTS,
     MIN_REPLICATES,
     NONINFERIORITY_MARGIN,
