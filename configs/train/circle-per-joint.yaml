@@ -1,7 +1,7 @@
 # One limiter set per joint for the six-joint circle (Experiment III, Table 4): CMA-ES over 24 numbers
 # (J, Jy, H, Js of each joint on the tuners' wide space, Table 1 on every joint as the start point), every
 # candidate of a generation scored on the same 3 drawn circle contexts (common random numbers), IPOP restarts.
-# The reward judges each joint on its own (the mean over joints of each joint's log-ratio to Table 1, and each
+# The reward judges each joint on its own (the mean over joints of each joint's log-ratio to Table 1, each
 # joint's lag error held within 10 % of Table 1's by the hinge): admitgym/envs/scoring.py reward_terms.
 #   admitgym tune --method cmaes --config configs/train/circle-per-joint.yaml --out runs/circle
 #   admitgym export --run runs/circle --out my-circle.yaml      (evaluates it per joint on the held-out circle grid)
@@ -11,6 +11,13 @@ n_envs: 2
 env:
   scenarios: [circle]
   per_joint: true
+  # The reward the verdict's rule: vibration down, the lag error held within 10 % of Table 1's by the hinge
+  # (weight 10) and no reward for a lag below Table 1's (responsiveness 0: a first run with weight 1 bought
+  # 20-45x less wrist lag with more wrist vibration, docs/circle-per-joint.md); every torque-cap tick costs
+  # 10/50; the circle at its full 13 s, the window the evaluation scores.
+  weights: {vibration: 1.0, responsiveness: 0.0, contact_loss: 1.0, violation: 10.0}
+  episode_overrides:
+    circle: {duration: 13.0}
 cmaes:
   sigma0: 0.3
   popsize: 16
