@@ -30,6 +30,10 @@ percentile method, 2000 resamples, seeded). Counts (contact losses, violations) 
 profile minus Table 1, the total over the set with the same bootstrap over contexts. Absolute figures
 (``vibration`` ... ) are plain means over the episodes.
 
+Episodes on a physically unstable twin (Table 1 and cN both at a torque cap on more than 5 % of the ticks, the
+ensemble's validity rule) are left out and counted (:func:`evaluate`); so far only the six-joint circle meets
+such twins (2 of the 16 held-out ones, low gear damping: docs/circle-per-joint.md).
+
 The dead zone F and the speedJ acceleration A* are the scenario's (the profile's own F is for deployment).
 
 Execution (:func:`run_jobs`): the jobs go in chunks of episodes of one scenario (:func:`plan_chunks`), each chunk
@@ -50,6 +54,7 @@ import numpy as np
 from admitgym.control.params import SYMBOLS, LimiterParams
 from admitgym.control.schedule import Schedule
 from admitgym.envs.context import Context, context_set, load_env_config
+from admitgym.sim.ensemble import Settings
 
 SCENARIOS = ("contact", "hand", "circle")
 CONTROLLERS = ("profile", "paper", "cN")
@@ -63,6 +68,9 @@ RATIO_METRICS = {
     "force_iae_s": 0.01, "lag_error": 1e-4,
 }  # fmt: skip
 COUNT_METRICS = ("contact_losses", "violations")
+#: an episode is on a physically unstable twin when its references sat at a torque cap on more than this share of
+#: the ticks (the ensemble's validity rule)
+MAX_SATURATED_FRACTION = Settings().max_saturated_fraction
 #: per-joint metrics compared with Table 1 joint by joint (scenarios with several controlled joints: the circle):
 #: key in the episode metrics -> (name in the results, floor)
 JOINT_METRICS = {
@@ -502,6 +510,7 @@ def evaluate(
     workers: int | None = None,
     seed: int = 0,
     controllers: Iterable[str] = CONTROLLERS,
+    leave_out_unstable: bool = True,
 ) -> dict[str, dict[str, dict[str, Any]]]:
     """``{scenario: {"profile"|"paper"|"cN": {metric: value, ..., "intervals": {...}}}}`` over the plan.
 
@@ -514,6 +523,13 @@ def evaluate(
     compare with Table 1 by the module's one aggregation rule. ``map_fn`` (e.g. Ray's: one task per chunk) or
     ``workers`` processes (default: every core) run the rollouts (:func:`run_jobs`); ``seed`` seeds the
     bootstrap. ``controllers`` must include ``paper``.
+
+    ``leave_out_unstable``: an episode whose twin is physically unstable is left out of every row and ratio, and
+    counted in the rows' ``left_out`` (episodes, contexts gone whole, twins, the rule): unstable means every
+    reference controller run (Table 1, and cN when evaluated) had a joint at its torque cap on more than
+    :data:`MAX_SATURATED_FRACTION` of the ticks (the ensemble's validity rule, :mod:`admitgym.sim.ensemble`).
+    The rule reads the references only, so a profile cannot buy its way out of an episode, and one that makes
+    a stable twin saturate keeps it counted against it.
     """
     controllers = tuple(controllers)
     if "paper" not in controllers or not set(controllers) <= set(CONTROLLERS):
@@ -528,6 +544,10 @@ def evaluate(
         per.setdefault(ep.scenario, {}).setdefault(who, []).append(m)
         if who == "paper":
             eps.setdefault(ep.scenario, []).append(ep)
+    left_out: dict[str, dict[str, Any]] = {}
+    if leave_out_unstable:
+        for scen in per:
+            per[scen], eps[scen], left_out[scen] = _leave_out_unstable(per[scen], eps[scen])
     out: dict[str, dict[str, dict[str, Any]]] = {}
     for scen, by in per.items():
         out[scen] = {}
@@ -553,6 +573,8 @@ def evaluate(
             else:
                 row["scheduled"] = isinstance(params, Schedule)
             row["dead_zone"] = dead_zone
+            if scen in left_out:
+                row["left_out"] = left_out[scen]
             out[scen][who] = row
         for who in by:
             if who == "paper":
@@ -565,6 +587,33 @@ def evaluate(
             out[scen][who]["ratio_vibration"] = iv["vibration"]["ratio"]
             out[scen][who]["ratio_responsiveness"] = iv["response"]["ratio"]
     return out
+
+
+def _leave_out_unstable(
+    by: dict[str, list[dict[str, Any]]], episodes: list[Episode]
+) -> tuple[dict[str, list[dict[str, Any]]], list[Episode], dict[str, Any]]:
+    """The rows and episodes of one scenario without those on a physically unstable twin (see :func:`evaluate`),
+    and the record of what was left out."""
+    refs = [who for who in ("paper", "cN") if who in by]
+    bad = [
+        all(by[w][i].get("saturated_fraction", 0.0) > MAX_SATURATED_FRACTION for w in refs)
+        for i in range(len(episodes))
+    ]
+    if all(bad):
+        raise ValueError(
+            f"every {episodes[0].scenario} episode is on a physically unstable twin (the references at the torque "
+            f"cap on more than {MAX_SATURATED_FRACTION:.0%} of the ticks): nothing left to compare"
+        )
+    keep = [i for i, b in enumerate(bad) if not b]
+    kept_groups = {episodes[i].key() for i in keep}
+    gone = {episodes[i].key() for i, b in enumerate(bad) if b} - kept_groups
+    record = {
+        "episodes": int(sum(bad)),
+        "contexts": len(gone),
+        "twins": sorted({int(episodes[i].twin) for i, b in enumerate(bad) if b and episodes[i].twin is not None}),
+        "rule": f"{' and '.join(refs)} at the torque cap on more than {MAX_SATURATED_FRACTION:.0%} of the ticks",
+    }
+    return {w: [ms[i] for i in keep] for w, ms in by.items()}, [episodes[i] for i in keep], record
 
 
 def _ci(iv: Mapping[str, float] | None, key: str = "ratio") -> str:
@@ -591,6 +640,12 @@ def format_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> str:
             f"{scen}: {nc} context{'s' if nc > 1 else ''}, {n} episode{'s' if n > 1 else ''}; x Table 1 = geometric "
             "mean of per-context ratios [95 % bootstrap CI over contexts]; losses/violations: totals (vs Table 1)"
         )
+        lo = ref.get("left_out") or {}
+        if lo.get("episodes"):
+            lines.append(
+                f"  left out: {lo['episodes']} episodes ({lo['contexts']} contexts whole) on physically unstable twins "
+                f"{lo['twins']} ({lo['rule']})"
+            )
         lines.append(
             f"{'':8s} {'vib. Nm':>8s} {'x Table 1 [95 % CI]':>27s} {'meas. Nm':>8s} {'floor':>6s} "
             f"{kind + ' ' + unit:>16s} {'x Table 1 [95 % CI]':>27s} {'impact':>6s} {'losses':>6s} {'(vs T1)':>18s} "

@@ -307,7 +307,8 @@ def evaluate_rollout(r: Any) -> dict[str, Any]:
       contact; hand: period B; circle: the guided motion), averaged over the controlled joints.
     - ``responsiveness`` (rad/s, lower is better) and ``lag`` (s): see :func:`responsiveness`.
     - ``contact_losses``: bounces after first contact.
-    - ``violations``: ticks at which any motor torque sat at its cap.
+    - ``violations``: ticks at which any motor torque sat at its cap; ``saturated_fraction``: their share of
+      the ticks.
     - ``vibration_true``: the same statistic of the true motor torque; ``vibration_measured``: of k_t c
       (= ``vibration``); ``noise_floor``: :func:`noise_floor`, the part of the measured figure that is
       current noise. ``vibration_true_joints`` and ``vibration_measured_joints``: the two per controlled joint.
@@ -329,6 +330,7 @@ def evaluate_rollout(r: Any) -> dict[str, Any]:
         "lag": lag,
         "contact_losses": contact_losses(r.contact),
         "violations": int(np.any(r.saturated, axis=1).sum()),
+        "saturated_fraction": float(np.any(r.saturated, axis=1).mean()) if len(r.t) else 0.0,
         "vibration_true": float(np.mean(true)),
         "vibration_measured": float(np.mean(hp)),
         "noise_floor": noise_floor(r.f_c[:, J], r.motor_torque[:, J], r.t, r.window, cutoff),
