@@ -99,3 +99,16 @@ def test_per_joint_table1_against_itself_scores_zero_and_contact_uses_its_one_re
     ref = {**c, "response": 0.05}
     t = reward_terms(c, ref, RewardWeights(), per_joint=True)
     assert t["log_responsiveness_ratio"] == pytest.approx(np.log(2))  # the force IAE, on every joint
+
+
+def test_per_joint_a_shoulders_gain_cannot_buy_a_wrists_loss():
+    # joint 0 at half Table 1's vibration, joint 1 at 1.5x: the mean log-ratio is ln(0.75) / 2 < 0 (a gain), but
+    # joint 1's excess over the 10 % margin costs 10 (ln 1.5 - ln 1.1) / 2, far more
+    m, ref = _mj((0.01, 0.03), (0.01, 0.01))
+    t = reward_terms(m, ref, RewardWeights(), per_joint=True)
+    assert t["reward_vibration"] == pytest.approx(-np.log(0.75) / 2)
+    assert t["reward_joint_vibration_hinge"] == pytest.approx(-10.0 * (np.log(1.5) - np.log(1.1)) / 2)
+    assert t["reward"] < 0
+    assert reward_terms(m, ref, RewardWeights(joint_vibration_hinge=0.0), per_joint=True)["reward"] > 0
+    # one set for every joint: the term is 0
+    assert reward_terms(m, ref, RewardWeights())["reward_joint_vibration_hinge"] == 0.0

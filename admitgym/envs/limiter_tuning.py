@@ -78,8 +78,10 @@ class LimiterTuningEnv(gym.Env):
 
     With ``per_joint=True`` (one set per joint, the six-joint circle) each joint is judged on its own: the two
     log terms are the means over the controlled joints of each joint's log-ratio (vibration:
-    ``vibration_joints``; response: ``lag_error_joints``), and the hinge the mean of each joint's excess
-    (:func:`admitgym.envs.scoring.reward_terms`), as the evaluation and the verdict judge such a profile.
+    ``vibration_joints``; response: ``lag_error_joints``), the hinge the mean of each joint's excess, and a
+    second hinge ``reward_joint_vibration_hinge`` (weight 10) on each joint's vibration beyond the same 10 %
+    (:func:`admitgym.envs.scoring.reward_terms`), as the evaluation and the verdict (rule 6) judge such a
+    profile.
 
     ## Metrics (``info["metrics"]``; :func:`admitgym.sim.metrics.evaluate_rollout`)
 

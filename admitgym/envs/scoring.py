@@ -72,6 +72,7 @@ class RewardWeights:
     violation: float = 1.0
     response_hinge: float = 10.0
     response_margin: float = 0.10
+    joint_vibration_hinge: float = 10.0
 
     def __post_init__(self) -> None:
         for k, v in self.__dict__.items():
@@ -177,7 +178,10 @@ def joint_log_ratios(metrics: dict[str, Any], reference: dict[str, Any]) -> tupl
     kind = metrics["response_kind"]
     floor = response_floor(kind)
     if kind == "lag_error":
-        lr = [log_ratio(m, r, floor) for m, r in zip(metrics["lag_error_joints"], reference["lag_error_joints"])]
+        lr = [
+            log_ratio(m, r, floor)
+            for m, r in zip(metrics["lag_error_joints"], reference["lag_error_joints"], strict=True)
+        ]
     else:
         lr = [log_ratio(metrics["response"], reference["response"], floor)] * len(lv)
     return lv, lr
@@ -194,12 +198,17 @@ def reward_terms(
     ``per_joint`` (one parameter set per joint, e.g. the six-joint circle): each joint is judged on its own, as
     the evaluation's per-joint figures are: the log-ratios are the means over the controlled joints of each
     joint's (:func:`joint_log_ratios`), and the hinge the mean of each joint's excess over the margin, so a
-    light wrist counts as much as the shoulder (the mean vibration in Nm would be the shoulder's alone)."""
+    light wrist counts as much as the shoulder (the mean vibration in Nm would be the shoulder's alone); and a
+    second hinge (``joint_vibration_hinge``, weight 10) on each joint's vibration log-ratio beyond the same
+    margin, so a shoulder's gain cannot buy a wrist's loss: the verdict's rule 6 (every joint's vibration and
+    lag within 10 % of Table 1's) as the reward sees it. Without ``per_joint`` that term is 0."""
     margin = float(np.log1p(weights.response_margin))
+    vib_excess = 0.0
     if per_joint:
         lvs, lrs = joint_log_ratios(metrics, reference)
         lv, lr = float(np.mean(lvs)), float(np.mean(lrs))
         excess = float(np.mean([max(0.0, x - margin) for x in lrs]))
+        vib_excess = float(np.mean([max(0.0, x - margin) for x in lvs]))
     else:
         lv = log_ratio(metrics["vibration"], reference["vibration"], VIBRATION_FLOOR_NM)
         floor = response_floor(metrics["response_kind"])
@@ -209,6 +218,7 @@ def reward_terms(
         "reward_vibration": -weights.vibration * lv,
         "reward_responsiveness": -weights.responsiveness * lr,
         "reward_response_hinge": -weights.response_hinge * excess,
+        "reward_joint_vibration_hinge": -weights.joint_vibration_hinge * vib_excess,
         "reward_contact_loss": -weights.contact_loss * float(metrics["contact_losses"]),
         "reward_violation": -weights.violation * metrics["violations"] / VIOLATION_SCALE,
     }
