@@ -289,7 +289,7 @@ def test_joint_statistics_apply_the_one_rule_to_each_joint():
 
 
 def test_episodes_on_a_physically_unstable_twin_are_left_out_by_the_references_alone():
-    from admitgym.evaluation.episodes import MAX_SATURATED_FRACTION, _leave_out_unstable
+    from admitgym.evaluation.episodes import MAX_SATURATED_FRACTION, _leave_out_unstable, left_out_line
 
     eps = [Episode("circle", (), i, group=f"c{i // 2}", twin=i) for i in range(6)]  # 3 contexts x 2 replicates
     hi, lo = MAX_SATURATED_FRACTION + 0.01, MAX_SATURATED_FRACTION  # "more than" the share: lo is kept
@@ -298,16 +298,19 @@ def test_episodes_on_a_physically_unstable_twin_are_left_out_by_the_references_a
         return [{**_m(1.0, 1.0), "saturated_fraction": x} for x in sat]
 
     by = {
-        "profile": rows([0.9, 0.9, 0.0, 0.0, 0.0, 0.0]),  # the profile saturating never earns a way out
-        "paper": rows([0.0, hi, hi, hi, hi, lo]),
-        "cN": rows([0.0, 0.0, hi, hi, hi, hi]),
+        "profile": rows([0.9, 0.0, 0.9, 0.0, 0.0, 0.0]),  # the profile saturating never earns a way out
+        "paper": rows([0.0, lo, hi, 0.0, hi, lo]),
+        "cN": rows([0.0, lo, 0.0, hi, hi, float("nan")]),  # NaN: not a working run either
     }
     kept, kept_eps, rec = _leave_out_unstable(by, eps)
-    assert [e.seed for e in kept_eps] == [0, 1, 5]  # both references above the share: episodes 2, 3, 4
-    assert rec["episodes"] == 3 and rec["contexts"] == 1 and rec["twins"] == [2, 3, 4]  # context c1 gone whole
-    assert [m["saturated_fraction"] for m in kept["profile"]] == [0.9, 0.9, 0.0]
-    assert all(len(v) == 3 for v in kept.values())
+    assert [e.seed for e in kept_eps] == [0, 1]  # a reference above the share, or NaN: episodes 2-5 out
+    assert rec["episodes"] == 4 and rec["contexts"] == 2 and rec["twins"] == [2, 3, 4, 5]  # c1, c2 gone whole
+    assert rec["capped"] == {"profile": 1, "paper": 2, "cN": 3}  # what each did on the episodes left out
+    assert rec["capped_kept"] == {"profile": 1, "paper": 0, "cN": 0}  # the profile's own failure stays counted
+    assert [m["saturated_fraction"] for m in kept["profile"]] == [0.9, 0.0]
+    assert all(len(v) == 2 for v in kept.values())
+    assert "left out: 4 episodes (2 contexts whole)" in left_out_line(rec) and "paper or cN" in left_out_line(rec)
     only_paper = {"profile": by["profile"], "paper": by["paper"]}  # without cN, Table 1 alone decides
-    assert _leave_out_unstable(only_paper, eps)[2]["episodes"] == 4
+    assert _leave_out_unstable(only_paper, eps)[2]["episodes"] == 2
     with pytest.raises(ValueError, match="every circle episode"):
         _leave_out_unstable({w: rows([hi] * 6) for w in ("profile", "paper", "cN")}, eps)

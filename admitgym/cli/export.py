@@ -212,7 +212,10 @@ def run(args: argparse.Namespace) -> int:
             plan = plan_episodes(scen, args.episodes, args.contexts, 0, overrides, seeds=args.seeds)
         except ValueError as exc:
             raise AdmitgymError(str(exc)) from None
-        results = evaluate(profile.limiter, plan, progress=True)
+        try:
+            results = evaluate(profile.limiter, plan, progress=True)
+        except ValueError as exc:  # e.g. every episode on a physically unstable twin
+            raise AdmitgymError(str(exc)) from None
         wall = time.perf_counter() - t0
         print(format_table(results))
         verdict_doc = verdict(results, use, profile.dead_zone)
@@ -257,7 +260,8 @@ def run(args: argparse.Namespace) -> int:
 def _compact(scen: dict[str, Any]) -> dict[str, Any]:
     """The figures of one scenario that go into the profile file."""
     keys = ("vibration", "vibration_measured", "noise_floor", "response", "response_kind", "impact_ratio",
-            "force_iae_s", "settling_s", "contact_losses", "violations", "episodes", "contexts")  # fmt: skip
+            "force_iae_s", "settling_s", "contact_losses", "violations", "episodes", "contexts",
+            "left_out")  # fmt: skip
     out = {who: {k: r[k] for k in keys if k in r} for who, r in scen.items()}
     for who, r in scen.items():
         if "intervals" in r:

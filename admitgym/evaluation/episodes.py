@@ -30,9 +30,9 @@ percentile method, 2000 resamples, seeded). Counts (contact losses, violations) 
 profile minus Table 1, the total over the set with the same bootstrap over contexts. Absolute figures
 (``vibration`` ... ) are plain means over the episodes.
 
-Episodes on a physically unstable twin (Table 1 and cN both at a torque cap on more than 5 % of the ticks, the
-ensemble's validity rule) are left out and counted (:func:`evaluate`); so far only the six-joint circle meets
-such twins (2 of the 16 held-out ones, low gear damping: docs/circle-per-joint.md).
+Episodes on which the twin is physically unstable (Table 1 or cN at a torque cap on more than 5 % of the ticks,
+the ensemble's saturation threshold) are left out and counted (:func:`evaluate`); so far only the six-joint
+circle meets them (held-out twin 6 at its 0.25 kg contexts: docs/circle-per-joint.md).
 
 The dead zone F and the speedJ acceleration A* are the scenario's (the profile's own F is for deployment).
 
@@ -524,12 +524,17 @@ def evaluate(
     ``workers`` processes (default: every core) run the rollouts (:func:`run_jobs`); ``seed`` seeds the
     bootstrap. ``controllers`` must include ``paper``.
 
-    ``leave_out_unstable``: an episode whose twin is physically unstable is left out of every row and ratio, and
-    counted in the rows' ``left_out`` (episodes, contexts gone whole, twins, the rule): unstable means every
-    reference controller run (Table 1, and cN when evaluated) had a joint at its torque cap on more than
-    :data:`MAX_SATURATED_FRACTION` of the ticks (the ensemble's validity rule, :mod:`admitgym.sim.ensemble`).
-    The rule reads the references only, so a profile cannot buy its way out of an episode, and one that makes
-    a stable twin saturate keeps it counted against it.
+    ``leave_out_unstable``: an episode on which the twin is physically unstable is left out of every row and
+    ratio, and counted in the rows' ``left_out`` (episodes, contexts gone whole, twins, the rule, how many of
+    them each controller spent at the cap, and ``capped_kept``: the kept episodes on which a controller itself
+    did): unstable means a reference (Table 1, or cN when evaluated) had a joint at its torque cap on more than
+    :data:`MAX_SATURATED_FRACTION` of the ticks (the ensemble's saturation threshold, applied per episode and
+    to the references; the ensemble drops a whole twin if any run of any controller crosses it, and also
+    checks MuJoCo divergence, which the evaluation does not see). There the reference is not a working arm,
+    so no ratio to it means anything: a profile gains nothing from Table 1's failure and loses nothing by its
+    own there (both are reported); a profile that makes a stable twin saturate keeps that episode counted
+    against it (violations). The references run on the profile's own admittance (:func:`reference_params`),
+    so profiles with other M, B, K may be judged on other episodes.
     """
     controllers = tuple(controllers)
     if "paper" not in controllers or not set(controllers) <= set(CONTROLLERS):
@@ -589,16 +594,27 @@ def evaluate(
     return out
 
 
+def left_out_line(lo: Mapping[str, Any]) -> str:
+    """One line on the episodes left out of a scenario (:func:`evaluate`'s ``left_out``)."""
+    capped = ", ".join(f"{w} {n}" for w, n in lo.get("capped", {}).items())
+    return (
+        f"  left out: {lo['episodes']} episodes ({lo['contexts']} contexts whole) on physically unstable twins "
+        f"{lo['twins']} ({lo['rule']}; at the cap there: {capped})"
+    )
+
+
 def _leave_out_unstable(
     by: dict[str, list[dict[str, Any]]], episodes: list[Episode]
 ) -> tuple[dict[str, list[dict[str, Any]]], list[Episode], dict[str, Any]]:
     """The rows and episodes of one scenario without those on a physically unstable twin (see :func:`evaluate`),
     and the record of what was left out."""
     refs = [who for who in ("paper", "cN") if who in by]
-    bad = [
-        all(by[w][i].get("saturated_fraction", 0.0) > MAX_SATURATED_FRACTION for w in refs)
-        for i in range(len(episodes))
-    ]
+
+    def capped(m: Mapping[str, Any]) -> bool:  # NaN counts as capped; metrics from before the field as not
+        x = float(m.get("saturated_fraction", 0.0))
+        return not x <= MAX_SATURATED_FRACTION
+
+    bad = [any(capped(by[w][i]) for w in refs) for i in range(len(episodes))]
     if all(bad):
         raise ValueError(
             f"every {episodes[0].scenario} episode is on a physically unstable twin (the references at the torque "
@@ -611,7 +627,11 @@ def _leave_out_unstable(
         "episodes": int(sum(bad)),
         "contexts": len(gone),
         "twins": sorted({int(episodes[i].twin) for i, b in enumerate(bad) if b and episodes[i].twin is not None}),
-        "rule": f"{' and '.join(refs)} at the torque cap on more than {MAX_SATURATED_FRACTION:.0%} of the ticks",
+        "rule": f"{' or '.join(refs)} at the torque cap on more than {MAX_SATURATED_FRACTION:.0%} of the ticks",
+        # what the other controllers did there (not counted for or against them)
+        "capped": {w: int(sum(capped(ms[i]) for i, b in enumerate(bad) if b)) for w, ms in by.items()},
+        # episodes kept (the references within the rule) on which a controller itself sat at the cap
+        "capped_kept": {w: int(sum(capped(ms[i]) for i in keep)) for w, ms in by.items()},
     }
     return {w: [ms[i] for i in keep] for w, ms in by.items()}, [episodes[i] for i in keep], record
 
@@ -642,10 +662,7 @@ def format_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> str:
         )
         lo = ref.get("left_out") or {}
         if lo.get("episodes"):
-            lines.append(
-                f"  left out: {lo['episodes']} episodes ({lo['contexts']} contexts whole) on physically unstable twins "
-                f"{lo['twins']} ({lo['rule']})"
-            )
+            lines.append(left_out_line(lo))
         lines.append(
             f"{'':8s} {'vib. Nm':>8s} {'x Table 1 [95 % CI]':>27s} {'meas. Nm':>8s} {'floor':>6s} "
             f"{kind + ' ' + unit:>16s} {'x Table 1 [95 % CI]':>27s} {'impact':>6s} {'losses':>6s} {'(vs T1)':>18s} "

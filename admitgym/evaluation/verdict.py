@@ -204,6 +204,10 @@ def summary_lines(results: Mapping[str, Any], use: str) -> list[str]:
             f"violations {iv['violations']['diff']:+.0f} vs Table 1 "
             f"({p['contexts']} contexts, {p['episodes']} episodes)"
         )
+        if (p.get("left_out") or {}).get("episodes"):
+            from admitgym.evaluation.episodes import left_out_line
+
+            out.append("  " + left_out_line(p["left_out"]).strip())
         for name, rows in sorted(p.get("intervals_joints", {}).items()):
             cells = ", ".join(
                 f"{j}: x{x['ratio']:.3f} [{x['ci_low']:.3f}, {x['ci_high']:.3f}]" for j, x in enumerate(rows)
