@@ -7,11 +7,11 @@ trial's best parameters with their tuning figures and, if the sweep has one, the
 
 Profiles are picked by their tuning figures (the front of the trials' tuning vibration and responsiveness),
 and the held-out figures of those picks are reported: held-out figures never choose what they then grade.
+The report's text is the templates below, filled with what the functions compute.
 """
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from collections.abc import Callable, Iterable, Mapping
@@ -28,6 +28,90 @@ PAPER_SIGNS = {"J": (1, -1), "Js": (1, -1), "Jy": (1, -1), "H": (-1, 1)}
 MIN_EPISODES = 30  # random-search episodes needed to compute rules from them alone
 ALPHA = 0.01
 HELDOUT_SETS = ("heldout", "extrapolate")
+FIGURES = (("vibration_ratio", "vibration"), ("responsiveness_ratio", "resp. error"))
+HELD = ("heldout_ratio_vibration", "heldout_ratio_responsiveness", "heldout_contact_losses")
+# The ratios the rules speak of, of a mapping with J, Js, Jy, H and A (numbers or columns), and their units.
+RATIOS: dict[str, tuple[Callable[[Mapping[str, Any]], Any], str]] = {
+    "J/A": (lambda p: p["J"] / p["A"], ""),
+    "Js/J": (lambda p: p["Js"] / p["J"], ""),
+    "Jy/J": (lambda p: p["Jy"] / p["J"], ""),
+    "H": (lambda p: p["H"], " 1/s"),
+}
+
+RULE_ORDER = ("J/A", "H", "Js/J", "Jy/J")
+
+REPORT = """\
+# Tuning map: sweep `{name}`
+
+{n_ok} finished trials ({methods}), {n_failed} failed; {n_episodes} tuning episodes ({n_random} random search). \
+Vibration is the 15 Hz high-pass torque std during contact, responsiveness error the RMS velocity error against \
+the ideal admittance; both are divided by Table 1's on the same context (Table 1 at 1, 1; lower is better). A \
+contact loss is a bounce off the pole after first contact.
+
+## Tuning rules the data support
+
+Computed from {n_basis} {basis}.
+
+{rules}
+
+rho: Spearman rank correlation over the episodes that kept contact; an effect counts when |rho| >= 0.1 and \
+p < {alpha}. Js and Jy are drawn as multiples of J, so the correlations are not independent.
+
+## The vibration-responsiveness front per context
+
+{fronts}
+## How vibration, responsiveness and contact loss depend on each parameter
+
+![dependence](dependence.png)
+
+From {n_basis} {basis}.
+
+## Tuned profiles: picked by tuning figures, graded on held-out ones
+
+The {n_picks} profiles below are picked by their tuning figures (the front of the trials' tuning vibration and \
+responsiveness error, on the contexts they were tuned on); their figures on contexts they were not tuned on are \
+reported beside them and never used to pick.
+
+{picks}
+{failed}"""
+BEST = """
+The lowest-vibration episode per context with responsiveness error at most 1.1x Table 1 and no contact loss (one \
+episode each: a starting point, not a verdict):
+
+{table}"""
+NO_HELDOUT = """\
+**This sweep has no separate held-out evaluation** (evaluation.episodes 0, or contexts that are not held out): \
+the figures below are tuning figures, not held-out ones.
+
+{table}"""
+HELDOUT = """\
+![held-out](heldout.png)
+
+{table}
+{n_dom} of the {n_picks} picks dominate Table 1 on the held-out ({heldout}) contexts (less vibration, no worse \
+responsiveness error, no contact loss).{quietest}
+
+cN on the same contexts: vibration {cn_vibration:.2f}x, responsiveness error {cn_responsiveness:.2f}x Table 1. \
+Every trial, by method:
+
+{by_method}"""
+RULE = (
+    "- **Keep {label} {keep} {threshold}{unit}**: contact was lost in {rate_below:.0%} of the {n_below} episodes "
+    "below it and {rate_above:.0%} of the {n_above} above (Fisher's exact p = {p:.1g})."
+)
+NO_RULE = "- {label} and contact loss: **the data do not support a threshold** ({why})."
+TREND = (
+    "- Higher {k}: vibration rho = {v_rho} ({v_verdict}), responsiveness error rho = {r_rho} ({r_verdict}); the "
+    "paper: a higher {k} {says} vibration."
+)
+CONTEXT = (
+    " (Spearman rho = {rho:.2f}, p = {p:.1g}; contact-loss rate {rates}); lowest vibration / Table 1 with "
+    "responsiveness error <= 1.1x and no loss: {bests}"
+)
+QUIET = (
+    "- Where the quiet sets lie: in the {n} contexts, the quietest set within 1.1x Table 1's responsiveness error "
+    "and without contact loss has {span} (Table 1: {ref})."
+)
 
 
 def table1() -> dict[str, float]:
@@ -52,21 +136,16 @@ class SweepData:
 
 def load_episodes(sweep_dir: Path, rows: Iterable[Mapping[str, Any]]) -> dict[str, np.ndarray]:
     """Every tuning episode of the given trials as columns (numbers as float arrays, text as object arrays)."""
-    cols: dict[str, list[Any]] = {}
-    for r in rows:
-        with (Path(sweep_dir) / str(r["run_dir"]) / "history.csv").open(newline="") as fh:
-            for h in csv.DictReader(fh):
-                for k, v in {**h, "trial_id": r["trial_id"], "method": r["method"]}.items():
-                    cols.setdefault(k, []).append(v)
-    out: dict[str, np.ndarray] = {}
-    for k, v in cols.items():
-        try:
-            out[k] = np.asarray(v, dtype=float)
-        except ValueError:
-            out[k] = np.asarray(v, dtype=object)
-    if out:
-        out["J_over_A"] = out["J"] / table1()["A"]
-        out["loss"] = (out["contact_losses"] > 0).astype(float)
+    from agents.history import read_history
+
+    eps = [
+        {**h, "trial_id": r["trial_id"], "method": r["method"]}
+        for r in rows
+        for h in read_history(Path(sweep_dir) / str(r["run_dir"]) / "history.csv")
+    ]
+    out = {k: np.asarray([e[k] for e in eps], dtype=object if isinstance(v, str) else float) for k, v in eps[0].items()}
+    out["J_over_A"] = out["J"] / table1()["A"]
+    out["loss"] = (out["contact_losses"] > 0).astype(float)
     return out
 
 
@@ -119,10 +198,8 @@ def stump(x: np.ndarray, loss: np.ndarray) -> dict[str, Any]:
     n, n_loss = len(x), int(loss.sum())
     res: dict[str, Any] = {"episodes": n, "losses": n_loss, "supported": False}
     if n_loss < 5 or n - n_loss < 5:
-        res["why"] = (
-            f"only {n_loss} of {n} episodes lost contact" if n_loss < 5 else "almost every episode lost contact"
-        )
-        return res
+        why = f"only {n_loss} of {n} episodes lost contact" if n_loss < 5 else "almost every episode lost contact"
+        return {**res, "why": why}
     order = np.argsort(x)
     xs, cum = x[order], np.cumsum(loss[order])
     min_side, best = max(10, n // 10), None  # at least a tenth of the episodes on each side
@@ -137,14 +214,12 @@ def stump(x: np.ndarray, loss: np.ndarray) -> dict[str, Any]:
         return {**res, "why": "the parameter does not vary enough"}
     p, i, below, above = best
     t = float(math.sqrt(xs[i - 1] * xs[i]))
-    res.update(threshold=t, rate_below=below, rate_above=above, n_below=i, n_above=n - i, p=p)
-    res.update(
-        direction="below" if below > above else "above",
-        supported=p < ALPHA and max(below, above) >= 2 * min(below, above),
-    )
+    supported = p < ALPHA and max(below, above) >= 2 * min(below, above)
+    res.update(threshold=t, rate_below=below, rate_above=above, n_below=i, n_above=n - i, p=p, supported=supported)
+    res["direction"] = "below" if below > above else "above"
     if p >= ALPHA:
         res["why"] = f"the best split ({t:.3g}) is not significant (Fisher p = {p:.2g})"
-    elif not res["supported"]:
+    elif not supported:
         res["why"] = f"the best split ({t:.3g}) gives loss rates of {below:.0%} and {above:.0%}, less than 2x apart"
     return res
 
@@ -159,23 +234,14 @@ def trends(ep: Mapping[str, np.ndarray]) -> list[dict[str, Any]]:
 
     out, ok = [], ep["loss"] == 0
     for k in PARAMS:
-        for j, (fig, label) in enumerate((("vibration_ratio", "vibration"), ("responsiveness_ratio", "resp. error"))):
+        for sign, (fig, label) in zip(PAPER_SIGNS[k], FIGURES):
             x, y = ep[k][ok], ep[fig][ok]
-            if len(x) < 10 or np.ptp(x) == 0:
-                out.append({"param": k, "figure": label, "rho": math.nan, "p": math.nan, "verdict": "too few"})
-                continue
-            rho, p = (float(v) for v in spearmanr(x, y))
-            agrees = "agrees with the paper" if np.sign(rho) == PAPER_SIGNS[k][j] else "contradicts the paper"
-            out.append(
-                {
-                    "param": k,
-                    "figure": label,
-                    "rho": rho,
-                    "p": p,
-                    "n": len(x),
-                    "verdict": agrees if _significant(rho, p) else "no clear effect",
-                }
-            )
+            row = {"param": k, "figure": label, "rho": math.nan, "p": math.nan, "verdict": "too few"}
+            if len(x) >= 10 and np.ptp(x) > 0:
+                rho, p = (float(v) for v in spearmanr(x, y))
+                agrees = "agrees with the paper" if np.sign(rho) == sign else "contradicts the paper"
+                row.update(rho=rho, p=p, n=len(x), verdict=agrees if _significant(rho, p) else "no clear effect")
+            out.append(row)
     return out
 
 
@@ -185,24 +251,20 @@ def context_effects(ep: Mapping[str, np.ndarray]) -> list[dict[str, Any]]:
 
     out = []
     for key, label in (("dead_time", "dead time"), ("pole_stiffness", "contact stiffness")):
-        x = ep[key]
-        if np.ptp(x) == 0:
-            out.append({"key": label, "verdict": "not varied in this sweep"})
+        x, loss = ep[key], ep["loss"]
+        if np.ptp(x) == 0 or np.ptp(loss) == 0:
+            why = (
+                "not varied in this sweep" if np.ptp(x) == 0 else f"contact was {'always' if loss[0] else 'never'} lost"
+            )
+            out.append({"key": label, "verdict": why})
             continue
-        if np.ptp(ep["loss"]) == 0:
-            out.append({"key": label, "verdict": f"contact was {'always' if ep['loss'][0] else 'never'} lost"})
-            continue
-        rho, p = (float(v) for v in spearmanr(x, ep["loss"]))
+        rho, p = (float(v) for v in spearmanr(x, loss))
         levels = [float(v) for v in np.unique(x)]
-        rates = {v: float(ep["loss"][x == v].mean()) for v in levels}
-        good = (ep["loss"] == 0) & (ep["responsiveness_ratio"] <= 1.1)
+        good = (loss == 0) & (ep["responsiveness_ratio"] <= 1.1)
         best = {v: float(ep["vibration_ratio"][good & (x == v)].min(initial=math.inf)) for v in levels}
-        more = "more" if rho > 0 else "fewer"
-        verdict = (
-            f"{more} contact losses at higher {label}"
-            if _significant(rho, p)
-            else f"no clear effect of the {label} on contact loss"
-        )
+        more = f"{'more' if rho > 0 else 'fewer'} contact losses at higher {label}"
+        verdict = more if _significant(rho, p) else f"no clear effect of the {label} on contact loss"
+        rates = {v: float(loss[x == v].mean()) for v in levels}
         out.append({"key": label, "rho": rho, "p": p, "loss_rate": rates, "best_vibration": best, "verdict": verdict})
     return out
 
@@ -218,12 +280,11 @@ def cn_markers(groups: list[tuple[str, float, str]], ep, overrides: Mapping[str,
         m = (ep["scenario"] == scen) & (ep["dead_time"] == dt) & (ep["stiffness_class"] == cls)
         med = {k: float(np.median(ep[k][m])) for k in ("bandwidth_hz", "pole_stiffness", "payload")}
         ctx = Context(scenario=scen, dead_time=float(dt), stiffness_class=cls, **med)
-        ov = dict(overrides.get(scen) or {})
-        ref, cn = (rollout_metrics(ctx, LimiterParams.paper(), v, ov) for v in ("cP", "cN"))
-        out[(scen, dt, cls)] = tuple(
-            cn[k] / ref[k] if ref[k] > 0 else math.nan for k in ("responsiveness", "vibration")
+        ref, cn = (
+            rollout_metrics(ctx, LimiterParams.paper(), v, dict(overrides.get(scen) or {})) for v in ("cP", "cN")
         )
-        out[(scen, dt, cls)] += (int(cn["contact_losses"]),)
+        ratios = tuple(cn[k] / ref[k] if ref[k] > 0 else math.nan for k in ("responsiveness", "vibration"))
+        out[(scen, dt, cls)] = (*ratios, int(cn["contact_losses"]))
     return out
 
 
@@ -241,15 +302,14 @@ def _log_axes(ax, x: bool = True, y: bool = True) -> None:
     """Log axes with plain numbers (1, 2, 5 x 10^k; 1-9 x 10^k over a narrow range, decades over a wide one)."""
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-    for on, axis, scale in ((x, ax.xaxis, ax.set_xscale), (y, ax.yaxis, ax.set_yscale)):
-        if on:
-            scale("log")
-            lo, hi = sorted(axis.get_view_interval())
-            ratio = hi / lo if lo > 0 else 10.0
-            subs = tuple(float(k) for k in range(1, 10)) if ratio < 4 else (1.0,) if ratio > 300 else (1.0, 2.0, 5.0)
-            axis.set_major_locator(LogLocator(base=10, subs=subs))
-            axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-            axis.set_minor_formatter(NullFormatter())
+    for axis, scale in [(a, s) for on, a, s in ((x, ax.xaxis, ax.set_xscale), (y, ax.yaxis, ax.set_yscale)) if on]:
+        scale("log")
+        lo, hi = sorted(axis.get_view_interval())
+        ratio = hi / lo if lo > 0 else 10.0
+        subs = tuple(float(k) for k in range(1, 10)) if ratio < 4 else (1.0,) if ratio > 300 else (1.0, 2.0, 5.0)
+        axis.set_major_locator(LogLocator(base=10, subs=subs))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        axis.set_minor_formatter(NullFormatter())
     ax.grid(True, which="both", alpha=0.2)
     ax.tick_params(labelsize=7)
 
@@ -260,6 +320,7 @@ def _scatter(ax, x: np.ndarray, y: np.ndarray, lost: np.ndarray) -> None:
 
 
 def _save(fig, path: Path, title: str) -> None:
+    """The title, one legend for every panel's labels, and the PNG."""
     handles = {lab: h for ax in fig.axes for h, lab in zip(*ax.get_legend_handles_labels())}
     fig.suptitle(title, fontsize=10)
     if handles:
@@ -277,14 +338,8 @@ def plot_fronts(ep, scen: str, cn: Mapping[tuple, tuple], path: Path) -> list[di
     m0 = ep["scenario"] == scen
     classes = [c for c in ("soft", "medium", "stiff") if (ep["stiffness_class"][m0] == c).any()]
     dts = sorted(set(ep["dead_time"][m0].tolist()))
-    fig, axes = _plt().subplots(
-        len(classes),
-        len(dts),
-        figsize=(3.1 * len(dts) + 0.6, 2.8 * len(classes) + 1.0),
-        squeeze=False,
-        sharex=True,
-        sharey=True,
-    )
+    size = (3.1 * len(dts) + 0.6, 2.8 * len(classes) + 1.0)
+    fig, axes = _plt().subplots(len(classes), len(dts), figsize=size, squeeze=False, sharex=True, sharey=True)
     best = []
     for (i, cls), (j, dt) in ((a, b) for a in enumerate(classes) for b in enumerate(dts)):
         ax, m = axes[i][j], m0 & (ep["stiffness_class"] == cls) & (ep["dead_time"] == dt)
@@ -297,23 +352,15 @@ def plot_fronts(ep, scen: str, cn: Mapping[tuple, tuple], path: Path) -> list[di
             near = keep[x[keep] <= 1.1]
             if near.size:
                 b = near[np.argmin(y[near])]
-                best.append(
-                    {
-                        "scenario": scen,
-                        "dead_time": dt,
-                        "stiffness_class": cls,
-                        **{k: ep[k][m][b] for k in (*PARAMS, "vibration_ratio", "responsiveness_ratio")},
-                    }
-                )
+                row = {k: ep[k][m][b] for k in (*PARAMS, "vibration_ratio", "responsiveness_ratio")}
+                best.append({"scenario": scen, "dead_time": dt, "stiffness_class": cls, **row})
         ax.plot([1], [1], "*", ms=12, c="gold", mec="k", label="Table 1")
         if (scen, dt, cls) in cn:
             cx, cy, closs = cn[(scen, dt, cls)]
             ax.plot([cx], [cy], "s", ms=7, c="tab:purple", mec="k", label="cN" + (" (lost)" if closs else ""))
         ax.set_title(f"{cls}, dead time {dt * 1e3:.1f} ms", fontsize=9)
-        ax.set(
-            xlabel="responsiveness error / Table 1" if i == len(classes) - 1 else "",
-            ylabel="vibration / Table 1" if j == 0 else "",
-        )
+        ax.set_xlabel("responsiveness error / Table 1" if i == len(classes) - 1 else "")
+        ax.set_ylabel("vibration / Table 1" if j == 0 else "")
         _log_axes(ax)
     _save(fig, path, f"{scen}: vibration-responsiveness front per context (lower left is better)")
     return best
@@ -342,43 +389,31 @@ def plot_dependence(ep, path: Path) -> None:
     lost, t1 = ep["loss"] > 0, table1()
     for j, (k, label, log, scale) in enumerate(keys):
         x = ep[k] * scale
-        for i, fig_key in enumerate(("vibration_ratio", "responsiveness_ratio")):
+        for i, (fig_key, _) in enumerate(FIGURES):
             _scatter(axes[i][j], x, ep[fig_key], lost)
             _binned(axes[i][j], x[~lost], ep[fig_key][~lost], log, "k")
             _log_axes(axes[i][j], x=log)
         _binned(axes[2][j], x, ep["loss"], log, "tab:red", stat=np.mean)
         axes[2][j].set(ylim=(-0.03, 1.03), xlabel=label)
         _log_axes(axes[2][j], x=log, y=False)
-        for a in axes[:, j]:
-            if k in t1:
-                a.axvline(t1[k], c="gold", lw=1.5, ls="--")
+        for a in axes[:, j] if k in t1 else ():
+            a.axvline(t1[k], c="gold", lw=1.5, ls="--")
     for i, lab in enumerate(("vibration / Table 1", "resp. error / Table 1", "contact-loss rate")):
         axes[i][0].set_ylabel(lab)
     _save(fig, path, "Each episode (red x: contact lost); black: binned median; gold dashed: Table 1")
+
+
+def _heldout_xy(rows: list[dict[str, Any]]) -> tuple[list[float], list[float]]:
+    return [r["heldout_ratio_responsiveness"] for r in rows], [r["heldout_ratio_vibration"] for r in rows]
 
 
 def plot_heldout(rows: list[dict[str, Any]], picks: list[dict[str, Any]], path: Path, label: str) -> None:
     """Every trial's best profile on the evaluation contexts; the picks (by tuning figures) ringed."""
     fig, ax = _plt().subplots(figsize=(6.4, 4.8))
     for meth, color in zip(sorted({r["method"] for r in rows}), ("tab:blue", "tab:green", "tab:orange", "tab:brown")):
-        rr = [r for r in rows if r["method"] == meth]
-        ax.scatter(
-            [r["heldout_ratio_responsiveness"] for r in rr],
-            [r["heldout_ratio_vibration"] for r in rr],
-            c=color,
-            s=28,
-            label=meth,
-            edgecolors="k",
-            lw=0.4,
-        )
-    ax.scatter(
-        [r["heldout_ratio_responsiveness"] for r in picks],
-        [r["heldout_ratio_vibration"] for r in picks],
-        s=110,
-        facecolors="none",
-        edgecolors="k",
-        label="picked by tuning figures",
-    )
+        xy = _heldout_xy([r for r in rows if r["method"] == meth])
+        ax.scatter(*xy, c=color, s=28, label=meth, edgecolors="k", lw=0.4)
+    ax.scatter(*_heldout_xy(picks), s=110, facecolors="none", edgecolors="k", label="picked by tuning figures")
     ax.plot([1], [1], "*", ms=15, c="gold", mec="k", label="Table 1")
     ax.set(xlabel=f"{label} responsiveness error / Table 1", ylabel=f"{label} vibration / Table 1")
     _log_axes(ax)
@@ -394,182 +429,92 @@ def _fmt(v: Any, nd: int = 3) -> str:
     return str(v)
 
 
-def markdown_table(header: list[str], rows: Iterable[Iterable[Any]]) -> list[str]:
-    """A Markdown table, floats to 3 significant digits."""
+def markdown_table(header: list[str], rows: Iterable[Iterable[Any]]) -> str:
+    """A Markdown table (one line per row, each ended by a newline), floats to 3 significant digits."""
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return lines + ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in rows] + [""]
+    return "\n".join(lines + ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in rows]) + "\n"
 
 
 def rule_line(label: str, st: Mapping[str, Any], unit: str = "") -> str:
     """One tuning rule from a :func:`stump`: where to keep a parameter, or why the data support no threshold."""
     if not st["supported"]:
-        return f"- {label} and contact loss: **the data do not support a threshold** ({st['why']})."
+        return NO_RULE.format(label=label, why=st["why"])
     keep = "above" if st["direction"] == "below" else "below"
-    return (
-        f"- **Keep {label} {keep} {_fmt(st['threshold'])}{unit}**: contact was lost in {st['rate_below']:.0%} of "
-        f"the {st['n_below']} episodes below it and {st['rate_above']:.0%} of the {st['n_above']} above "
-        f"(Fisher's exact p = {st['p']:.1g})."
-    )
+    return RULE.format(**{**st, "threshold": _fmt(st["threshold"])}, label=label, keep=keep, unit=unit)
 
 
-def section_rules(basis: Mapping[str, np.ndarray], basis_name: str, best: list[dict[str, Any]]) -> list[str]:
+def section_rules(basis: Mapping[str, np.ndarray], best: list[dict[str, Any]]) -> str:
     """Thresholds for contact loss, the parameters' effects against the paper, the contexts' effects."""
-    md = ["## Tuning rules the data support", "", f"Computed from {len(basis['reward'])} {basis_name}.", ""]
-    for label, x, unit in (
-        ("J/A", basis["J_over_A"], ""),
-        ("H", basis["H"], " 1/s"),
-        ("Js/J", basis["Js"] / basis["J"], ""),
-        ("Jy/J", basis["Jy"] / basis["J"], ""),
-    ):
-        md.append(rule_line(label, stump(x, basis["loss"]), unit))
+    t1 = table1()
+    md = [rule_line(k, stump(RATIOS[k][0]({**t1, **basis}), basis["loss"]), RATIOS[k][1]) for k in RULE_ORDER]
     tr = {(t["param"], t["figure"]): t for t in trends(basis)}
     for k in PARAMS:
         v, r = tr[(k, "vibration")], tr[(k, "resp. error")]
         says = "raises" if PAPER_SIGNS[k][0] > 0 else "lowers"
         md.append(
-            f"- Higher {k}: vibration rho = {_fmt(v['rho'], 2)} ({v['verdict']}), responsiveness error rho = "
-            f"{_fmt(r['rho'], 2)} ({r['verdict']}); the paper: a higher {k} {says} vibration."
-        )
+            TREND.format(k=k, says=says, v_rho=_fmt(v["rho"], 2), v_verdict=v["verdict"], r_rho=_fmt(r["rho"], 2),
+                         r_verdict=r["verdict"])
+        )  # fmt: skip
     for c in context_effects(basis):
         lvl = (lambda v: f"{v * 1e3:.1f} ms") if c["key"] == "dead time" else (lambda v: f"{v / 1e3:.0f} kN/m")
         if "rho" in c:
             rates = ", ".join(f"{lvl(v)}: {p:.0%}" for v, p in c["loss_rate"].items())
             bests = ", ".join(f"{lvl(v)}: {_fmt(b, 2)}" for v, b in c["best_vibration"].items())
-            c["verdict"] += (
-                f" (Spearman rho = {c['rho']:.2f}, p = {c['p']:.1g}; contact-loss rate {rates}); lowest "
-                f"vibration / Table 1 with responsiveness error <= 1.1x and no loss: {bests}"
-            )
+            c["verdict"] += CONTEXT.format(**c, rates=rates, bests=bests)
         md.append(f"- {c['key'].capitalize()}: {c['verdict']}.")
     if len(best) >= 3:
-        t1 = table1()
-        span, ref = [], []
-        for label, f in (
-            ("J/A", lambda b: b["J"] / b["A"]),
-            ("Js/J", lambda b: b["Js"] / b["J"]),
-            ("Jy/J", lambda b: b["Jy"] / b["J"]),
-            ("H", lambda b: b["H"]),
-        ):
-            v = [f({**t1, **b}) for b in best]
-            span.append(f"{label} {_fmt(min(v))}-{_fmt(max(v))}")
-            ref.append(f"{label} {_fmt(f(t1))}")
-        md.append(
-            f"- Where the quiet sets lie: in the {len(best)} contexts, the quietest set within 1.1x Table 1's "
-            f"responsiveness error and without contact loss has {', '.join(span)} (Table 1: {', '.join(ref)})."
-        )
-    return [
-        *md,
-        "",
-        f"rho: Spearman rank correlation over the episodes that kept contact; an effect counts when "
-        f"|rho| >= 0.1 and p < {ALPHA}. Js and Jy are drawn as multiples of J, so the correlations are not "
-        "independent.",
-        "",
-    ]
+        spans = {label: [f({**t1, **b}) for b in best] for label, (f, _) in RATIOS.items()}
+        span = ", ".join(f"{label} {_fmt(min(v))}-{_fmt(max(v))}" for label, v in spans.items())
+        ref = ", ".join(f"{label} {_fmt(f(t1))}" for label, (f, _) in RATIOS.items())
+        md.append(QUIET.format(n=len(best), span=span, ref=ref))
+    return "\n".join(md)
 
 
-def section_fronts(data: SweepData, out: Path, cn: bool, log: Callable[[str], None]) -> tuple[list[str], list]:
+def section_fronts(data: SweepData, out: Path, cn: bool, log: Callable[[str], None]) -> tuple[str, list]:
     """The front per context (one PNG per scenario) and the quietest episode per context."""
-    ep, md, best = data.episodes, ["## The vibration-responsiveness front per context", ""], []
+    ep, images, best = data.episodes, [], []
     for scen in sorted(set(ep["scenario"].tolist())):
         m = ep["scenario"] == scen
         groups = sorted({(scen, float(d), str(c)) for d, c in zip(ep["dead_time"][m], ep["stiffness_class"][m])})
         if cn:
             log(f"report: cN and Table 1 on {len(groups)} representative {scen} contexts")
         best += plot_fronts(ep, scen, cn_markers(groups, ep, data.overrides) if cn else {}, out / f"front_{scen}.png")
-        md += [f"![front {scen}](front_{scen}.png)", ""]
+        images.append(f"![front {scen}](front_{scen}.png)\n")
+    md = "\n".join(images)
     if best:
-        md += [
-            "The lowest-vibration episode per context with responsiveness error at most 1.1x Table 1 and no "
-            "contact loss (one episode each: a starting point, not a verdict):",
-            "",
-        ]
-        md += markdown_table(
-            ["context", *PARAMS, "J/A", "vibration", "resp. error"],
-            (
-                [
-                    f"{b['scenario']}, {b['stiffness_class']}, {b['dead_time'] * 1e3:.1f} ms",
-                    *(b[k] for k in PARAMS),
-                    b["J"] / table1()["A"],
-                    b["vibration_ratio"],
-                    b["responsiveness_ratio"],
-                ]
-                for b in best
-            ),
-        )
+        cells = [[f"{b['scenario']}, {b['stiffness_class']}, {b['dead_time'] * 1e3:.1f} ms", *(b[k] for k in PARAMS),
+                  b["J"] / table1()["A"], b["vibration_ratio"], b["responsiveness_ratio"]] for b in best]  # fmt: skip
+        md += BEST.format(table=markdown_table(["context", *PARAMS, "J/A", "vibration", "resp. error"], cells))
     return md, best
 
 
 def _dominates_table1(r: Mapping[str, Any]) -> bool:
     """Less held-out vibration, no worse responsiveness error, no contact loss."""
-    return (
-        r["heldout_ratio_vibration"] < 1 and r["heldout_ratio_responsiveness"] <= 1 and not r["heldout_contact_losses"]
-    )
+    return r[HELD[0]] < 1 and r[HELD[1]] <= 1 and not r[HELD[2]]
 
 
-def section_picks(data: SweepData, out: Path) -> list[str]:
+def section_picks(data: SweepData, picks: list[dict[str, Any]], out: Path) -> str:
     """The profiles picked by their tuning figures, with their held-out figures (if the sweep has them)."""
-    picks = pick_profiles(data.rows)
-    md = ["## Tuned profiles: picked by tuning figures, graded on held-out ones", ""]
-    md += [
-        f"The {len(picks)} profiles below are picked by their tuning figures (the front of the trials' tuning "
-        "vibration and responsiveness error, on the contexts they were tuned on); their figures on contexts they "
-        "were not tuned on are reported beside them and never used to pick.",
-        "",
-    ]
     head = ["trial", "method", *PARAMS, "tuning vibration", "tuning resp. error"]
-    cells = [
-        [
-            r["trial_id"],
-            r["method"],
-            *(r[k] for k in PARAMS),
-            r["train_vibration_ratio"],
-            r["train_responsiveness_ratio"],
-        ]
-        for r in picks
-    ]
+    held = HELD if data.heldout else ()
+    cells = [[r["trial_id"], r["method"], *(r[k] for k in (*PARAMS, "train_vibration_ratio",
+              "train_responsiveness_ratio", *held, "profile"))] for r in picks]  # fmt: skip
     if data.heldout is None:
-        md += [
-            "**This sweep has no separate held-out evaluation** (evaluation.episodes 0, or contexts that are not "
-            "held out): the figures below are tuning figures, not held-out ones.",
-            "",
-        ]
-        return md + markdown_table([*head, "profile"], ([*c, r["profile"]] for c, r in zip(cells, picks)))
+        return NO_HELDOUT.format(table=markdown_table([*head, "profile"], cells))
     plot_heldout(data.rows, picks, out / "heldout.png", "held-out")
-    held = ("heldout_ratio_vibration", "heldout_ratio_responsiveness", "heldout_contact_losses")
-    md += ["![held-out](heldout.png)", ""]
-    md += markdown_table(
-        [*head, "held-out vibration", "held-out resp. error", "held-out losses", "profile"],
-        ([*c, *(r[k] for k in held), r["profile"]] for c, r in zip(cells, picks)),
-    )
-    dom = sorted((r for r in picks if _dominates_table1(r)), key=lambda r: r["heldout_ratio_vibration"])
-    quietest = f" The quietest: `{dom[0]['profile']}`." if dom else ""
-    md += [
-        f"{len(dom)} of the {len(picks)} picks dominate Table 1 on the held-out ({data.heldout}) contexts (less "
-        "vibration, "
-        f"no worse responsiveness error, no contact loss).{quietest}",
-        "",
-    ]
-    cn = {
-        f: np.mean([r[f"{s}_cN_ratio_{f}"] for r in data.rows for s in data.scenarios])
-        for f in ("vibration", "responsiveness")
-    }
-    md += [
-        f"cN on the same contexts: vibration {cn['vibration']:.2f}x, responsiveness error "
-        f"{cn['responsiveness']:.2f}x Table 1. Every trial, by method:",
-        "",
-    ]
+    table = markdown_table([*head, "held-out vibration", "held-out resp. error", "held-out losses", "profile"], cells)
+    dom = sorted((r for r in picks if _dominates_table1(r)), key=lambda r: r[HELD[0]])
+    cn = {f"cn_{f}": np.mean([r[f"{s}_cN_ratio_{f}"] for r in data.rows for s in data.scenarios])
+          for f in ("vibration", "responsiveness")}  # fmt: skip
     by = {m: [r for r in data.rows if r["method"] == m] for m in sorted({r["method"] for r in data.rows})}
-    return md + markdown_table(
+    by_method = markdown_table(
         ["method", "trials", "median held-out vibration", "median resp. error", "trials with contact loss"],
-        (
-            [
-                m,
-                len(rr),
-                *(float(np.median([r[k] for r in rr])) for k in held[:2]),
-                sum(r["heldout_contact_losses"] > 0 for r in rr),
-            ]
-            for m, rr in by.items()
-        ),
-    )
+        ([m, len(rr), *(float(np.median([r[k] for r in rr])) for k in HELD[:2]), sum(r[HELD[2]] > 0 for r in rr)]
+         for m, rr in by.items()),
+    )  # fmt: skip
+    quietest = f" The quietest: `{dom[0]['profile']}`." if dom else ""
+    return HELDOUT.format(table=table, n_dom=len(dom), n_picks=len(picks), heldout=data.heldout, quietest=quietest,
+                          by_method=by_method, **cn)  # fmt: skip
 
 
 def write_report(sweep_dir: str | Path, out: str | Path | None = None, cn: bool = True, log=print) -> Path:
@@ -579,36 +524,23 @@ def write_report(sweep_dir: str | Path, out: str | Path | None = None, cn: bool 
 
 def build_report(data: SweepData, out: Path, cn: bool = True, log: Callable[[str], None] = print) -> Path:
     """The report of a sweep's data: the rules, the fronts, the dependence plot, the picked profiles."""
-    from admitgym.yamlfile import write_atomic
+    from admitgym.configio import write_atomic
 
     out.mkdir(parents=True, exist_ok=True)
     ep = data.episodes
     rs = ep["method"] == "random"
     basis = {k: v[rs] for k, v in ep.items()} if rs.sum() >= MIN_EPISODES else ep
-    basis_name = "random-search episodes" if rs.sum() >= MIN_EPISODES else "tuning episodes (all tuners)"
     fronts, best = section_fronts(data, out, cn, log)
     plot_dependence(basis, out / "dependence.png")
-    md = [
-        f"# Tuning map: sweep `{data.name}`",
-        "",
-        f"{len(data.rows)} finished trials ({', '.join(sorted({r['method'] for r in data.rows}))}), "
-        f"{len(data.failed)} failed; {len(ep['reward'])} tuning episodes ({int(rs.sum())} random search). "
-        "Vibration is the 15 Hz high-pass torque std during contact, responsiveness error the RMS velocity error "
-        "against the ideal admittance; both are divided by Table 1's on the same context (Table 1 at 1, 1; lower "
-        "is better). A contact loss is a bounce off the pole after first contact.",
-        "",
-        *section_rules(basis, basis_name, best),
-        *fronts,
-        "## How vibration, responsiveness and contact loss depend on each parameter",
-        "",
-        "![dependence](dependence.png)",
-        "",
-        f"From {len(basis['reward'])} {basis_name}.",
-        "",
-        *section_picks(data, out),
-    ]
-    if data.failed:
-        md.append("Failed trials: " + ", ".join(f"`{r['trial_id']}` ({r['error']})" for r in data.failed) + ".")
-    path = write_atomic(out / "report.md", "\n".join(md) + "\n")
+    picks = pick_profiles(data.rows)
+    failed = ", ".join(f"`{r['trial_id']}` ({r['error']})" for r in data.failed)
+    md = REPORT.format(
+        name=data.name, n_ok=len(data.rows), methods=", ".join(sorted({r["method"] for r in data.rows})),
+        n_failed=len(data.failed), n_episodes=len(ep["reward"]), n_random=int(rs.sum()), n_basis=len(basis["reward"]),
+        basis="random-search episodes" if rs.sum() >= MIN_EPISODES else "tuning episodes (all tuners)",
+        rules=section_rules(basis, best), alpha=ALPHA, fronts=fronts, n_picks=len(picks),
+        picks=section_picks(data, picks, out), failed=f"Failed trials: {failed}.\n" if failed else "",
+    )  # fmt: skip
+    path = write_atomic(out / "report.md", md)
     log(f"wrote {path} with {len(list(out.glob('*.png')))} plots")
     return path
