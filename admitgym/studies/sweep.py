@@ -22,7 +22,7 @@ from typing import Any
 
 import yaml
 
-from admitgym.configio import merge_defaults, read_yaml, write_atomic
+from admitgym.configio import merge_defaults, read_yaml, write_atomic, write_json_atomic
 from admitgym.errors import AdmitgymError, ConfigError
 from admitgym.paths import resolve_config
 
@@ -50,13 +50,7 @@ LEAD_COLUMNS = ("trial_id", "index", "method", "seed", "episodes", "context_set"
 
 
 # -- config -------------------------------------------------------------------------------------------
-def _free_keys(d: Mapping[str, Any]) -> set[str]:
-    """Keys whose default is an empty mapping, at any depth: their values are taken whole (free-form)."""
-    out: set[str] = set()
-    for k, v in d.items():
-        if isinstance(v, Mapping):
-            out |= {k} if not v else _free_keys(v)
-    return out
+FREE_KEYS = ("train", "grid", "space", "overrides")  # taken whole (free-form), not merged key by key
 
 
 def _check(ok: bool, message: str) -> None:
@@ -64,8 +58,12 @@ def _check(ok: bool, message: str) -> None:
         raise ConfigError(message)
 
 
-def _count(v: Any, lo: int = 0) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool) and v >= lo
+def _integer(name: str, v: Any, lo: int = 0) -> None:
+    _check(isinstance(v, int) and not isinstance(v, bool) and v >= lo, f"{name} must be an integer >= {lo}, got {v!r}")
+
+
+def _one_of(name: str, value: Any, options: tuple) -> None:
+    _check(value in options, f"{name} must be {' or '.join(map(str, options))}, got {value!r}")
 
 
 def load_sweep_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
@@ -77,27 +75,26 @@ def load_sweep_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         _check(isinstance(data, Mapping), f"{p}: must be a YAML mapping")
         data = {"name": p.stem, **data}
     try:
-        cfg = merge_defaults(SWEEP_DEFAULTS, data, what="", leaves=_free_keys(SWEEP_DEFAULTS))
-        ev, space = cfg["evaluation"], cfg["sample"]["space"]
+        cfg = merge_defaults(SWEEP_DEFAULTS, data, what="", leaves=FREE_KEYS)
+        ev, space, fail, cpus = cfg["evaluation"], cfg["sample"]["space"], cfg["failures"], cfg["resources"]["num_cpus"]
         _check(isinstance(cfg["train"], (Mapping, str)), "train must be a training config mapping or a path to one")
-        _check(_count(cfg["sample"]["n"]), f"sample.n must be an integer >= 0, got {cfg['sample']['n']!r}")
         _check(isinstance(space, Mapping), "sample.space must map dotted keys to distributions")
-        _check(cfg["search"] in ("grid", "optuna"), f"search must be grid or optuna, got {cfg['search']!r}")
-        _check(_count(cfg["num_samples"], 1), f"num_samples must be an integer >= 1, got {cfg['num_samples']!r}")
-        _check(cfg["mode"] in ("min", "max"), f"mode must be min or max, got {cfg['mode']!r}")
-        _check(cfg["metric"] in METRICS, f"metric must be a tuning figure {list(METRICS)}, got {cfg['metric']!r}")
-        _check(ev["contexts"] in ("default", "heldout", "extrapolate", "train"), f"bad evaluation.contexts {ev}")
-        _check(_count(ev["episodes"]), f"evaluation.episodes must be an integer >= 0, got {ev['episodes']!r}")
         _check(isinstance(ev["overrides"] or {}, Mapping), "evaluation.overrides must map scenario keys to values")
-        c = cfg["resources"]["num_cpus"]
+        _integer("sample.n", cfg["sample"]["n"])
+        _integer("num_samples", cfg["num_samples"], 1)
+        _integer("evaluation.episodes", ev["episodes"])
+        _integer("failures.max_retries", fail["max_retries"])
+        _one_of("search", cfg["search"], ("grid", "optuna"))
+        _one_of("mode", cfg["mode"], ("min", "max"))
+        _one_of("metric", cfg["metric"], METRICS)
+        _one_of("failures.on_failure", fail["on_failure"], ("skip", "stop"))
+        _one_of("evaluation.contexts", ev["contexts"], ("default", "heldout", "extrapolate", "train"))
         _check(
-            c is None or (not isinstance(c, bool) and isinstance(c, (int, float)) and c > 0),
-            f"resources.num_cpus must be a number > 0 (or null: the trial's n_envs), got {c!r}",
+            cpus is None or (not isinstance(cpus, bool) and isinstance(cpus, (int, float)) and cpus > 0),
+            f"resources.num_cpus must be a number > 0 (or null: the trial's n_envs), got {cpus!r}",
         )
-        _check(_count(cfg["failures"]["max_retries"]), f"failures.max_retries must be an integer >= 0, got {c!r}")
-        _check(cfg["failures"]["on_failure"] in ("skip", "stop"), "failures.on_failure must be skip or stop")
         _check(
-            cfg["failures"]["on_failure"] == "skip" or cfg["failures"]["max_retries"] == 0,
+            fail["on_failure"] == "skip" or fail["max_retries"] == 0,
             "failures.on_failure: stop ends the sweep at the first failure (Tune's fail_fast): max_retries must be 0",
         )
         if cfg["search"] == "optuna":
@@ -360,22 +357,15 @@ def run_sweep(
             tuner = tune.Tuner.restore(str(out), fn, resume_unfinished=True, restart_errored=True)
         else:
             tuner = _tuner(sweep, fn, out, log)
-            write_atomic(out / "sweep.json", json.dumps({"config": sweep}, indent=2) + "\n")
+            write_json_atomic(out / "sweep.json", {"config": sweep})
         tuner.fit()
     rows = write_results(out)
     failed = [{k: r[k] for k in ("trial_id", "attempts", "error")} for r in rows if r["status"] != "ok"]
     wall = time.perf_counter() - t0
     log(f"sweep {sweep['name']}: {len(rows) - len(failed)} ok, {len(failed)} failed, {wall:.1f} s; {out / RESULTS}")
-    return {
-        "out": str(out),
-        "trials": len(rows),
-        "ok": len(rows) - len(failed),
-        "failed": failed,
-        "ran": len(rows) - len(done),
-        "skipped_done": len(done),
-        "wall_s": wall,
-        "table": str(out / RESULTS),
-    }
+    ok, ran = len(rows) - len(failed), len(rows) - len(done)
+    summary = dict(trials=len(rows), ok=ok, failed=failed, ran=ran, skipped_done=len(done), wall_s=wall)
+    return {"out": str(out), **summary, "table": str(out / RESULTS)}
 
 
 def _tuner(sweep: Mapping[str, Any], fn, out: Path, log: Callable[[str], None]):
