@@ -1,8 +1,10 @@
-"""Shared test settings: quick hypothesis profiles, headless plotting."""
+"""Shared test settings: quick hypothesis profiles, headless plotting; the ``no_ray`` fixture."""
 
+import builtins
 import os
 
 import matplotlib
+import pytest
 from hypothesis import HealthCheck, settings
 
 matplotlib.use("Agg")
@@ -11,3 +13,16 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 settings.register_profile("default", deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("ci", deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
 settings.load_profile("ci" if os.environ.get("CI") else "default")
+
+
+@pytest.fixture
+def no_ray(monkeypatch):
+    """Make ``import ray`` (and every ``ray.*``) fail for the test, as on a machine without the extra."""
+    real = builtins.__import__
+
+    def blocked(name, *args, **kwargs):
+        if name == "ray" or name.startswith("ray."):
+            raise ImportError("No module named 'ray'")
+        return real(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", blocked)

@@ -5,7 +5,6 @@ The address checks and the missing-Ray hint need no Ray; the session tests start
 
 from __future__ import annotations
 
-import builtins
 import socket
 
 import pytest
@@ -41,15 +40,7 @@ def test_an_address_that_answers_passes_and_auto_is_left_to_ray():
         distributed.check_reachable(address)  # no connection attempted: Ray resolves these itself
 
 
-def test_missing_ray_says_how_to_install(monkeypatch):
-    real = builtins.__import__
-
-    def no_ray(name, *args, **kwargs):
-        if name == "ray" or name.startswith("ray."):
-            raise ImportError("No module named 'ray'")
-        return real(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_ray)
+def test_missing_ray_says_how_to_install(no_ray):
     with pytest.raises(AdmitgymError, match=r"pip install 'admitgym\[ray\]'"):
         distributed.require_ray()
     with pytest.raises(AdmitgymError, match="Ray is not installed"), distributed.ray_map():

@@ -219,19 +219,9 @@ def test_evaluate_on_ray_matches_local(local_ray):
     assert remote == local
 
 
-def test_cli_sweep_without_ray_says_how_to_install(monkeypatch, capsys, tmp_path):
-    import builtins
-
+def test_cli_sweep_without_ray_says_how_to_install(no_ray, capsys, tmp_path):
     from admitgym.cli import main
 
-    real = builtins.__import__
-
-    def no_ray(name, *args, **kwargs):
-        if name == "ray" or name.startswith("ray."):
-            raise ImportError("No module named 'ray'")
-        return real(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_ray)
     assert main(["sweep", "--config", str(TINY), "--out", str(tmp_path / "x")]) == 2
     assert "pip install 'admitgym[ray]'" in capsys.readouterr().err
 
