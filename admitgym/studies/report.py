@@ -21,6 +21,9 @@ from typing import Any
 
 import numpy as np
 
+from admitgym.errors import AdmitgymError
+from admitgym.studies.sweep import load_results
+
 PARAMS = ("J", "Js", "Jy", "H")
 # The paper, section 3.2: "higher A, J, Jy and Js and a smaller H result in higher responsiveness and larger
 # vibration": the sign of the expected rank correlation with (vibration, responsiveness error).
@@ -151,13 +154,9 @@ def load_episodes(sweep_dir: Path, rows: Iterable[Mapping[str, Any]]) -> dict[st
 
 def load_sweep(sweep_dir: str | Path) -> SweepData:
     """Read a sweep directory (Tune's experiment, :func:`admitgym.studies.sweep.load_results`)."""
-    from admitgym.errors import AdmitgymError
-
     sweep_dir = Path(sweep_dir)
     if not (sweep_dir / "sweep.json").exists():
         raise AdmitgymError(f"--sweep {sweep_dir}: no sweep.json; is it a directory of `admitgym sweep`?")
-    from admitgym.studies.sweep import load_results
-
     cfg = json.loads((sweep_dir / "sweep.json").read_text())["config"]
     rows = load_results(sweep_dir)
     ok = [r for r in rows if r["status"] == "ok"]
@@ -289,13 +288,13 @@ def cn_markers(groups: list[tuple[str, float, str]], ep, overrides: Mapping[str,
 
 
 # -- plots --------------------------------------------------------------------------------------------
-def _plt():
-    import matplotlib
+def _figure(rows: int = 1, cols: int = 1, **kwargs):
+    """A matplotlib Figure and its axes (rows x cols), drawn off-screen (no pyplot, no backend to set)."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    sub = {k: kwargs.pop(k) for k in ("sharex", "sharey") if k in kwargs}
+    fig = Figure(**kwargs)
+    return fig, fig.subplots(rows, cols, squeeze=False, **sub)
 
 
 def _log_axes(ax, x: bool = True, y: bool = True) -> None:
@@ -327,7 +326,6 @@ def _save(fig, path: Path, title: str) -> None:
         fig.legend(handles.values(), handles.keys(), loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.05, 1, 0.96))
     fig.savefig(path, dpi=105)
-    _plt().close(fig)
 
 
 def plot_fronts(ep, scen: str, cn: Mapping[tuple, tuple], path: Path) -> list[dict[str, Any]]:
@@ -339,7 +337,7 @@ def plot_fronts(ep, scen: str, cn: Mapping[tuple, tuple], path: Path) -> list[di
     classes = [c for c in ("soft", "medium", "stiff") if (ep["stiffness_class"][m0] == c).any()]
     dts = sorted(set(ep["dead_time"][m0].tolist()))
     size = (3.1 * len(dts) + 0.6, 2.8 * len(classes) + 1.0)
-    fig, axes = _plt().subplots(len(classes), len(dts), figsize=size, squeeze=False, sharex=True, sharey=True)
+    fig, axes = _figure(len(classes), len(dts), figsize=size, sharex=True, sharey=True)
     best = []
     for (i, cls), (j, dt) in ((a, b) for a in enumerate(classes) for b in enumerate(dts)):
         ax, m = axes[i][j], m0 & (ep["stiffness_class"] == cls) & (ep["dead_time"] == dt)
@@ -385,7 +383,7 @@ def plot_dependence(ep, path: Path) -> None:
     """Vibration, responsiveness error and contact-loss rate against J, Js, Jy, H, dead time and stiffness."""
     keys = [(k, f"{k} (rad/s³)" if k != "H" else "H (1/s)", True, 1.0) for k in PARAMS]
     keys += [("dead_time", "dead time (ms)", False, 1e3), ("pole_stiffness", "stiffness (kN/m)", True, 1e-3)]
-    fig, axes = _plt().subplots(3, len(keys), figsize=(3.0 * len(keys), 8.2), squeeze=False)
+    fig, axes = _figure(3, len(keys), figsize=(3.0 * len(keys), 8.2))
     lost, t1 = ep["loss"] > 0, table1()
     for j, (k, label, log, scale) in enumerate(keys):
         x = ep[k] * scale
@@ -403,17 +401,16 @@ def plot_dependence(ep, path: Path) -> None:
     _save(fig, path, "Each episode (red x: contact lost); black: binned median; gold dashed: Table 1")
 
 
-def _heldout_xy(rows: list[dict[str, Any]]) -> tuple[list[float], list[float]]:
-    return [r["heldout_ratio_responsiveness"] for r in rows], [r["heldout_ratio_vibration"] for r in rows]
-
-
 def plot_heldout(rows: list[dict[str, Any]], picks: list[dict[str, Any]], path: Path, label: str) -> None:
     """Every trial's best profile on the evaluation contexts; the picks (by tuning figures) ringed."""
-    fig, ax = _plt().subplots(figsize=(6.4, 4.8))
-    for meth, color in zip(sorted({r["method"] for r in rows}), ("tab:blue", "tab:green", "tab:orange", "tab:brown")):
-        xy = _heldout_xy([r for r in rows if r["method"] == meth])
-        ax.scatter(*xy, c=color, s=28, label=meth, edgecolors="k", lw=0.4)
-    ax.scatter(*_heldout_xy(picks), s=110, facecolors="none", edgecolors="k", label="picked by tuning figures")
+    fig, ((ax,),) = _figure(figsize=(6.4, 4.8))
+    colors = dict(zip(sorted({r["method"] for r in rows}), ("tab:blue", "tab:green", "tab:orange", "tab:brown")))
+    groups = [
+        (m, [r for r in rows if r["method"] == m], dict(c=c, s=28, edgecolors="k", lw=0.4)) for m, c in colors.items()
+    ]
+    groups.append(("picked by tuning figures", picks, dict(s=110, facecolors="none", edgecolors="k")))
+    for name, rr, style in groups:
+        ax.scatter([r[HELD[1]] for r in rr], [r[HELD[0]] for r in rr], label=name, **style)
     ax.plot([1], [1], "*", ms=15, c="gold", mec="k", label="Table 1")
     ax.set(xlabel=f"{label} responsiveness error / Table 1", ylabel=f"{label} vibration / Table 1")
     _log_axes(ax)
