@@ -32,6 +32,7 @@ MIN_EPISODES = 30  # random-search episodes needed to compute rules from them al
 ALPHA = 0.01
 HELDOUT_SETS = ("heldout", "extrapolate")
 FIGURES = (("vibration_ratio", "vibration"), ("responsiveness_ratio", "resp. error"))
+FIG_NAMES = ("vibration", "responsiveness")
 HELD = ("heldout_ratio_vibration", "heldout_ratio_responsiveness", "heldout_contact_losses")
 # The ratios the rules speak of, of a mapping with J, Js, Jy, H and A (numbers or columns), and their units.
 RATIOS: dict[str, tuple[Callable[[Mapping[str, Any]], Any], str]] = {
@@ -104,7 +105,7 @@ RULE = (
 )
 NO_RULE = "- {label} and contact loss: **the data do not support a threshold** ({why})."
 TREND = (
-    "- Higher {k}: vibration rho = {v_rho} ({v_verdict}), responsiveness error rho = {r_rho} ({r_verdict}); the "
+    "- Higher {k}: vibration rho = {v_rho} ({v[verdict]}), responsiveness error rho = {r_rho} ({r[verdict]}); the "
     "paper: a higher {k} {says} vibration."
 )
 CONTEXT = (
@@ -350,7 +351,7 @@ def plot_fronts(ep, scen: str, cn: Mapping[tuple, tuple], path: Path) -> list[di
             near = keep[x[keep] <= 1.1]
             if near.size:
                 b = near[np.argmin(y[near])]
-                row = {k: ep[k][m][b] for k in (*PARAMS, "vibration_ratio", "responsiveness_ratio")}
+                row = {k: ep[k][m][b] for k in (*PARAMS, "J_over_A", "vibration_ratio", "responsiveness_ratio")}
                 best.append({"scenario": scen, "dead_time": dt, "stiffness_class": cls, **row})
         ax.plot([1], [1], "*", ms=12, c="gold", mec="k", label="Table 1")
         if (scen, dt, cls) in cn:
@@ -448,10 +449,7 @@ def section_rules(basis: Mapping[str, np.ndarray], best: list[dict[str, Any]]) -
     for k in PARAMS:
         v, r = tr[(k, "vibration")], tr[(k, "resp. error")]
         says = "raises" if PAPER_SIGNS[k][0] > 0 else "lowers"
-        md.append(
-            TREND.format(k=k, says=says, v_rho=_fmt(v["rho"], 2), v_verdict=v["verdict"], r_rho=_fmt(r["rho"], 2),
-                         r_verdict=r["verdict"])
-        )  # fmt: skip
+        md.append(TREND.format(k=k, says=says, v=v, r=r, v_rho=_fmt(v["rho"], 2), r_rho=_fmt(r["rho"], 2)))
     for c in context_effects(basis):
         lvl = (lambda v: f"{v * 1e3:.1f} ms") if c["key"] == "dead time" else (lambda v: f"{v / 1e3:.0f} kN/m")
         if "rho" in c:
@@ -479,8 +477,10 @@ def section_fronts(data: SweepData, out: Path, cn: bool, log: Callable[[str], No
         images.append(f"![front {scen}](front_{scen}.png)\n")
     md = "\n".join(images)
     if best:
-        cells = [[f"{b['scenario']}, {b['stiffness_class']}, {b['dead_time'] * 1e3:.1f} ms", *(b[k] for k in PARAMS),
-                  b["J"] / table1()["A"], b["vibration_ratio"], b["responsiveness_ratio"]] for b in best]  # fmt: skip
+        cols = (*PARAMS, "J_over_A", "vibration_ratio", "responsiveness_ratio")
+        cells = [
+            [f"{b['scenario']}, {b['stiffness_class']}, {b['dead_time'] * 1e3:.1f} ms", *map(b.get, cols)] for b in best
+        ]
         md += BEST.format(table=markdown_table(["context", *PARAMS, "J/A", "vibration", "resp. error"], cells))
     return md, best
 
@@ -493,25 +493,30 @@ def _dominates_table1(r: Mapping[str, Any]) -> bool:
 def section_picks(data: SweepData, picks: list[dict[str, Any]], out: Path) -> str:
     """The profiles picked by their tuning figures, with their held-out figures (if the sweep has them)."""
     head = ["trial", "method", *PARAMS, "tuning vibration", "tuning resp. error"]
-    held = HELD if data.heldout else ()
-    cells = [[r["trial_id"], r["method"], *(r[k] for k in (*PARAMS, "train_vibration_ratio",
-              "train_responsiveness_ratio", *held, "profile"))] for r in picks]  # fmt: skip
+    cols = (*PARAMS, "train_vibration_ratio", "train_responsiveness_ratio", *(HELD if data.heldout else ()), "profile")
+    cells = [[r["trial_id"], r["method"], *map(r.get, cols)] for r in picks]
     if data.heldout is None:
         return NO_HELDOUT.format(table=markdown_table([*head, "profile"], cells))
     plot_heldout(data.rows, picks, out / "heldout.png", "held-out")
     table = markdown_table([*head, "held-out vibration", "held-out resp. error", "held-out losses", "profile"], cells)
     dom = sorted((r for r in picks if _dominates_table1(r)), key=lambda r: r[HELD[0]])
-    cn = {f"cn_{f}": np.mean([r[f"{s}_cN_ratio_{f}"] for r in data.rows for s in data.scenarios])
-          for f in ("vibration", "responsiveness")}  # fmt: skip
-    by = {m: [r for r in data.rows if r["method"] == m] for m in sorted({r["method"] for r in data.rows})}
-    by_method = markdown_table(
-        ["method", "trials", "median held-out vibration", "median resp. error", "trials with contact loss"],
-        ([m, len(rr), *(float(np.median([r[k] for r in rr])) for k in HELD[:2]), sum(r[HELD[2]] > 0 for r in rr)]
-         for m, rr in by.items()),
-    )  # fmt: skip
+    cn = {f"cn_{f}": np.mean([r[f"{s}_cN_ratio_{f}"] for r in data.rows for s in data.scenarios]) for f in FIG_NAMES}
+    by_method = []
+    for m in sorted({r["method"] for r in data.rows}):
+        rr = [r for r in data.rows if r["method"] == m]
+        medians = [float(np.median([r[k] for r in rr])) for k in HELD[:2]]
+        by_method.append([m, len(rr), *medians, sum(r[HELD[2]] > 0 for r in rr)])
+    by_head = ["method", "trials", "median held-out vibration", "median resp. error", "trials with contact loss"]
     quietest = f" The quietest: `{dom[0]['profile']}`." if dom else ""
-    return HELDOUT.format(table=table, n_dom=len(dom), n_picks=len(picks), heldout=data.heldout, quietest=quietest,
-                          by_method=by_method, **cn)  # fmt: skip
+    return HELDOUT.format(
+        table=table,
+        n_dom=len(dom),
+        n_picks=len(picks),
+        heldout=data.heldout,
+        quietest=quietest,
+        by_method=markdown_table(by_head, by_method),
+        **cn,
+    )
 
 
 def write_report(sweep_dir: str | Path, out: str | Path | None = None, cn: bool = True, log=print) -> Path:
@@ -532,12 +537,21 @@ def build_report(data: SweepData, out: Path, cn: bool = True, log: Callable[[str
     picks = pick_profiles(data.rows)
     failed = ", ".join(f"`{r['trial_id']}` ({r['error']})" for r in data.failed)
     md = REPORT.format(
-        name=data.name, n_ok=len(data.rows), methods=", ".join(sorted({r["method"] for r in data.rows})),
-        n_failed=len(data.failed), n_episodes=len(ep["reward"]), n_random=int(rs.sum()), n_basis=len(basis["reward"]),
+        name=data.name,
+        n_ok=len(data.rows),
+        methods=", ".join(sorted({r["method"] for r in data.rows})),
+        n_failed=len(data.failed),
+        n_episodes=len(ep["reward"]),
+        n_random=int(rs.sum()),
+        n_basis=len(basis["reward"]),
         basis="random-search episodes" if rs.sum() >= MIN_EPISODES else "tuning episodes (all tuners)",
-        rules=section_rules(basis, best), alpha=ALPHA, fronts=fronts, n_picks=len(picks),
-        picks=section_picks(data, picks, out), failed=f"Failed trials: {failed}.\n" if failed else "",
-    )  # fmt: skip
+        rules=section_rules(basis, best),
+        alpha=ALPHA,
+        fronts=fronts,
+        n_picks=len(picks),
+        picks=section_picks(data, picks, out),
+        failed=f"Failed trials: {failed}.\n" if failed else "",
+    )
     path = write_atomic(out / "report.md", md)
     log(f"wrote {path} with {len(list(out.glob('*.png')))} plots")
     return path
