@@ -54,7 +54,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point: parse, run the verb, turn expected errors into one line on stderr and exit status 2."""
+    """Entry point: parse, run the verb, turn expected errors into one line on stderr and exit status 2.
+
+    Expected errors are :class:`AdmitgymError` (bad input, config or profile; verbs raise ``ConfigError`` for
+    bad flags) and a file that cannot be opened. Anything else, a bare ``ValueError`` included, is a bug and
+    leaves with its traceback.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -62,7 +67,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("admitgym: interrupted", file=sys.stderr)
         return 130
-    except (AdmitgymError, ValueError, FileNotFoundError, PermissionError, IsADirectoryError) as exc:
+    except (AdmitgymError, FileNotFoundError, PermissionError, IsADirectoryError) as exc:
         print(f"admitgym {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

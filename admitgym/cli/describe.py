@@ -52,9 +52,9 @@ def run(args: argparse.Namespace) -> int:
 
     from admitgym.control.describing import dead_time_first_order, describing_function, harmonic_balance
     from admitgym.control.params import LimiterParams
+    from admitgym.errors import ConfigError
 
     if args.params:
-        from admitgym.errors import ConfigError
         from admitgym.profile import load
 
         loaded = load(args.params)
@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         omegas = np.array([float(x) for x in args.omegas.split(",") if x.strip()])
     except ValueError:
-        raise ValueError(f"--omegas must be comma-separated numbers (rad/s), got {args.omegas!r}") from None
+        raise ConfigError(f"--omegas must be comma-separated numbers (rad/s), got {args.omegas!r}") from None
     U = np.geomspace(1e-2, 1e3, 40)
     print(f"describing function of {args.variant} with {source}: {U.size} amplitudes x {omegas.size} frequencies")
     psi = describing_function(params, U, omegas, variant=args.variant)
