@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from admitgym.errors import ConfigError
 from admitgym.sim.metrics import SIGNALS
 from admitgym.sim.paper import PAPER
 from admitgym.sim.unknowns import Unknowns
@@ -225,9 +226,9 @@ def calibrate(
     space = unknowns.without(list(fixed)).fitted()
     d = len(space.parameters)
     if budget < 5:
-        raise ValueError(f"--budget {budget}: the search needs at least 5 twin evaluations")
+        raise ConfigError(f"--budget {budget}: the search needs at least 5 twin evaluations")
     if d == 0:
-        raise ValueError("every unknown is fixed: nothing to fit")
+        raise ConfigError("every unknown is fixed: nothing to fit")
     size = population_size(budget, d)
     generations = budget // size - 1
     rng = np.random.default_rng(seed)

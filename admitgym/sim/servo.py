@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from admitgym.errors import ConfigError
+
 #: ur_rtde's admissible range of speedJ's acceleration argument, rad/s^2.
 ACCEL_RANGE = (0.0, 40.0)
 
@@ -46,13 +48,13 @@ class ServoParams:
         for name in ("dead_time", "accel_limit", "pd_frequency_hz", "damping_ratio", "period"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"servo.{name} must be a finite number, got {v!r}")
+                raise ConfigError(f"servo.{name} must be a finite number, got {v!r}")
         if self.dead_time < 0:
-            raise ValueError(f"servo.dead_time must be >= 0 s, got {self.dead_time}")
+            raise ConfigError(f"servo.dead_time must be >= 0 s, got {self.dead_time}")
         if not ACCEL_RANGE[0] <= self.accel_limit <= ACCEL_RANGE[1]:
-            raise ValueError(f"servo.accel_limit must lie in {list(ACCEL_RANGE)} rad/s^2, got {self.accel_limit}")
+            raise ConfigError(f"servo.accel_limit must lie in {list(ACCEL_RANGE)} rad/s^2, got {self.accel_limit}")
         if self.pd_frequency_hz <= 0 or self.damping_ratio <= 0 or self.period <= 0:
-            raise ValueError("servo.pd_frequency_hz, servo.damping_ratio and servo.period must be > 0")
+            raise ConfigError("servo.pd_frequency_hz, servo.damping_ratio and servo.period must be > 0")
 
 
 def pd_frequency(servo: dict) -> float:
@@ -75,7 +77,7 @@ def split_dead_time(dead_time: float, period: float, substeps: int) -> tuple[int
     dt = period / substeps
     n = round(dead_time / dt)
     if abs(n * dt - dead_time) > 1e-9:
-        raise ValueError(f"servo.dead_time must be a multiple of the physics step {dt} s, got {dead_time}")
+        raise ConfigError(f"servo.dead_time must be a multiple of the physics step {dt} s, got {dead_time}")
     return divmod(n, substeps)
 
 

@@ -41,6 +41,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from admitgym.errors import ConfigError
 from admitgym.sim.model import EE_RADIUS, MAX_MODE_W_DT
 
 #: Aluminium: Young's modulus (Pa) and density (kg/m^3).
@@ -94,7 +95,7 @@ def place_pole(m: mujoco.MjModel, q0: np.ndarray, cfg: dict[str, Any]) -> dict[s
     m.jnt_axis[jid] = side * tangent  # the mode's displacement: along the push
     k, c, mass = float(w["pole_stiffness"]), float(w["pole_damping"]), float(w["pole_mass"])
     if k <= 0 or mass <= 0:
-        raise ValueError(f"world.pole_stiffness and world.pole_mass must be > 0, got {k} and {mass}")
+        raise ConfigError(f"world.pole_stiffness and world.pole_mass must be > 0, got {k} and {mass}")
     # a mode faster than the physics step resolves is slowed by raising its modal mass to the resolvable
     # limit: below 20 Hz that changes the impedance by w^2 dm, under 2 % of k for the ranges in use
     dt = float(m.opt.timestep)
