@@ -133,7 +133,7 @@ def evaluation_calibration(args: argparse.Namespace, profile) -> str | None:
 def run(args: argparse.Namespace) -> int:
     from admitgym import profile as prof
     from admitgym._version import code_version
-    from admitgym.errors import ConfigError
+    from admitgym.errors import AdmitgymError, ConfigError
     from admitgym.evaluation.episodes import evaluate, format_table, params_summary, plan_episodes
     from admitgym.sim.scenario import load_scenario
 
@@ -168,15 +168,18 @@ def run(args: argparse.Namespace) -> int:
     if only is not None:
         print(f"set {only} ({profile.set_names[only]}) alone, without the schedule:", file=out)
     print(f"profile {args.profile}: {profile.variant}, {params_summary(shown)}", file=out)
-    if args.ray or args.address:
-        from admitgym.distributed import ray_map
+    try:
+        if args.ray or args.address:
+            from admitgym.distributed import ray_map
 
-        with ray_map(args.address) as map_fn:
-            results = evaluate(limiter, plan, variant=profile.variant, progress=False, map_fn=map_fn)
-    else:
-        results = evaluate(
-            limiter, plan, variant=profile.variant, progress=out is sys.stdout, workers=args.workers, seed=seed
-        )
+            with ray_map(args.address) as map_fn:
+                results = evaluate(limiter, plan, variant=profile.variant, progress=False, map_fn=map_fn)
+        else:
+            results = evaluate(
+                limiter, plan, variant=profile.variant, progress=out is sys.stdout, workers=args.workers, seed=seed
+            )
+    except ValueError as exc:  # e.g. every episode on a physically unstable twin: nothing to compare
+        raise AdmitgymError(str(exc)) from None
     wall = time.perf_counter() - t0
     print(format_table(results), file=out)
     print(f"{len(plan) * 3} rollouts in {wall:.1f} s", file=out)
