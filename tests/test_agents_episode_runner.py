@@ -2,29 +2,15 @@
 
 from __future__ import annotations
 
-import csv
 import json
 
 import numpy as np
+from tiny_runs import TINY
+from tiny_runs import csv_rows as _rows
 
 import agents
 from agents.env_factory import table1_action
 from agents.episode_runner import EpisodeRunner
-
-TINY = {
-    "episodes": 30,
-    "n_envs": 1,
-    "checkpoint_every": 8,
-    "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
-    "cmaes": {"popsize": 4, "sigma0": 0.4, "repeats": 1},
-    "selection": {"top": 2, "contexts": 2},
-}
-
-
-def _rows(path):
-    with path.open(newline="") as fh:
-        reader = csv.DictReader(fh)
-        return reader.fieldnames, list(reader)
 
 
 def test_random_search_on_two_parallel_envs_is_seeded_and_sees_the_ppo_contexts(tmp_path):

@@ -2,28 +2,13 @@
 
 from __future__ import annotations
 
-import csv
-
 import numpy as np
 import pytest
+from tiny_runs import TINY
+from tiny_runs import csv_rows as _rows
 
 import agents
 from agents.history import HISTORY_COLUMNS, HistoryWriter, history_row, read_history, truncate_history
-
-TINY = {
-    "episodes": 30,
-    "n_envs": 1,
-    "checkpoint_every": 8,
-    "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
-    "cmaes": {"popsize": 4, "sigma0": 0.4, "repeats": 1},
-    "selection": {"top": 2, "contexts": 2},
-}
-
-
-def _rows(path):
-    with path.open(newline="") as fh:
-        reader = csv.DictReader(fh)
-        return reader.fieldnames, list(reader)
 
 
 def _info(reward: float) -> dict:

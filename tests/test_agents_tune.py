@@ -2,31 +2,17 @@
 
 from __future__ import annotations
 
-import csv
 import json
 
 import numpy as np
 import pytest
+from tiny_runs import TINY
+from tiny_runs import csv_rows as _rows
 
 import agents
 from admitgym.configio import config_hash
 from admitgym.errors import ConfigError
 from agents.history import HISTORY_COLUMNS
-
-TINY = {
-    "episodes": 30,
-    "n_envs": 1,
-    "checkpoint_every": 8,
-    "env": {"scenarios": ["contact"], "episode_overrides": {"contact": {"duration": 1.8}}},
-    "cmaes": {"popsize": 4, "sigma0": 0.4, "repeats": 1},
-    "selection": {"top": 2, "contexts": 2},
-}
-
-
-def _rows(path):
-    with path.open(newline="") as fh:
-        reader = csv.DictReader(fh)
-        return reader.fieldnames, list(reader)
 
 
 def test_unknown_method_is_rejected(tmp_path):
