@@ -124,7 +124,7 @@ def validate_config(data: Mapping[str, Any] | None) -> dict[str, Any]:
     if env["weights"] is not None:
         if not isinstance(env["weights"], Mapping):
             raise ConfigError(f"config: env.weights must be a mapping, got {env['weights']!r}")
-        known = ("vibration", "responsiveness", "contact_loss", "violation", "joint_vibration_hinge")
+        known = ("vibration", "responsiveness", "contact_loss", "violation", "joint_vibration_hinge", "response_margin")
         for k in env["weights"]:
             if k not in known:
                 raise ConfigError(f"config: unknown key 'env.weights.{k}' (known: {list(known)})")
