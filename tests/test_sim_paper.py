@@ -1,4 +1,4 @@
-"""The paper's Tables 2, 3 and 4 in sim/paper.py against the rows of the paper's text, parsed here."""
+"""The paper's Tables 2, 3 and 4 in sim/paper.py against the cells of the paper's text, parsed here."""
 
 import re
 
@@ -6,21 +6,15 @@ import pytest
 
 from admitgym.sim.paper import FIGURES, PAPER, TABLES, UNITS
 
-# The rows as the paper prints them (signal or joint, controller cN, controller cP), tab-separated.
-TABLE_2 = """\
-q [rad]	2.53×10^{-3}	6.91×10^{-4}
-v [rad/s]	2.17×10^{-2}	0.18×10^{-2}
-a [rad/s ²]	2.32	0.19
-j [rad/s ³]	2.99×10^2	1.00×10^2
-\\hat{f}_c [Nm]	7.21	0.81
+# Tables 2 and 3 side by side, cells as the paper prints them: signal, Table 2 cN and cP, Table 3 cN and cP.
+TABLES_2_3 = """\
+q [rad]	2.53×10^{-3}	6.91×10^{-4}	1.65×10^{-4}	1.20×10^{-4}
+v [rad/s]	2.17×10^{-2}	0.18×10^{-2}	4.88×10^{-3}	1.66×10^{-3}
+a [rad/s ²]	2.32	0.19	0.60	0.19
+j [rad/s ³]	2.99×10^2	1.00×10^2	1.55×10^2	0.96×10^2
+\\hat{f}_c [Nm]	7.21	0.81	1.95	0.75
 """
-TABLE_3 = """\
-q [rad]	1.65×10^{-4}	1.20×10^{-4}
-v [rad/s]	4.88×10^{-3}	1.66×10^{-3}
-a [rad/s ²]	0.60	0.19
-j [rad/s ³]	1.55×10^2	0.96×10^2
-\\hat{f}_c [Nm]	1.95	0.75
-"""
+# Table 4 as the paper prints it: joint, controller cN, controller cP.
 TABLE_4 = """\
 Joint 0	2.48 Nm	0.70 Nm
 Joint 1	2.30 Nm	0.93 Nm
@@ -51,10 +45,11 @@ def test_the_parser_reads_the_papers_notation():
     assert number("2.99×10^2") == pytest.approx(299.0) and number("0.70 Nm") == 0.70
 
 
-@pytest.mark.parametrize(("scenario", "table"), [("hand", TABLE_2), ("contact", TABLE_3)])
-def test_tables_2_and_3_match_the_paper(scenario, table):
+@pytest.mark.parametrize(("scenario", "column"), [("hand", 1), ("contact", 3)])
+def test_tables_2_and_3_match_the_paper(scenario, column):
     seen = set()
-    for label, cn, cp in rows(table):
+    for row in rows(TABLES_2_3):
+        label, cn, cp = row[0], row[column], row[column + 1]
         name, unit = label.split(" [")
         key, want_unit = SIGNALS[name]
         assert unit == want_unit + "]"
