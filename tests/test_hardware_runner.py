@@ -353,14 +353,15 @@ def test_a_stale_sample_commands_zero_at_once_and_faults_after_the_stall(prof):
             r.ts -= 0.002  # the same timestamp again and again
 
     rb = FakeRobot(script, period_s=0.002)
-    res = run(prof, rb, max_cycles=1000, stall_s=0.01, zero_samples=0)
+    stall = 0.05  # s: long enough that a loaded VM's scheduling gap (up to ~10 ms) cannot end it at once
+    res = run(prof, rb, max_cycles=1000, stall_s=stall, zero_samples=0)
     assert res.reason == "connection_lost" and rb.stopped_with is False
     moving = [i for i, v in enumerate(rb.sent) if v[0] != 0]
     assert moving and max(moving) < 40  # every speedJ from the first stale sample on is zero
     # the first read is the start state: cycle i reads k = i + 1, so the samples are stale from cycle 39 on; the
-    # faulting cycle sends nothing
-    assert 2 <= res.stale <= 6 and len(rb.sent) == 39 + res.stale - 1 and max(moving) == 38
-    assert int(res.message.split("for ")[1].split(" ms")[0]) >= 10
+    # faulting cycle sends nothing; at most stall / period stale cycles (2 ms each) before the fault
+    assert 2 <= res.stale <= round(stall / 0.002) + 1 and len(rb.sent) == 39 + res.stale - 1 and max(moving) == 38
+    assert int(res.message.split("for ")[1].split(" ms")[0]) >= 50
 
 
 def test_tracking_error_faults(prof):
