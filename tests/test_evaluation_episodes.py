@@ -314,3 +314,15 @@ def test_episodes_on_a_physically_unstable_twin_are_left_out_by_the_references_a
     assert _leave_out_unstable(only_paper, eps)[2]["episodes"] == 2
     with pytest.raises(ValueError, match="every circle episode"):
         _leave_out_unstable({w: rows([hi] * 6) for w in ("profile", "paper", "cN")}, eps)
+
+
+def test_a_fresh_heldout_seed_draws_other_twins_and_never_the_training_ones():
+    plan = plan_episodes(["contact"], episodes=12, contexts="heldout", seeds=5, seed=2)
+    fresh = plan_episodes(["contact"], episodes=12, contexts="heldout", seeds=5, seed=2, heldout_seed=2)
+    assert [e.twin for e in fresh] == [e.twin for e in plan]  # the same plan of indices ...
+    held, new = _twins_of(plan), _twins_of(fresh)
+    assert not set(held.values()) & set(new.values())  # ... on other twins
+    train = _twins_of(plan_episodes(["contact"], episodes=12, contexts="train", seeds=5, seed=2))
+    assert not set(new.values()) & set(train.values())
+    with pytest.raises(ValueError, match="training twins' seed"):
+        plan_episodes(["contact"], episodes=1, contexts="heldout", heldout_seed=0)

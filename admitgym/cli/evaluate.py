@@ -62,6 +62,11 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--contexts", default="heldout", choices=["default", "heldout", "extrapolate", "train"],
                    help="heldout (default), extrapolate, train: that set's grid; default: the scenario's")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the noise and of the context draws (default 0)")
+    p.add_argument(
+        "--heldout-seed", type=int, default=None, metavar="N",
+        help="draw the held-out twins with seed N instead of the environment config's unknowns.heldout_seed: a "
+             "fresh draw of the same ranges that no earlier decision has seen (a confirmation)",
+    )  # fmt: skip
     p.add_argument("--json", metavar="PATH|-", help="write the results as JSON (- for stdout)")
     p.add_argument("--only-set", type=int, default=None, metavar="K",
                    help="a scheduled profile: evaluate its set K alone, without the schedule (an ablation: what "
@@ -159,7 +164,9 @@ def run(args: argparse.Namespace) -> int:
     if args.seeds < 1 or (args.workers is not None and args.workers < 1):
         raise ConfigError(f"--seeds and --workers must be >= 1, got {args.seeds} and {args.workers}")
     try:
-        plan = plan_episodes(scenarios, args.episodes, args.contexts, seed, overrides, seeds=args.seeds)
+        plan = plan_episodes(
+            scenarios, args.episodes, args.contexts, seed, overrides, seeds=args.seeds, heldout_seed=args.heldout_seed
+        )
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     t0 = time.perf_counter()

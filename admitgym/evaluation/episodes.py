@@ -131,8 +131,12 @@ def plan_episodes(
     env_config: str | None = None,
     seeds: int = DEFAULT_SEEDS,
     twins: bool = True,
+    heldout_seed: int | None = None,
 ) -> list[Episode]:
     """The episodes of an evaluation.
+
+    ``heldout_seed`` draws the held-out twins with that seed instead of the config's ``unknowns.heldout_seed``:
+    a fresh draw of the same ranges, for a confirmation no earlier decision has seen.
 
     ``contexts="default"``: the scenario's own settings (plus ``overrides``), ``episodes`` (default 1) noise
     seeds seed .. seed+N-1. ``"heldout"``, ``"train"`` or ``"extrapolate"``: every context of that set's grid
@@ -159,7 +163,7 @@ def plan_episodes(
             for i in range(episodes or 1):
                 plan.append(Episode(s, tuple(sorted(overrides.items())), seed + i))
             continue
-        env = plan_env(contexts, s, env_config)
+        env = plan_env(contexts, s, env_config, heldout_seed)
         cs = context_set({**load_env_config(env_config), "scenarios": [s]}, contexts)
         n_twins = env.n_twins if twins else 0
         if int(seeds) > n_twins > 0:
@@ -186,14 +190,19 @@ def plan_episodes(
     return plan
 
 
-def plan_env(contexts: str, scenario: str, env_config: str | None = None) -> Any:
+def plan_env(contexts: str, scenario: str, env_config: str | None = None, heldout_seed: int | None = None) -> Any:
     """The environment whose twins an evaluation on ``contexts`` runs on: ``train``, the environment's own
     (training) twins; any other set, the held-out twins (``unknowns.heldout_twins`` drawn with
-    ``unknowns.heldout_seed``: :func:`admitgym.envs.context.heldout_draw`), drawn apart from the training ones."""
+    ``unknowns.heldout_seed``, or ``heldout_seed`` if given: :func:`admitgym.envs.context.heldout_draw`), drawn
+    apart from the training ones."""
     from admitgym.envs.context import heldout_draw
     from admitgym.envs.limiter_tuning import LimiterTuningEnv
 
     draw = None if contexts == "train" else heldout_draw(load_env_config(env_config))
+    if draw is not None and heldout_seed is not None:
+        if int(heldout_seed) == int(load_env_config(env_config)["unknowns"]["seed"]):
+            raise ValueError(f"heldout_seed = {heldout_seed} is the training twins' seed: that draw is not held out")
+        draw = (draw[0], int(heldout_seed))
     return LimiterTuningEnv(
         config=env_config, context_set=contexts, scenarios=[scenario], episode_overrides={}, twin_draw=draw
     )
