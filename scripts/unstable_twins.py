@@ -5,6 +5,11 @@ vibration per joint, and the twin's gear and palm damping, the parameters such t
 (docs/twin.md, docs/circle-per-joint.md).
 
     python scripts/unstable_twins.py [--scenario circle] [--contexts heldout] [--seed 0]
+    python scripts/unstable_twins.py --twin 6      # that twin's episodes of the evaluation's plan, by payload
+
+With ``--twin N`` it runs instead that twin's episodes of the evaluation's plan (the whole grid x ``--seeds``
+replicates, as ``admitgym evaluate`` draws them) with Table 1 and cN, and prints each episode's context and its
+share of ticks at the cap.
 """
 
 from __future__ import annotations
@@ -29,7 +34,11 @@ def main() -> None:
     ap.add_argument("--scenario", default="circle", choices=["contact", "hand", "circle"])
     ap.add_argument("--contexts", default="heldout", choices=["heldout", "train", "extrapolate"])
     ap.add_argument("--seed", type=int, default=0, help="sensor-noise seed of every run")
+    ap.add_argument("--twin", type=int, default=None, help="run this twin's episodes of the evaluation's plan")
+    ap.add_argument("--seeds", type=int, default=5, help="replicates per context of that plan (default 5)")
     args = ap.parse_args()
+    if args.twin is not None:
+        return plan_twin(args)
     env = plan_env(args.contexts, args.scenario)
     values = env._twin_values
     print(f"{args.scenario}, the {env.n_twins} {args.contexts} twins at the nominal context; unstable: both above "
@@ -53,6 +62,23 @@ def main() -> None:
         for c in cells:
             print(f"    {c}")
     env.close()
+
+
+def plan_twin(args: argparse.Namespace) -> None:
+    """The episodes of one twin in the evaluation's plan, Table 1 and cN, at the cap or not."""
+    from admitgym.evaluation.episodes import plan_episodes
+
+    plan = [e for e in plan_episodes([args.scenario], None, args.contexts, 0, seeds=args.seeds) if e.twin == args.twin]
+    print(f"{args.scenario}, twin {args.twin}: {len(plan)} episodes of the {args.contexts} plan (x {args.seeds})")
+    for ep in plan:
+        ov = ep.overrides_dict()
+        scenario = load_scenario(ep.scenario, ov)
+        fracs = []
+        for variant in ("cP", "cN"):
+            r = run_scenario(scenario, LimiterParams.paper(), variant, seed=ep.seed)
+            fracs.append(float(np.any(np.asarray(r.saturated), axis=1).mean()))
+        ctx = ", ".join(f"{k} {ov[k]:g}" for k in ("servo.dead_time", "servo.pd_frequency_hz", "robot.payload"))
+        print(f"  {ctx}, noise seed {ep.seed}: capped Table 1 {fracs[0]:6.1%}, cN {fracs[1]:6.1%}")
 
 
 if __name__ == "__main__":

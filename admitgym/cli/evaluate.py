@@ -202,6 +202,7 @@ def run(args: argparse.Namespace) -> int:
                 "only_set": only,
                 "scenarios": scenarios, "episodes": args.episodes, "seeds": args.seeds,
                 "contexts": args.contexts, "seed": seed, "overrides": {k: v for k, v in overrides.items()},
+                "heldout_seed": args.heldout_seed,
                 "calibration": str(calibration) if calibration is not None else None,
                 "aggregation": "geometric mean over contexts of per-context mean log-ratios; 95 % percentile "
                                "bootstrap over contexts (2000 resamples)",
