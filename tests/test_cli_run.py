@@ -89,9 +89,15 @@ def test_each_fault_stops_the_arm(tmp_path, fault, status, message):
             e["event"] in ("speedStop", "program_end", "rtde_disconnect") for e in emu.events()
         ):
             time.sleep(0.05)
-    assert out.returncode == status, out.stderr
     lines = [ln for ln in out.stderr.splitlines() if ln.startswith("admitgym run:")]
-    assert len(lines) == 1 and message in lines[0]
+    if fault.startswith("drop") and out.returncode == 19:
+        # after the link drops, ur_rtde's own reconnect thread sometimes crashes the client (SIGSEGV, about 1 run
+        # in 8 here, before and after this test was written); the supervisor then stops the arm itself: status 19
+        # (client_crashed, docs/hardware.md), and every stop assertion below must hold just the same
+        assert len(lines) == 1 and "died by" in lines[0] and "stopping the arm from the supervisor" in lines[0]
+    else:
+        assert out.returncode == status, out.stderr
+        assert len(lines) == 1 and message in lines[0]
     assert took < 8  # it stopped on the fault, not at --duration
     ev = emu.events()
     t_fault = next(e["t"] for e in ev if e["event"] == "fault")
@@ -104,7 +110,8 @@ def test_each_fault_stops_the_arm(tmp_path, fault, status, message):
     assert all(r["safety_bits"] not in (None, "") for r in table)  # every row complete
     # speedStop was attempted (it may be refused in a safety stop, or time out on a frozen stream)
     # (or be refused over a fresh socket: the frozen ur_rtde connection still holds the registers, IN_USE)
-    assert any(f"speedStop {how}" in out.stdout for how in ("ok", "sent", "False", "timeout", "refused")), out.stdout
+    said = out.stdout + out.stderr
+    assert any(f"speedStop {how}" in said for how in ("ok", "sent", "False", "timeout", "refused")), said
 
 
 def test_reduced_mode_is_logged_and_the_run_goes_on(tmp_path):
@@ -470,7 +477,7 @@ def test_a_two_mode_profile_presses_the_pole_and_logs_its_switches(tmp_path):
     log = tmp_path / "run.csv"
     with EmulatorProcess(host, physics="twin", scenario="contact", duration_s=60, ready_timeout_s=60) as emu:
         out = subprocess.run([sys.executable, "-m", "admitgym", "run", "--profile", str(two_mode), "--robot", host,
-                              "--duration", "3", "--pd", str(pd), "--log", str(log), *LENIENT],
+                              "--duration", "5", "--pd", str(pd), "--log", str(log), *LENIENT],
                              capture_output=True, text=True, timeout=60)  # fmt: skip
     assert out.returncode == 0, out.stderr
     assert emu.events("contact_start")
