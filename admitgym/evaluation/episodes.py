@@ -198,9 +198,10 @@ def plan_env(contexts: str, scenario: str, env_config: str | None = None, heldou
     from admitgym.envs.context import heldout_draw
     from admitgym.envs.limiter_tuning import LimiterTuningEnv
 
-    draw = None if contexts == "train" else heldout_draw(load_env_config(env_config))
+    cfg = load_env_config(env_config)
+    draw = None if contexts == "train" else heldout_draw(cfg)
     if draw is not None and heldout_seed is not None:
-        if int(heldout_seed) == int(load_env_config(env_config)["unknowns"]["seed"]):
+        if int(heldout_seed) == int(cfg["unknowns"]["seed"]):
             raise ValueError(f"heldout_seed = {heldout_seed} is the training twins' seed: that draw is not held out")
         draw = (draw[0], int(heldout_seed))
     return LimiterTuningEnv(
@@ -416,6 +417,21 @@ def bootstrap_mean_ci(values: np.ndarray, seed: int = 0, scale: float = 1.0) -> 
     return float(ci.low * scale), float(ci.high * scale)
 
 
+def context_groups(episodes: list[Episode]) -> list[list[int]]:
+    """The indices of the episodes of each context (its replicates), in the order the contexts first appear."""
+    groups: dict[str, list[int]] = {}
+    for i, ep in enumerate(episodes):
+        groups.setdefault(ep.key(), []).append(i)
+    return list(groups.values())
+
+
+def ratio_interval(per_context: np.ndarray, seed: int = 0) -> dict[str, float]:
+    """``{"ratio", "ci_low", "ci_high"}``: the exponential of the mean of per-context log-ratios and of its
+    bootstrap interval (:func:`bootstrap_mean_ci`)."""
+    lo, hi = bootstrap_mean_ci(per_context, seed)
+    return {"ratio": float(np.exp(per_context.mean())), "ci_low": float(np.exp(lo)), "ci_high": float(np.exp(hi))}
+
+
 def paired_statistics(
     episodes: list[Episode], mine: list[dict[str, Any]], ref: list[dict[str, Any]], seed: int = 0
 ) -> dict[str, dict[str, float]]:
@@ -424,10 +440,7 @@ def paired_statistics(
     "ci_high"}`` (totals, profile minus Table 1) for :data:`COUNT_METRICS`."""
     from admitgym.envs.scoring import log_ratio, response_floor
 
-    groups: dict[str, list[int]] = {}
-    for i, ep in enumerate(episodes):
-        groups.setdefault(ep.key(), []).append(i)
-    idx = list(groups.values())
+    idx = context_groups(episodes)
     out: dict[str, dict[str, float]] = {}
     for k, floor in RATIO_METRICS.items():
         per = []
@@ -437,9 +450,7 @@ def paired_statistics(
                 f = response_floor(mine[i]["response_kind"]) if floor is None else floor
                 lr.append(log_ratio(mine[i][k], ref[i][k], f))
             per.append(np.mean(lr))
-        per_a = np.asarray(per)
-        lo, hi = bootstrap_mean_ci(per_a, seed)
-        out[k] = {"ratio": float(np.exp(per_a.mean())), "ci_low": float(np.exp(lo)), "ci_high": float(np.exp(hi))}
+        out[k] = ratio_interval(np.asarray(per), seed)
     for k in COUNT_METRICS:
         per_a = np.asarray([sum(mine[i][k] - ref[i][k] for i in g) for g in idx], dtype=float)
         lo, hi = bootstrap_mean_ci(per_a, seed, scale=len(idx))
@@ -458,24 +469,16 @@ def joint_statistics(
 
     if not mine or len(mine[0].get("vibration_joints", [])) < 2:
         return {}
-    groups: dict[str, list[int]] = {}
-    for i, ep in enumerate(episodes):
-        groups.setdefault(ep.key(), []).append(i)
+    groups = context_groups(episodes)
     out: dict[str, list[dict[str, float]]] = {}
     for key, (name, floor) in JOINT_METRICS.items():
         per = np.asarray(
             [
                 np.mean([[log_ratio(a, b, floor) for a, b in zip(mine[i][key], ref[i][key])] for i in g], axis=0)
-                for g in groups.values()
+                for g in groups
             ]
         )  # (contexts, joints)
-        rows = []
-        for j in range(per.shape[1]):
-            lo, hi = bootstrap_mean_ci(per[:, j], seed)
-            rows.append(
-                {"ratio": float(np.exp(per[:, j].mean())), "ci_low": float(np.exp(lo)), "ci_high": float(np.exp(hi))}
-            )
-        out[name] = rows
+        out[name] = [ratio_interval(per[:, j], seed) for j in range(per.shape[1])]
     return out
 
 
